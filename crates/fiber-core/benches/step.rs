@@ -1,0 +1,72 @@
+//! Cost of one explicit step, split into assembly (configuration, torques, Z and t) and the LU
+//! factor + solve, beside a bare faer LU factor + solve of a matrix of the same size.
+//! Run: `cargo bench -p fiber-core --bench step`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::{Mat, Par};
+use fiber_core::geometry::state_len;
+use fiber_core::integrate::Stepper;
+use fiber_core::model::Model;
+use fiber_core::{FiberSpec, Flow, Integrator, RunSpec};
+use std::hint::black_box;
+
+const SIZES: [usize; 4] = [5, 15, 30, 60];
+
+/// A bent, rotating fiber after a short run, so Z is not at a special configuration.
+fn warmed_up(n: usize) -> (Model, Vec<f64>) {
+    let run = RunSpec { periods: 0.2, dt: Some(0.002), ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 10.0), Flow::Simple, 0.5) }
+        .validate()
+        .unwrap();
+    let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
+    let mut y = fiber_core::run::initial_state(&run);
+    let mut stepper = Stepper::new(Integrator::Euler, run.dt, state_len(n));
+    let mut t = 0.0;
+    for _ in 0..200 {
+        stepper.step(&mut model, &mut t, &mut y).unwrap();
+    }
+    (model, y)
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step");
+    for n in SIZES {
+        let (mut model, y) = warmed_up(n);
+        let mut dydt = vec![0.0; y.len()];
+        group.bench_with_input(BenchmarkId::new("assembly", n), &n, |b, _| b.iter(|| model.assemble(black_box(&y))));
+        group.bench_with_input(BenchmarkId::new("assembly+lu", n), &n, |b, _| {
+            b.iter(|| {
+                model.assemble(black_box(&y));
+                model.system.solve();
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("whole_rates", n), &n, |b, _| b.iter(|| model.rates(black_box(&y), &mut dydt)));
+
+        // The bare LU of the same matrix, copied in each time (a copy is also what assembly writes).
+        model.assemble(&y);
+        let a = model.system.matrix().to_owned();
+        let dim = 3 * n;
+        let mut lu = Mat::<f64>::zeros(dim, dim);
+        let mut rhs = Mat::<f64>::zeros(dim, 1);
+        let (mut p, mut pi) = (vec![0usize; dim], vec![0usize; dim]);
+        let mut buf = MemBuffer::new(
+            factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, Default::default())
+                .or(solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq)),
+        );
+        group.bench_with_input(BenchmarkId::new("bare_lu", n), &n, |b, _| {
+            b.iter(|| {
+                lu.copy_from(&a);
+                rhs.fill(1.0);
+                let stack = MemStack::new(&mut buf);
+                let (_, perm) = factor::lu_in_place(lu.as_mut(), &mut p, &mut pi, Par::Seq, stack, Default::default());
+                solve::solve_in_place(lu.as_ref(), lu.as_ref(), perm, rhs.as_mut(), Par::Seq, MemStack::new(&mut buf));
+                black_box(&rhs);
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,83 @@
+//! The imposed flows (Sec. II E), unbounded: no wall acts on the fiber. Lengths in σ, velocities
+//! in σγ̇, with γ̇ the shear rate at y = 0 where fibers start. The wall the profiles refer to is at
+//! y = −H/2; s = y + H/2 is the distance from it.
+
+use crate::math::Vec3;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Flow {
+    /// U = (γ̇ s, 0, 0): uniform shear rate γ̇.
+    #[default]
+    Simple,
+    /// U = (γ̇ H [1 − (1 − s/H)²], 0, 0): no slip at the wall, centreline at s = H, local shear rate
+    /// γ̇ (2 − 2s/H), which is γ̇ at y = 0 (model.md's reading of the printed profile, y read as s).
+    Parabolic,
+    /// No flow: for relaxation of a deformed fiber.
+    Quiescent,
+}
+
+impl Flow {
+    /// Fluid velocity U^∞ at `r`.
+    pub fn velocity(self, r: Vec3, height: f64) -> Vec3 {
+        let s = r.y + 0.5 * height;
+        match self {
+            Flow::Simple => Vec3::new(s, 0.0, 0.0),
+            Flow::Parabolic => {
+                let u = 1.0 - s / height;
+                Vec3::new(height * (1.0 - u * u), 0.0, 0.0)
+            }
+            Flow::Quiescent => Vec3::ZERO,
+        }
+    }
+
+    /// Local shear rate dU_x/dy at height `y`.
+    pub fn shear_rate(self, y: f64, height: f64) -> f64 {
+        match self {
+            Flow::Simple => 1.0,
+            Flow::Parabolic => 2.0 - 2.0 * (y + 0.5 * height) / height,
+            Flow::Quiescent => 0.0,
+        }
+    }
+
+    /// Ω^∞ = half the vorticity: (0, 0, −γ̇_local/2).
+    pub fn half_vorticity(self, r: Vec3, height: f64) -> Vec3 {
+        Vec3::new(0.0, 0.0, -0.5 * self.shear_rate(r.y, height))
+    }
+
+    /// The name used in parameter files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Flow::Simple => "simple",
+            Flow::Parabolic => "parabolic",
+            Flow::Quiescent => "quiescent",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parabolic_profile_has_no_slip_and_unit_shear_at_the_start_height() {
+        let h = 25.0;
+        let wall = Vec3::new(0.0, -0.5 * h, 0.0);
+        assert_eq!(Flow::Parabolic.velocity(wall, h).x, 0.0);
+        // Centred finite difference of U_x at y = 0 equals the stated local shear rate.
+        let e = 1e-6;
+        let du = (Flow::Parabolic.velocity(Vec3::new(0.0, e, 0.0), h).x
+            - Flow::Parabolic.velocity(Vec3::new(0.0, -e, 0.0), h).x)
+            / (2.0 * e);
+        assert!((du - 1.0).abs() < 1e-8, "{du}");
+        for y in [-10.0, 3.0, 11.0] {
+            let d = (Flow::Parabolic.velocity(Vec3::new(0.0, y + e, 0.0), h).x
+                - Flow::Parabolic.velocity(Vec3::new(0.0, y - e, 0.0), h).x)
+                / (2.0 * e);
+            assert!((d - Flow::Parabolic.shear_rate(y, h)).abs() < 1e-7);
+        }
+        // The centreline (s = H) has zero shear.
+        assert_eq!(Flow::Parabolic.shear_rate(0.5 * h, h), 0.0);
+    }
+}

@@ -1,0 +1,109 @@
+//! Elastic joints (Eqs. 24–25): bending and twisting torques, as exact negative gradients of
+//!
+//!   E = Σ_a ½ k(B)_a (θ_a − θ_a^eq)² + ½ k(T)_a (φ_a − φ_a^eq)².
+//!
+//! Joint a (0-based) joins bead a (inboard) to bead a+1 (outboard); q = (w, v) is the outboard
+//! bead's orientation relative to the inboard one, with components in the inboard frame.
+//! - Bend angle θ between the axes u = e_a and w = e_{a+1}: θ = atan2(|u × w|, u·w), accurate at
+//!   θ → 0 where acos is not. Turning bead a+1 by δ changes θ by n̂·δ with n̂ = u×w/|u×w|, so
+//!   bead a+1 receives −k(B)(θ − θeq) n̂ and bead a the opposite. The product (θ − θeq)·n̂ is
+//!   written as ((θ − θeq)/sin θ)·(u × w), which tends to u × w at the straight state.
+//! - Twist angle φ: the twist part of the swing–twist decomposition of q about the body axis x̂,
+//!   φ = 2·atan2(v_x, w) with w ≥ 0, so φ ∈ [−π, π] carries its sign. Its gradient with respect to
+//!   a rotation δ of the outboard bead (inboard components) is
+//!   g = (1, (w v_z + v_x v_y)/(w² + v_x²), (v_x v_z − w v_y)/(w² + v_x²)); the torque is
+//!   −k(T)(φ − φeq) g on the outboard bead and the opposite on the inboard one. At θ = 0, g = x̂:
+//!   the paper's twist torque along n_pt = e_a. (The printed Eq. 24 with the printed S convention
+//!   has the opposite, un-restoring sign; these signs are checked against finite differences of E
+//!   and by relaxation in a quiescent fluid.)
+
+use crate::geometry::Configuration;
+use crate::math::{Quat, Vec3};
+use crate::params::Fiber;
+
+/// Bend and twist angles of one joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointAngles {
+    pub theta: f64,
+    pub phi: f64,
+}
+
+/// The relative orientation with the sign chosen so that w ≥ 0 (q and −q are the same rotation).
+fn canonical(q: Quat) -> Quat {
+    if q.w < 0.0 {
+        Quat { w: -q.w, v: -q.v }
+    } else {
+        q
+    }
+}
+
+fn bend_angle(u: Vec3, w: Vec3) -> f64 {
+    u.cross(w).norm().atan2(u.dot(w))
+}
+
+/// Angles of joint `a` from the relative orientation `q_rel` and the two bead axes.
+pub fn joint_angles(q_rel: Quat, e_in: Vec3, e_out: Vec3) -> JointAngles {
+    let q = canonical(q_rel);
+    JointAngles { theta: bend_angle(e_in, e_out), phi: 2.0 * q.v.x.atan2(q.w) }
+}
+
+/// All joint angles of a configuration. `y` is the state (relative quaternions).
+pub fn angles<'a>(config: &'a Configuration, y: &'a [f64]) -> impl Iterator<Item = JointAngles> + 'a {
+    (1..config.axis.len()).map(move |b| {
+        joint_angles(Quat::from_slice(&y[4 * b..4 * b + 4]), config.axis[b - 1], config.axis[b])
+    })
+}
+
+/// Elastic energy E in πσ³ηγ̇ (units of k(B)*).
+pub fn elastic_energy(fiber: &Fiber, config: &Configuration, y: &[f64]) -> f64 {
+    angles(config, y)
+        .enumerate()
+        .map(|(a, ang)| {
+            0.5 * fiber.k_bend[a] * (ang.theta - fiber.theta_eq[a]).powi(2)
+                + 0.5 * fiber.k_twist[a] * (ang.phi - fiber.phi_eq[a]).powi(2)
+        })
+        .sum()
+}
+
+/// Add every joint's bending and twisting torque to `torque` (one entry per bead, lab frame).
+pub fn add_joint_torques(fiber: &Fiber, config: &Configuration, y: &[f64], torque: &mut [Vec3]) {
+    for a in 0..fiber.n_beads - 1 {
+        let (inb, out) = (a, a + 1);
+        let q = canonical(Quat::from_slice(&y[4 * out..4 * out + 4]));
+        let (u, w) = (config.axis[inb], config.axis[out]);
+
+        // Bending.
+        let normal = u.cross(w);
+        let sin_theta = normal.norm();
+        let theta = sin_theta.atan2(u.dot(w));
+        let excess = theta - fiber.theta_eq[a];
+        let bend = if sin_theta > 1e-8 {
+            (excess / sin_theta) * normal
+        } else if fiber.theta_eq[a] == 0.0 {
+            // θ/sin θ = 1 + θ²/6 + …: the limit is well defined.
+            (1.0 + theta * theta / 6.0) * normal
+        } else {
+            // Straight but meant to be bent: the bend direction is undefined (a cone of minima).
+            // Push along the inboard bead's reference vector, a deterministic choice.
+            excess * config.orientation[inb].rotate(Vec3::Y)
+        };
+        let bend = -fiber.k_bend[a] * bend;
+
+        // Twisting.
+        let phi = 2.0 * q.v.x.atan2(q.w);
+        let denom = q.w * q.w + q.v.x * q.v.x;
+        let twist = if denom > 1e-300 {
+            let g = Vec3::new(
+                1.0,
+                (q.w * q.v.z + q.v.x * q.v.y) / denom,
+                (q.v.x * q.v.z - q.w * q.v.y) / denom,
+            );
+            (-fiber.k_twist[a] * (phi - fiber.phi_eq[a])) * config.orientation[inb].rotate(g)
+        } else {
+            Vec3::ZERO // folded back by π: twist is undefined; excluded volume keeps the chain away
+        };
+
+        torque[out] += bend + twist;
+        torque[inb] -= bend + twist;
+    }
+}

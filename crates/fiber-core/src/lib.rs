@@ -1,0 +1,35 @@
+//! # fiber-core
+//!
+//! The bead-chain fiber model of Skjetne, Ross & Klingenberg, J. Chem. Phys. 107, 2108 (1997):
+//! N rigid spheres joined by ball-and-socket joints with bending and twisting stiffness, moving
+//! without inertia in simple or parabolic shear flow. Each evaluation solves the dense 3N×3N
+//! system Z ω = t for the beads' angular velocities with faer's LU.
+//!
+//! Units: length σ (bead diameter), time 1/γ̇, force πσ²ηγ̇. This crate never prints.
+//!
+//! Modules follow one evaluation of the equations of motion:
+//! [`geometry`] (state → bead axes and positions), [`joints`] (elastic torques),
+//! [`excluded_volume`], [`flow`], [`resistance`], [`system`] (Z, t and the LU), [`model`]
+//! (state → rates), [`integrate`] (steppers), [`observe`] (crossings, periods, spins),
+//! [`run`] (one fiber from its start to its outcome); [`rigid`] holds the analytic references.
+
+pub mod error;
+pub mod excluded_volume;
+pub mod flow;
+pub mod geometry;
+pub mod integrate;
+pub mod joints;
+pub mod math;
+pub mod model;
+pub mod observe;
+pub mod params;
+pub mod resistance;
+pub mod rigid;
+pub mod run;
+pub mod system;
+
+pub use error::{Error, Result};
+pub use flow::Flow;
+pub use integrate::{Integrator, StepStats};
+pub use params::{ExcludedVolume, Fiber, FiberSpec, PerJoint, Run, RunSpec};
+pub use run::{simulate, simulate_from, Outcome, Recording, Stop};

@@ -1,0 +1,150 @@
+//! Small fixed-size vector and quaternion algebra. The model only needs 3-vectors and unit
+//! quaternions (Euler parameters); a dependency for that would be heavier than these lines.
+
+use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
+
+/// A 3-vector in the laboratory (or a body) frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Vec3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+impl Vec3 {
+    pub const ZERO: Vec3 = Vec3 { x: 0.0, y: 0.0, z: 0.0 };
+    pub const X: Vec3 = Vec3 { x: 1.0, y: 0.0, z: 0.0 };
+    pub const Y: Vec3 = Vec3 { x: 0.0, y: 1.0, z: 0.0 };
+    pub const Z: Vec3 = Vec3 { x: 0.0, y: 0.0, z: 1.0 };
+
+    pub const fn new(x: f64, y: f64, z: f64) -> Self {
+        Vec3 { x, y, z }
+    }
+    pub fn dot(self, o: Vec3) -> f64 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    pub fn cross(self, o: Vec3) -> Vec3 {
+        Vec3::new(
+            self.y * o.z - self.z * o.y,
+            self.z * o.x - self.x * o.z,
+            self.x * o.y - self.y * o.x,
+        )
+    }
+    pub fn norm(self) -> f64 {
+        self.dot(self).sqrt()
+    }
+    pub fn normalized(self) -> Vec3 {
+        (1.0 / self.norm()) * self
+    }
+    pub fn is_finite(self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+    }
+    pub fn to_array(self) -> [f64; 3] {
+        [self.x, self.y, self.z]
+    }
+}
+
+impl Add for Vec3 {
+    type Output = Vec3;
+    fn add(self, o: Vec3) -> Vec3 {
+        Vec3::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+impl Sub for Vec3 {
+    type Output = Vec3;
+    fn sub(self, o: Vec3) -> Vec3 {
+        Vec3::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+impl Neg for Vec3 {
+    type Output = Vec3;
+    fn neg(self) -> Vec3 {
+        Vec3::new(-self.x, -self.y, -self.z)
+    }
+}
+impl Mul<Vec3> for f64 {
+    type Output = Vec3;
+    fn mul(self, v: Vec3) -> Vec3 {
+        Vec3::new(self * v.x, self * v.y, self * v.z)
+    }
+}
+impl AddAssign for Vec3 {
+    fn add_assign(&mut self, o: Vec3) {
+        *self = *self + o;
+    }
+}
+impl SubAssign for Vec3 {
+    fn sub_assign(&mut self, o: Vec3) {
+        *self = *self - o;
+    }
+}
+
+/// A quaternion `w + v` used as Euler parameters of a rotation (unit norm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quat {
+    pub w: f64,
+    pub v: Vec3,
+}
+
+impl Quat {
+    pub const IDENTITY: Quat = Quat { w: 1.0, v: Vec3::ZERO };
+
+    /// Rotation by `angle` (radians, right-handed) about the unit vector `axis`.
+    pub fn from_axis_angle(axis: Vec3, angle: f64) -> Quat {
+        let (s, c) = (0.5 * angle).sin_cos();
+        Quat { w: c, v: s * axis }
+    }
+    /// Hamilton product `self ⊗ o` (apply `o` first, then `self`).
+    pub fn mul(self, o: Quat) -> Quat {
+        Quat {
+            w: self.w * o.w - self.v.dot(o.v),
+            v: self.w * o.v + o.w * self.v + self.v.cross(o.v),
+        }
+    }
+    pub fn norm(self) -> f64 {
+        (self.w * self.w + self.v.dot(self.v)).sqrt()
+    }
+    pub fn normalized(self) -> Quat {
+        let s = 1.0 / self.norm();
+        Quat { w: s * self.w, v: s * self.v }
+    }
+    /// The rotated vector `R(q) x`.
+    pub fn rotate(self, x: Vec3) -> Vec3 {
+        // x + 2w (v × x) + 2 v × (v × x), valid for unit q.
+        let t = 2.0 * self.v.cross(x);
+        x + self.w * t + self.v.cross(t)
+    }
+    /// The inverse rotation `R(q)ᵀ x`.
+    pub fn rotate_inv(self, x: Vec3) -> Vec3 {
+        Quat { w: self.w, v: -self.v }.rotate(x)
+    }
+    pub fn to_array(self) -> [f64; 4] {
+        [self.w, self.v.x, self.v.y, self.v.z]
+    }
+    pub fn from_slice(s: &[f64]) -> Quat {
+        Quat { w: s[0], v: Vec3::new(s[1], s[2], s[3]) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_about_z_takes_x_to_y() {
+        let q = Quat::from_axis_angle(Vec3::Z, std::f64::consts::FRAC_PI_2);
+        let r = q.rotate(Vec3::X);
+        assert!((r - Vec3::Y).norm() < 1e-15);
+        assert!((q.rotate_inv(r) - Vec3::X).norm() < 1e-15);
+    }
+
+    #[test]
+    fn product_composes_rotations() {
+        let a = Quat::from_axis_angle(Vec3::new(0.6, 0.0, 0.8), 0.7);
+        let b = Quat::from_axis_angle(Vec3::Y, -1.3);
+        let x = Vec3::new(0.3, -0.2, 0.9);
+        let composed = a.mul(b).rotate(x);
+        let sequential = a.rotate(b.rotate(x));
+        assert!((composed - sequential).norm() < 1e-15);
+    }
+}

@@ -1,0 +1,140 @@
+//! Observables of a run, from the state alone (so every integrator is observed the same way):
+//! the end-to-end vector R = r_tip − r_base, its polar angle θ from the vorticity axis Z and
+//! azimuth φ from the Y axis; each crossing of the XZ plane (R_y changes sign) with its time and
+//! rock angle λxz (angle between R and Z, 0–90°, tan λxz = C·ar_e for Jeffery, Eq. 4); the
+//! rotation periods T γ̇ (a rotation is two crossings); spins per period of the middle bead about
+//! its axis; the largest YZ-projection angle λyz; and the end-to-end length.
+
+use crate::geometry::ChainTopology;
+use crate::math::{Quat, Vec3};
+use serde::Serialize;
+
+/// One passage of the end-to-end vector through the XZ plane.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Crossing {
+    /// Time, 1/γ̇ (linear interpolation between steps).
+    pub t: f64,
+    /// Rock angle λxz, degrees.
+    pub lambda_xz: f64,
+    /// Accumulated spin of the middle bead about its own axis since t = 0, radians.
+    pub spin: f64,
+}
+
+/// A sampled instant of the trajectory.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Sample {
+    pub t: f64,
+    pub end_to_end: [f64; 3],
+    /// Polar angle θ from Z, radians.
+    pub theta: f64,
+    /// Azimuth φ from Y toward X, radians.
+    pub phi: f64,
+}
+
+/// Polar angle from Z and azimuth from Y of a vector.
+pub fn polar_angles(r: Vec3) -> (f64, f64) {
+    ((r.x * r.x + r.y * r.y).sqrt().atan2(r.z), r.x.atan2(r.y))
+}
+
+/// λxz of a vector lying in the XZ plane, degrees (the fiber has no head or tail: 0–90°).
+pub fn lambda_xz(r: Vec3) -> f64 {
+    r.x.abs().atan2(r.z.abs()).to_degrees()
+}
+
+/// Follows a trajectory step by step.
+pub struct Observer {
+    /// R = Σ_h end_coef[h] e_h, with end_coef[h] = β_h,N−1 − β_h,0.
+    end_coef: Vec<f64>,
+    middle: usize,
+    prev: Option<(f64, Vec3, Quat)>,
+    spin: f64,
+    pub crossings: Vec<Crossing>,
+    pub lambda_yz_max: f64,
+    pub initial_length: f64,
+    pub min_length: f64,
+    pub max_length: f64,
+    sample_every: u64,
+    seen: u64,
+    pub samples: Vec<Sample>,
+}
+
+impl Observer {
+    /// `sample_every`: keep a [`Sample`] every that many observed states (0: none).
+    pub fn new(topology: &ChainTopology, sample_every: u64) -> Self {
+        let n = topology.n;
+        Observer {
+            end_coef: (0..n).map(|h| topology.beta(h, n - 1) - topology.beta(h, 0)).collect(),
+            middle: n / 2,
+            prev: None,
+            spin: 0.0,
+            crossings: Vec::new(),
+            lambda_yz_max: 0.0,
+            initial_length: 0.0,
+            min_length: f64::INFINITY,
+            max_length: 0.0,
+            sample_every,
+            seen: 0,
+            samples: Vec::new(),
+        }
+    }
+
+    /// Take in the state `y` at time `t`.
+    pub fn observe(&mut self, t: f64, y: &[f64]) {
+        let mut abs = Quat::IDENTITY;
+        let mut r = Vec3::ZERO;
+        let mut middle = Quat::IDENTITY;
+        for (b, c) in self.end_coef.iter().enumerate() {
+            abs = abs.mul(Quat::from_slice(&y[4 * b..4 * b + 4]));
+            r += *c * abs.rotate(Vec3::X);
+            if b == self.middle {
+                middle = abs;
+            }
+        }
+        let length = r.norm();
+        self.min_length = self.min_length.min(length);
+        self.max_length = self.max_length.max(length);
+        self.lambda_yz_max = self.lambda_yz_max.max(r.y.abs().atan2(r.z.abs()).to_degrees());
+        match self.prev {
+            None => {
+                self.initial_length = length;
+                if r.y.abs() <= 1e-12 * length {
+                    self.crossings.push(Crossing { t, lambda_xz: lambda_xz(r), spin: 0.0 });
+                }
+            }
+            Some((t0, r0, m0)) => {
+                // Spin increment: the axial part of the rotation from m0 to `middle`.
+                let d = middle.mul(Quat { w: m0.w, v: -m0.v });
+                let d = if d.w < 0.0 { Quat { w: -d.w, v: -d.v } } else { d };
+                let axis = (m0.rotate(Vec3::X) + middle.rotate(Vec3::X)).normalized();
+                let dspin = 2.0 * d.v.dot(axis).atan2(d.w);
+                if r0.y * r.y < 0.0 {
+                    let f = r0.y / (r0.y - r.y);
+                    let rc = r0 + f * (r - r0);
+                    self.crossings.push(Crossing { t: t0 + f * (t - t0), lambda_xz: lambda_xz(rc), spin: self.spin + f * dspin });
+                }
+                self.spin += dspin;
+            }
+        }
+        if self.sample_every > 0 && self.seen % self.sample_every == 0 {
+            let (theta, phi) = polar_angles(r);
+            self.samples.push(Sample { t, end_to_end: r.to_array(), theta, phi });
+        }
+        self.seen += 1;
+        self.prev = Some((t, r, middle));
+    }
+
+    /// Complete rotations observed so far.
+    pub fn rotations(&self) -> usize {
+        self.crossings.len().saturating_sub(1) / 2
+    }
+
+    /// Duration of each complete rotation (crossing i to i+2), in 1/γ̇.
+    pub fn rotation_times(&self) -> impl Iterator<Item = f64> + '_ {
+        self.crossings.windows(3).step_by(2).map(|w| w[2].t - w[0].t)
+    }
+
+    /// Spins of the middle bead in each complete rotation.
+    pub fn spins_per_rotation(&self) -> impl Iterator<Item = f64> + '_ {
+        self.crossings.windows(3).step_by(2).map(|w| (w[2].spin - w[0].spin).abs() / (2.0 * std::f64::consts::PI))
+    }
+}

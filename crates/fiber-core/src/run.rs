@@ -1,0 +1,133 @@
+//! One run of one fiber: the straight start (Sec. III C), the step loop, and its outcome.
+
+use crate::error::{Error, Result};
+use crate::geometry::{state_len, straight_state};
+use crate::integrate::{StepStats, Stepper};
+use crate::joints;
+use crate::math::Vec3;
+use crate::model::Model;
+use crate::observe::{Crossing, Observer, Sample};
+use crate::params::Run;
+use crate::rigid::{start_angle, RigidChain};
+use serde::Serialize;
+
+/// Why a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stop {
+    /// The requested number of rotations was observed.
+    Rotations,
+    /// `t_max` was reached first.
+    TimeLimit,
+    /// A step failed; everything observed before it is kept.
+    Failed(Error),
+}
+
+/// What a run produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct Outcome {
+    #[serde(skip)]
+    pub stop: Stop,
+    /// XZ-plane crossings, the start (t = 0, in the XZ plane) included.
+    pub crossings: Vec<Crossing>,
+    /// T γ̇ of each complete rotation, with γ̇ the shear rate at the centre of mass.
+    pub periods: Vec<f64>,
+    /// Spins of the middle bead per complete rotation.
+    pub spins: Vec<f64>,
+    /// Largest angle of the end-to-end vector's YZ projection from Z, degrees.
+    pub lambda_yz_max: f64,
+    /// Equivalent aspect ratio of the rigid chain, used to turn C0 into the start angle.
+    pub rigid_ar_e: f64,
+    /// Start angle θ0 from Z, degrees: tan θ0 = C0·ar_e.
+    pub theta0: f64,
+    pub t_end: f64,
+    pub stats: StepStats,
+    /// End-to-end length at the start, and its extremes over the run.
+    pub initial_length: f64,
+    pub min_length: f64,
+    pub max_length: f64,
+    /// Elastic energy at the end.
+    pub final_energy: f64,
+    /// Centre of mass at the end.
+    pub final_centre_of_mass: [f64; 3],
+    pub samples: Vec<Sample>,
+    /// The state at the end (Euler parameters, then r_cm).
+    #[serde(skip)]
+    pub final_state: Vec<f64>,
+}
+
+impl Outcome {
+    /// Mean T γ̇ over complete rotations (NaN if none completed).
+    pub fn period_mean(&self) -> f64 {
+        self.periods.iter().sum::<f64>() / self.periods.len() as f64
+    }
+    /// The run's error, if it failed.
+    pub fn into_result(self) -> Result<Outcome> {
+        match self.stop {
+            Stop::Failed(e) => Err(e),
+            _ => Ok(self),
+        }
+    }
+}
+
+/// The straight start in the XZ plane at orbit constant C0, centre of mass at the origin.
+pub fn initial_state(run: &Run) -> Vec<f64> {
+    let theta0 = start_angle(run.c0, RigidChain::of(&run.fiber).equivalent_aspect_ratio());
+    straight_state(run.fiber.n_beads, Vec3::new(theta0.sin(), 0.0, theta0.cos()), Vec3::ZERO)
+}
+
+/// Options that do not change the physics.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Recording {
+    /// Keep a trajectory sample every this many steps (0: none).
+    pub sample_every: u64,
+}
+
+/// Run from the straight start until `periods` rotations are seen or `t_max` is reached.
+pub fn simulate(run: &Run, recording: Recording) -> Outcome {
+    simulate_from(run, initial_state(run), recording)
+}
+
+/// Run from a given state `y` (layout of [`crate::geometry::state_len`]).
+pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcome {
+    let n = run.fiber.n_beads;
+    assert_eq!(y.len(), state_len(n), "state vector of the wrong length");
+    let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
+    let mut stepper = Stepper::new(run.integrator, run.dt, y.len());
+    let mut observer = Observer::new(&model.topology, recording.sample_every);
+    let wanted_crossings = 1 + (2.0 * run.periods).ceil() as usize;
+    let mut t = 0.0;
+    observer.observe(t, &y);
+    let stop = loop {
+        if observer.crossings.len() >= wanted_crossings {
+            break Stop::Rotations;
+        }
+        if t >= run.t_max {
+            break Stop::TimeLimit;
+        }
+        if let Err(e) = stepper.step(&mut model, &mut t, &mut y) {
+            break Stop::Failed(e);
+        }
+        observer.observe(t, &y);
+    };
+    model.config.update(&model.topology, &y);
+    let shear_rate = run.flow.shear_rate(model.config.centre_of_mass.y, run.height);
+    let ar_e = RigidChain::of(&run.fiber).equivalent_aspect_ratio();
+    Outcome {
+        stop,
+        periods: observer.rotation_times().map(|p| p * shear_rate).collect(),
+        spins: observer.spins_per_rotation().collect(),
+        crossings: observer.crossings,
+        lambda_yz_max: observer.lambda_yz_max,
+        rigid_ar_e: ar_e,
+        theta0: start_angle(run.c0, ar_e).to_degrees(),
+        t_end: t,
+        stats: stepper.stats,
+        initial_length: observer.initial_length,
+        min_length: observer.min_length,
+        max_length: observer.max_length,
+        final_energy: joints::elastic_energy(&run.fiber, &model.config, &y),
+        final_centre_of_mass: model.config.centre_of_mass.to_array(),
+        samples: observer.samples,
+        final_state: y,
+    }
+}

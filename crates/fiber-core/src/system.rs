@@ -1,0 +1,106 @@
+//! The angular-velocity system Z ω = t (Eqs. 27–29), solved by faer's dense LU with partial
+//! pivoting on storage allocated once per fiber.
+//!
+//! With the geometry of [`crate::geometry`] (b_hk = β_hk e_h) and isotropic, equal bead resistance,
+//! Eq. 28 collapses to N² 3×3 blocks built from constants and dot products:
+//!
+//!   Z_hj = δ_hj ζr I + ζt G_hj [(e_h·e_j) I − e_j e_hᵀ],   G = β βᵀ,
+//!
+//! since b̃_hkᵀ b̃_jk = β_hk β_jk [(e_h·e_j) I − e_j e_hᵀ]. Z is a Gram matrix plus ζr I: symmetric
+//! positive definite. The right-hand side (Eq. 29) is
+//!
+//!   t_h = ζr Ω^∞(r_h) + M_h^p + e_h × Σ_k β_hk (ζt U^∞_k + F^p_k).
+
+use crate::geometry::ChainTopology;
+use crate::math::Vec3;
+use crate::resistance::{ZETA_R, ZETA_T};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::{Mat, MatRef, Par};
+
+/// Dense 3N×3N system with its LU workspace.
+pub struct AngularVelocitySystem {
+    n: usize,
+    z: Mat<f64>,
+    /// Right-hand side on input to [`Self::solve`], the solution ω on output.
+    rhs: Mat<f64>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+    scratch: MemBuffer,
+}
+
+impl AngularVelocitySystem {
+    pub fn new(n_beads: usize) -> Self {
+        let dim = 3 * n_beads;
+        let req = factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, Default::default())
+            .or(solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq));
+        AngularVelocitySystem {
+            n: n_beads,
+            z: Mat::zeros(dim, dim),
+            rhs: Mat::zeros(dim, 1),
+            perm: vec![0; dim],
+            perm_inv: vec![0; dim],
+            scratch: MemBuffer::new(req),
+        }
+    }
+
+    /// Fill Z from the bead axes, column by column (faer stores column-major).
+    pub fn assemble_matrix(&mut self, topology: &ChainTopology, axis: &[Vec3]) {
+        let n = self.n;
+        for j in 0..n {
+            let ej = axis[j].to_array();
+            for s in 0..3 {
+                let col = self.z.col_as_slice_mut(3 * j + s);
+                for h in 0..n {
+                    let eh = axis[h].to_array();
+                    let g = ZETA_T * topology.gram[h * n + j];
+                    let c = axis[h].dot(axis[j]);
+                    let block_col = &mut col[3 * h..3 * h + 3];
+                    for r in 0..3 {
+                        block_col[r] = -g * ej[r] * eh[s];
+                    }
+                    block_col[s] += g * c;
+                }
+                col[3 * j + s] += ZETA_R;
+            }
+        }
+    }
+
+    /// Fill t: `drive[k]` = ζt U^∞_k + F^p_k, `torque[h]` = ζr Ω^∞_h + M^p_h.
+    /// Σ_k β_hk drive_k = ℓ Σ_{k>h} drive_k + (½ + k2) drive_h − ᾱ_h Σ_k drive_k: O(N) with a suffix sum.
+    pub fn assemble_rhs(&mut self, topology: &ChainTopology, axis: &[Vec3], drive: &[Vec3], torque: &[Vec3]) {
+        let total = drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
+        let mut outboard = Vec3::ZERO; // Σ_{k>h} drive_k
+        let col = self.rhs.col_as_slice_mut(0);
+        for h in (0..self.n).rev() {
+            let lever = topology.bond * outboard + topology.half_socket * drive[h] - topology.alpha_mean[h] * total;
+            let t = torque[h] + axis[h].cross(lever);
+            col[3 * h..3 * h + 3].copy_from_slice(&t.to_array());
+            outboard += drive[h];
+        }
+    }
+
+    /// Factor Z in place (it is overwritten) and solve for ω.
+    pub fn solve(&mut self) {
+        let mut stack = MemStack::new(&mut self.scratch);
+        let (_, perm) = factor::lu_in_place(
+            self.z.as_mut(),
+            &mut self.perm,
+            &mut self.perm_inv,
+            Par::Seq,
+            &mut stack,
+            Default::default(),
+        );
+        solve::solve_in_place(self.z.as_ref(), self.z.as_ref(), perm, self.rhs.as_mut(), Par::Seq, &mut stack);
+    }
+
+    /// The assembled matrix (valid between [`Self::assemble_matrix`] and [`Self::solve`]).
+    pub fn matrix(&self) -> MatRef<'_, f64> {
+        self.z.as_ref()
+    }
+
+    /// Angular velocity of bead h after [`Self::solve`].
+    pub fn omega(&self, h: usize) -> Vec3 {
+        Vec3::new(self.rhs[(3 * h, 0)], self.rhs[(3 * h + 1, 0)], self.rhs[(3 * h + 2, 0)])
+    }
+}

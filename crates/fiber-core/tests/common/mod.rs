@@ -1,0 +1,64 @@
+//! Helpers shared by the physics tests: seeded random bent configurations.
+#![allow(dead_code)] // each test binary uses its own subset
+
+use fiber_core::geometry::state_len;
+use fiber_core::math::{Quat, Vec3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+pub fn random_unit(rng: &mut ChaCha8Rng) -> Vec3 {
+    loop {
+        let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let n = v.norm();
+        if n > 0.1 && n < 1.0 {
+            return (1.0 / n) * v;
+        }
+    }
+}
+
+/// A random rotation by an angle in [0, max_angle] about a random axis.
+pub fn random_rotation(rng: &mut ChaCha8Rng, max_angle: f64) -> Quat {
+    let axis = random_unit(rng);
+    Quat::from_axis_angle(axis, rng.random_range(0.0..max_angle))
+}
+
+/// A bent and twisted state: random base orientation, each joint turned by up to `max_angle`,
+/// centre of mass at a random point within a few σ of the origin.
+pub fn random_bent_state(rng: &mut ChaCha8Rng, n: usize, max_angle: f64) -> Vec<f64> {
+    let mut y = vec![0.0; state_len(n)];
+    y[0..4].copy_from_slice(&random_rotation(rng, std::f64::consts::PI).to_array());
+    for b in 1..n {
+        y[4 * b..4 * b + 4].copy_from_slice(&random_rotation(rng, max_angle).to_array());
+    }
+    for c in 0..3 {
+        y[4 * n + c] = rng.random_range(-3.0..3.0);
+    }
+    y
+}
+
+/// Absolute orientations of every bead of a state.
+pub fn absolute_orientations(y: &[f64], n: usize) -> Vec<Quat> {
+    let mut abs = Quat::IDENTITY;
+    (0..n)
+        .map(|b| {
+            abs = abs.mul(Quat::from_slice(&y[4 * b..4 * b + 4]));
+            abs
+        })
+        .collect()
+}
+
+/// The state whose beads have the absolute orientations `abs` (centre of mass copied from `y`).
+pub fn state_from_absolute(abs: &[Quat], y: &[f64]) -> Vec<f64> {
+    let n = abs.len();
+    let mut out = y.to_vec();
+    out[0..4].copy_from_slice(&abs[0].to_array());
+    for b in 1..n {
+        let inv = Quat { w: abs[b - 1].w, v: -abs[b - 1].v };
+        out[4 * b..4 * b + 4].copy_from_slice(&inv.mul(abs[b]).to_array());
+    }
+    out
+}

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Installs what fibersweep needs and a fresh machine may lack. Idempotent: does nothing when
+# everything is present. Needs root (or sudo) only when something must be installed.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+
+if ! command -v cargo >/dev/null 2>&1; then
+    echo "setup: cargo not found; install Rust (https://rustup.rs) first" >&2
+    exit 1
+fi
+
+# Python side: only the packages the scripts import (see scripts/requirements.txt).
+if [ -s "$here/requirements.txt" ] && ! python3 -c "import $(paste -sd, "$here/requirements.txt" | sed 's/[<>=][^,]*//g')" >/dev/null 2>&1; then
+    python3 -m pip install --quiet -r "$here/requirements.txt"
+fi
