@@ -7,13 +7,15 @@ pub enum Error {
     #[error("parameter `{key}` = {value}: expected {expected}")]
     InvalidParameter { key: &'static str, value: String, expected: String },
 
-    /// A joint turned further in one step than an explicit integrator can follow: the step is above
-    /// the integrator's stability limit (the fastest elastic mode decays at about 3.9·k(B)* for N = 15).
+    /// The step is above the integrator's stability limit: the joint rates oscillate from step to
+    /// step with growing amplitude (by `growth` per step), or a joint turned by more than
+    /// [`crate::integrate::MAX_JOINT_ROTATION_PER_STEP`] in one step (then `growth` is NaN).
+    /// The fastest elastic mode of a straight N = 15 chain decays at ρ ≈ 3.7·k(B)*.
     #[error(
-        "step {step} at t = {t:.6}: joint {joint} turned {rotation:.3} rad in one step (limit {limit} rad); \
-         dt = {dt} is above the stability limit of this integrator for this stiffness"
+        "step {step} at t = {t:.6}: unstable, joint {joint} rates oscillate growing {growth:.3}× per step \
+         (turning {rotation:.2e} rad per step); dt = {dt} is above the stability limit of this integrator for this stiffness"
     )]
-    Unstable { step: u64, t: f64, joint: usize, rotation: f64, limit: f64, dt: f64 },
+    Unstable { step: u64, t: f64, joint: usize, rotation: f64, growth: f64, dt: f64 },
 
     /// The state or the solution of the angular-velocity system is not finite.
     #[error("step {step} at t = {t:.6}: {what} is not finite")]

@@ -41,6 +41,11 @@ pub fn lambda_xz(r: Vec3) -> f64 {
     r.x.abs().atan2(r.z.abs()).to_degrees()
 }
 
+/// A crossing counts once R_y has gone beyond this fraction of |R| on the far side. Sign flips of
+/// R_y below it are round-off (a fiber along Z) or a decaying step-to-step oscillation near the
+/// start plane, not rotations.
+const CONFIRM: f64 = 1e-9;
+
 /// Follows a trajectory step by step.
 pub struct Observer {
     /// R = Σ_h end_coef[h] e_h, with end_coef[h] = β_h,N−1 − β_h,0.
@@ -48,6 +53,10 @@ pub struct Observer {
     middle: usize,
     prev: Option<(f64, Vec3, Quat)>,
     spin: f64,
+    /// Side of the XZ plane (sign of R_y) where R was last confirmed to be; 0 before it left the start.
+    side: f64,
+    /// The latest sign change of R_y, waiting for confirmation.
+    pending: Option<Crossing>,
     pub crossings: Vec<Crossing>,
     pub lambda_yz_max: f64,
     pub initial_length: f64,
@@ -67,6 +76,8 @@ impl Observer {
             middle: n / 2,
             prev: None,
             spin: 0.0,
+            side: 0.0,
+            pending: None,
             crossings: Vec::new(),
             lambda_yz_max: 0.0,
             initial_length: 0.0,
@@ -110,9 +121,17 @@ impl Observer {
                 if r0.y * r.y < 0.0 {
                     let f = r0.y / (r0.y - r.y);
                     let rc = r0 + f * (r - r0);
-                    self.crossings.push(Crossing { t: t0 + f * (t - t0), lambda_xz: lambda_xz(rc), spin: self.spin + f * dspin });
+                    self.pending = Some(Crossing { t: t0 + f * (t - t0), lambda_xz: lambda_xz(rc), spin: self.spin + f * dspin });
                 }
                 self.spin += dspin;
+                if r.y.abs() > CONFIRM * length {
+                    let side = r.y.signum();
+                    if self.side != 0.0 && side != self.side {
+                        self.crossings.extend(self.pending.take());
+                    }
+                    self.side = side;
+                    self.pending = None;
+                }
             }
         }
         if self.sample_every > 0 && self.seen % self.sample_every == 0 {

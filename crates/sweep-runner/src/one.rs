@@ -5,6 +5,7 @@ use fiber_core::{simulate, FiberSpec, Flow, Integrator, PerJoint, Recording, Run
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Number of beads N.
     #[arg(long, default_value_t = 15)]

@@ -1,0 +1,112 @@
+//! Stiff fibers (k(B)* = 2500, k(T)*/k(B)* = 2/3, k1 = k2 = 0.1, Sec. III A) behave as rigid
+//! bodies: Jeffery orbits at the equivalent aspect ratio of the measured period, a period
+//! independent of C0 and of the flow, the analytic period of a rigid bead chain (see
+//! `fiber_core::rigid` for its derivation), and no orbit drift.
+//!
+//! Explicit Euler at dt = 1.5e-4 (73 % of its stability limit at this stiffness). The period's
+//! time-step error is second order here: over one orbit of the autonomous rotation the first-order
+//! errors cancel (halving dt changes T γ̇ by < 1e-9), so what remains is finite stiffness.
+
+use fiber_core::rigid::{equivalent_aspect_ratio_from_period, jeffery_spins_per_period, jeffery_theta, RigidChain};
+use fiber_core::{simulate, FiberSpec, Flow, Outcome, Recording, RunSpec, Stop};
+
+const DT: f64 = 1.5e-4;
+const C0S: [f64; 5] = [f64::INFINITY, 2.0, 0.5, 0.1, 0.05];
+
+fn stiff(n: usize, c0: f64, flow: Flow, periods: f64, sample_every: u64) -> (Outcome, f64) {
+    let spec = RunSpec { periods, dt: Some(DT), ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), flow, c0) };
+    let run = spec.validate().unwrap();
+    let analytic = RigidChain::of(&run.fiber).period();
+    let out = simulate(&run, Recording { sample_every });
+    assert_eq!(out.stop, Stop::Rotations, "N = {n}, C0 = {c0}, {flow:?}: {:?}", out.stop);
+    (out, analytic)
+}
+
+/// One rotation at each C0 of Table I in one flow: the period, the orbit shape, the Table I
+/// ratios and the end-to-end length. Returns the periods.
+fn table_one(flow: Flow) -> Vec<f64> {
+    let mut periods = Vec::new();
+    for c0 in C0S {
+        let (out, analytic) = stiff(15, c0, flow, 1.0, 200);
+        let period = out.periods[0];
+        assert!((period / analytic - 1.0).abs() < 1e-3, "C0 = {c0}: T γ̇ = {period} vs rigid chain {analytic}");
+        let ar_e = equivalent_aspect_ratio_from_period(period);
+
+        // Orbit θ(φ) follows Jeffery's Eq. 1 at ar_e.
+        let worst = out
+            .samples
+            .iter()
+            .map(|s| (s.theta - jeffery_theta(c0, ar_e, s.phi)).abs())
+            .fold(0.0, f64::max)
+            .to_degrees();
+        assert!(worst < 0.1, "C0 = {c0}: orbit departs from Jeffery's by {worst}°");
+
+        // Table I: simulated / Jeffery for λxz, λyz and spins per period.
+        let lambda_xz = (c0 * ar_e).atan().to_degrees();
+        for c in &out.crossings {
+            assert!((c.lambda_xz / lambda_xz - 1.0).abs() < 0.01, "C0 = {c0}: λxz {} vs {lambda_xz}", c.lambda_xz);
+        }
+        let lambda_yz = c0.atan().to_degrees();
+        assert!((out.lambda_yz_max / lambda_yz - 1.0).abs() < 0.01, "C0 = {c0}: λyz {} vs {lambda_yz}", out.lambda_yz_max);
+        let spins = jeffery_spins_per_period(c0, ar_e);
+        if c0.is_finite() {
+            assert!((out.spins[0] / spins - 1.0).abs() < 0.01, "C0 = {c0}: spins {} vs {spins}", out.spins[0]);
+        } else {
+            assert!(out.spins[0].abs() < 1e-6, "in the XY plane the fiber does not spin: {}", out.spins[0]);
+        }
+
+        // End-to-end length changes by less than 0.2 % in the orbit (the paper's criterion of
+        // rigidity). The curvature of the parabolic profile bends the fiber more: a beam estimate
+        // (load 3(y² − ⟨y²⟩)/H per bead, centre moment ≈ 52 at H = 25, curvature ≈ 0.017/σ) gives
+        // a shortening of order 0.3 %; the paper does not state H for Sec. III A.
+        let change = (out.max_length - out.min_length) / out.initial_length;
+        let limit = if flow == Flow::Simple { 2e-3 } else { 3e-3 };
+        assert!(change < limit, "C0 = {c0}: end-to-end length changed by {change}");
+        eprintln!(
+            "{flow:?} C0 = {c0}: T γ̇ = {period:.6} ({:+.2e} vs rigid), orbit within {worst:.4}°, λxz ratio {:.5}, λyz ratio {:.5}, spins {:.4} (Jeffery {spins:.4}), length change {:.3} %",
+            period / analytic - 1.0,
+            out.crossings[1].lambda_xz / lambda_xz,
+            out.lambda_yz_max / lambda_yz,
+            out.spins[0],
+            100.0 * change
+        );
+        periods.push(period);
+    }
+    let spread = periods.iter().cloned().fold(f64::MIN, f64::max) / periods.iter().cloned().fold(f64::MAX, f64::min) - 1.0;
+    assert!(spread < 1e-3, "{flow:?}: period depends on C0: {periods:?}");
+    periods
+}
+
+#[test]
+fn simple_shear_period_is_rigid_and_orbits_are_jeffery() {
+    table_one(Flow::Simple);
+}
+
+#[test]
+fn parabolic_flow_period_equals_simple_shear() {
+    let parabolic = table_one(Flow::Parabolic);
+    // Simple shear at the same C0, for comparison: one extra rotation at C0 = ∞ and 0.1.
+    for (i, c0) in C0S.into_iter().enumerate().filter(|(_, c)| *c == f64::INFINITY || *c == 0.1) {
+        let (simple, _) = stiff(15, c0, Flow::Simple, 1.0, 0);
+        let ratio = parabolic[i] / simple.periods[0] - 1.0;
+        assert!(ratio.abs() < 1e-3, "C0 = {c0}: parabolic/simple − 1 = {ratio}");
+    }
+}
+
+#[test]
+fn rigid_chain_period_is_analytic_for_short_chains() {
+    for n in [4, 10] {
+        let (out, analytic) = stiff(n, f64::INFINITY, Flow::Simple, 1.0, 0);
+        let residual = out.periods[0] / analytic - 1.0;
+        assert!(residual.abs() < 1e-3, "N = {n}: T γ̇ = {} vs {analytic}", out.periods[0]);
+    }
+}
+
+#[test]
+fn stiff_orbit_does_not_drift_in_ten_periods() {
+    let (out, _) = stiff(15, 0.1, Flow::Simple, 10.0, 0);
+    let first = out.crossings[0].lambda_xz;
+    let drift = out.crossings.iter().map(|c| (c.lambda_xz - first).abs()).fold(0.0, f64::max);
+    assert!(drift < 0.3, "λxz drifted by {drift}° in 10 periods");
+    assert_eq!(out.periods.len(), 10);
+}
