@@ -22,6 +22,8 @@ fn one_fiber_json_has_the_documented_fields() {
     let ar_e = ((1.0 + b) / (1.0 - b)).sqrt();
     assert!((lambda[0] - (0.2 * ar_e).atan().to_degrees()).abs() < 1e-9, "{}", lambda[0]);
     assert_eq!(t_cross[0], 0.0);
+    // The apparent orbit constant of the start is C0 itself.
+    assert!((v["c_apparent"][0].as_f64().unwrap() - 0.2).abs() < 1e-12);
     let period = v["period_mean"].as_f64().unwrap();
     assert!((period - (t_cross[2] - t_cross[0])).abs() < 1e-9);
     assert!(v["t_end"].as_f64().unwrap() >= t_cross[2]);

@@ -60,6 +60,10 @@ impl Outcome {
     pub fn period_mean(&self) -> f64 {
         self.periods.iter().sum::<f64>() / self.periods.len() as f64
     }
+    /// Apparent orbit constant at each crossing from Eq. 4, tan λxz = C·ar_e, with the rigid chain's ar_e.
+    pub fn apparent_orbit_constants(&self) -> Vec<f64> {
+        self.crossings.iter().map(|c| c.lambda_xz.to_radians().tan() / self.rigid_ar_e).collect()
+    }
     /// The run's error, if it failed.
     pub fn into_result(self) -> Result<Outcome> {
         match self.stop {

@@ -15,13 +15,15 @@ use crate::geometry::ChainTopology;
 use crate::math::Vec3;
 use crate::resistance::{ZETA_R, ZETA_T};
 use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
-use faer::{Mat, MatRef, Par};
+use faer::{Mat, MatMut, MatRef, Par};
 
 /// Dense 3N×3N system with its LU workspace.
 pub struct AngularVelocitySystem {
     n: usize,
-    z: Mat<f64>,
+    /// Z, column-major 3N×3N (a plain buffer: assembly writes it with direct indexing).
+    z: Vec<f64>,
     /// Right-hand side on input to [`Self::solve`], the solution ω on output.
     rhs: Mat<f64>,
     perm: Vec<usize>,
@@ -36,7 +38,7 @@ impl AngularVelocitySystem {
             .or(solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq));
         AngularVelocitySystem {
             n: n_beads,
-            z: Mat::zeros(dim, dim),
+            z: vec![0.0; dim * dim],
             rhs: Mat::zeros(dim, 1),
             perm: vec![0; dim],
             perm_inv: vec![0; dim],
@@ -44,24 +46,28 @@ impl AngularVelocitySystem {
         }
     }
 
-    /// Fill Z from the bead axes, column by column (faer stores column-major).
+    /// Fill Z from the bead axes: each block below the diagonal once, mirrored above it.
     pub fn assemble_matrix(&mut self, topology: &ChainTopology, axis: &[Vec3]) {
         let n = self.n;
+        let dim = 3 * n;
+        let z = &mut self.z[..];
         for j in 0..n {
             let ej = axis[j].to_array();
-            for s in 0..3 {
-                let col = self.z.col_as_slice_mut(3 * j + s);
-                for h in 0..n {
-                    let eh = axis[h].to_array();
-                    let g = ZETA_T * topology.gram[h * n + j];
-                    let c = axis[h].dot(axis[j]);
-                    let block_col = &mut col[3 * h..3 * h + 3];
+            for h in j..n {
+                let eh = axis[h].to_array();
+                let g = ZETA_T * topology.gram[h * n + j];
+                let c = g * axis[h].dot(axis[j]);
+                for s in 0..3 {
                     for r in 0..3 {
-                        block_col[r] = -g * ej[r] * eh[s];
+                        // Z_hj[r][s] = g (c δ_rs − e_j[r] e_h[s]); Z_jh = Z_hjᵀ.
+                        let v = if r == s { c - g * ej[r] * eh[s] } else { -g * ej[r] * eh[s] };
+                        z[(3 * j + s) * dim + 3 * h + r] = v;
+                        z[(3 * h + r) * dim + 3 * j + s] = v;
                     }
-                    block_col[s] += g * c;
                 }
-                col[3 * j + s] += ZETA_R;
+            }
+            for r in 0..3 {
+                z[(3 * j + r) * dim + 3 * j + r] += ZETA_R;
             }
         }
     }
@@ -82,21 +88,23 @@ impl AngularVelocitySystem {
 
     /// Factor Z in place (it is overwritten) and solve for ω.
     pub fn solve(&mut self) {
+        let dim = 3 * self.n;
         let mut stack = MemStack::new(&mut self.scratch);
+        let mut z = MatMut::from_column_major_slice_mut(&mut self.z, dim, dim);
         let (_, perm) = factor::lu_in_place(
-            self.z.as_mut(),
+            z.rb_mut(),
             &mut self.perm,
             &mut self.perm_inv,
             Par::Seq,
             &mut stack,
             Default::default(),
         );
-        solve::solve_in_place(self.z.as_ref(), self.z.as_ref(), perm, self.rhs.as_mut(), Par::Seq, &mut stack);
+        solve::solve_in_place(z.rb(), z.rb(), perm, self.rhs.as_mut(), Par::Seq, &mut stack);
     }
 
     /// The assembled matrix (valid between [`Self::assemble_matrix`] and [`Self::solve`]).
     pub fn matrix(&self) -> MatRef<'_, f64> {
-        self.z.as_ref()
+        MatRef::from_column_major_slice(&self.z, 3 * self.n, 3 * self.n)
     }
 
     /// Angular velocity of bead h after [`Self::solve`].

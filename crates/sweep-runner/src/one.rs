@@ -103,6 +103,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "periods_each": outcome.periods,
             "lambda_xz": outcome.crossings.iter().map(|c| c.lambda_xz).collect::<Vec<_>>(),
             "t_cross": outcome.crossings.iter().map(|c| c.t).collect::<Vec<_>>(),
+            "c_apparent": outcome.apparent_orbit_constants().into_iter().map(finite_or_null).collect::<Vec<_>>(),
             "spins": outcome.spins,
             "rigid_ar_e": outcome.rigid_ar_e, "theta0_deg": outcome.theta0,
             "t_end": outcome.t_end, "steps": outcome.stats.steps, "solves": outcome.stats.solves,
@@ -134,11 +135,12 @@ fn print_table(run: &fiber_core::Run, outcome: &fiber_core::Outcome, wall: f64) 
         run.c0, run.flow.name(), run.height, run.integrator.name(), run.dt
     );
     println!("start: straight in the XZ plane at θ0 = {:.4}° from Z (tan θ0 = C0·ar_e, rigid ar_e = {:.5})", outcome.theta0, outcome.rigid_ar_e);
-    println!("{:>9} {:>12} {:>10} {:>10}", "crossing", "t", "λxz (°)", "T γ̇");
+    println!("{:>9} {:>12} {:>10} {:>10} {:>10}", "crossing", "t", "λxz (°)", "C (Eq. 4)", "T γ̇");
+    let apparent = outcome.apparent_orbit_constants();
     for (i, c) in outcome.crossings.iter().enumerate() {
         // The rotation ending at crossing i (i even, ≥ 2) is rotation i/2.
         let period = if i >= 2 && i % 2 == 0 { format!("{:.4}", outcome.periods[i / 2 - 1]) } else { String::new() };
-        println!("{:>9} {:>12.4} {:>10.4} {:>10}", i, c.t, c.lambda_xz, period);
+        println!("{:>9} {:>12.4} {:>10.4} {:>10.4} {:>10}", i, c.t, c.lambda_xz, apparent[i], period);
     }
     println!(
         "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {}, solves = {}, wall time = {:.2} s",
