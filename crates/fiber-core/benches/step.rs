@@ -21,7 +21,7 @@ fn warmed_up(n: usize) -> (Model, Vec<f64>) {
         .unwrap();
     let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
     let mut y = fiber_core::run::initial_state(&run);
-    let mut stepper = Stepper::new(Integrator::Euler, run.dt, state_len(n));
+    let mut stepper = Stepper::new(Integrator::Euler, run.dt, None, state_len(n));
     let mut t = 0.0;
     for _ in 0..200 {
         stepper.step(&mut model, &mut t, &mut y).unwrap();

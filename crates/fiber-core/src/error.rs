@@ -17,6 +17,10 @@ pub enum Error {
     )]
     Unstable { step: u64, t: f64, joint: usize, rotation: f64, growth: f64, dt: f64 },
 
+    /// An adaptive step shrank below 10⁻¹² (1 + t) without meeting the tolerance.
+    #[error("step {step} at t = {t:.6}: the adaptive step shrank to {dt:e} without meeting the tolerance")]
+    StepTooSmall { step: u64, t: f64, dt: f64 },
+
     /// The state or the solution of the angular-velocity system is not finite.
     #[error("step {step} at t = {t:.6}: {what} is not finite")]
     NonFinite { step: u64, t: f64, what: &'static str },

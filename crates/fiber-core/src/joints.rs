@@ -107,3 +107,24 @@ pub fn add_joint_torques(fiber: &Fiber, config: &Configuration, y: &[f64], torqu
         torque[inb] -= bend + twist;
     }
 }
+
+/// Add `scale`·K to the column-major `dim`×`dim` matrix `a`, where K ≈ ∂(−M^p)/∂(bead rotations)
+/// is the joints' stiffness linearised about the straight joint: per joint a, with axis e (mean of
+/// the two bead axes), K_a = k(B)(I − e eᵀ) + k(T) e eᵀ acts on the relative rotation
+/// φ_{a+1} − φ_a. Exact at θ = 0; it omits the O(k θ) geometric terms of bent joints, which a
+/// W-method tolerates (its order does not depend on the Jacobian it is given).
+pub fn add_stiffness(fiber: &Fiber, config: &Configuration, scale: f64, a: &mut [f64], dim: usize) {
+    for j in 0..fiber.n_beads - 1 {
+        let e = (config.axis[j] + config.axis[j + 1]).normalized().to_array();
+        let (kb, kt) = (scale * fiber.k_bend[j], scale * fiber.k_twist[j]);
+        for s in 0..3 {
+            for r in 0..3 {
+                let delta = if r == s { 1.0 } else { 0.0 };
+                let k = kb * (delta - e[r] * e[s]) + kt * e[r] * e[s];
+                for (row, col, sign) in [(j, j, 1.0), (j + 1, j + 1, 1.0), (j, j + 1, -1.0), (j + 1, j, -1.0)] {
+                    a[(3 * col + s) * dim + 3 * row + r] += sign * k;
+                }
+            }
+        }
+    }
+}

@@ -70,26 +70,26 @@ impl Model {
 
     /// ẏ at state `y`: assemble, solve, then Eq. 30 and Eq. 21.
     pub fn rates(&mut self, y: &[f64], dydt: &mut [f64]) {
-        let n = self.fiber.n_beads;
         self.assemble(y);
         self.system.solve();
         self.solves += 1;
-        let mut inboard = Vec3::ZERO;
-        for b in 0..n {
+        for b in 0..self.fiber.n_beads {
             self.omega[b] = self.system.omega(b);
-            // Ω_b: angular velocity of bead b relative to bead b−1, in bead b's own frame.
-            let relative = self.config.orientation[b].rotate_inv(self.omega[b] - inboard);
-            inboard = self.omega[b];
-            let q = Quat::from_slice(&y[4 * b..4 * b + 4]);
-            let qdot = q.mul(Quat { w: 0.0, v: relative });
-            dydt[4 * b..4 * b + 4].copy_from_slice(&[0.5 * qdot.w, 0.5 * qdot.v.x, 0.5 * qdot.v.y, 0.5 * qdot.v.z]);
         }
-        // Σ_k b_hk = 0 for equal isotropic beads, so the ω term of Eq. 21 drops out.
-        let mut v_cm = Vec3::ZERO;
-        for d in &self.drive {
-            v_cm += *d;
-        }
-        let v_cm = (1.0 / (n as f64 * ZETA_T)) * v_cm;
+        orientation_rates(&self.config.orientation, y, self.system.rhs(), dydt);
+        self.centre_of_mass_rate(dydt);
+    }
+
+    /// Euler-parameter rates (Eq. 30) of the configuration last assembled; see [`orientation_rates`].
+    pub fn orientation_rates(&self, y: &[f64], omega: &[f64], dydt: &mut [f64]) {
+        orientation_rates(&self.config.orientation, y, omega, dydt);
+    }
+
+    /// ṙ_cm (Eq. 21) of the configuration last assembled, into the tail of `dydt`. With equal,
+    /// isotropic beads Σ_k b_hk = 0, so it does not depend on ω.
+    pub fn centre_of_mass_rate(&self, dydt: &mut [f64]) {
+        let n = self.fiber.n_beads;
+        let v_cm = (1.0 / (n as f64 * ZETA_T)) * self.drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
         dydt[4 * n..4 * n + 3].copy_from_slice(&v_cm.to_array());
     }
 
@@ -101,5 +101,31 @@ impl Model {
             v += self.topology.beta(h, k) * self.omega[h].cross(self.config.axis[h]);
         }
         v
+    }
+}
+
+/// Euler-parameter rates (Eq. 30) for bead angular velocities `omega` (3N, lab frame), given the
+/// beads' absolute `orientation`: q̇_b = ½ q_b ⊗ Ω_b, Ω_b = ω_b − ω_{b−1} in bead b's frame.
+pub fn orientation_rates(orientation: &[Quat], y: &[f64], omega: &[f64], dydt: &mut [f64]) {
+    let mut inboard = Vec3::ZERO;
+    for (b, abs) in orientation.iter().enumerate() {
+        let w = Vec3::new(omega[3 * b], omega[3 * b + 1], omega[3 * b + 2]);
+        let relative = abs.rotate_inv(w - inboard);
+        inboard = w;
+        let qdot = Quat::from_slice(&y[4 * b..4 * b + 4]).mul(Quat { w: 0.0, v: relative });
+        dydt[4 * b..4 * b + 4].copy_from_slice(&[0.5 * qdot.w, 0.5 * qdot.v.x, 0.5 * qdot.v.y, 0.5 * qdot.v.z]);
+    }
+}
+
+/// The inverse of [`orientation_rates`] on its range: bead angular velocities from Euler-parameter
+/// rates (a radial part of a rate, which changes no rotation, is dropped).
+pub fn angular_velocities(orientation: &[Quat], y: &[f64], rates: &[f64], omega: &mut [f64]) {
+    let mut w = Vec3::ZERO;
+    for (b, abs) in orientation.iter().enumerate() {
+        let q = Quat::from_slice(&y[4 * b..4 * b + 4]);
+        let qdot = Quat::from_slice(&rates[4 * b..4 * b + 4]);
+        let body = (2.0 / (q.w * q.w + q.v.dot(q.v))) * Quat { w: q.w, v: -q.v }.mul(qdot).v;
+        w += abs.rotate(body);
+        omega[3 * b..3 * b + 3].copy_from_slice(&w.to_array());
     }
 }

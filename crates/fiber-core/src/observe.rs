@@ -52,6 +52,10 @@ pub struct Observer {
     end_coef: Vec<f64>,
     middle: usize,
     prev: Option<(f64, Vec3, Quat)>,
+    /// The previous state and its rate (when the integrator had it), for cubic interpolation.
+    prev_state: Vec<f64>,
+    prev_rate: Option<Vec<f64>>,
+    interp: Vec<f64>,
     spin: f64,
     /// Side of the XZ plane (sign of R_y) where R was last confirmed to be; 0 before it left the start.
     side: f64,
@@ -75,6 +79,9 @@ impl Observer {
             end_coef: (0..n).map(|h| topology.beta(h, n - 1) - topology.beta(h, 0)).collect(),
             middle: n / 2,
             prev: None,
+            prev_state: Vec::new(),
+            prev_rate: None,
+            interp: Vec::new(),
             spin: 0.0,
             side: 0.0,
             pending: None,
@@ -89,8 +96,61 @@ impl Observer {
         }
     }
 
-    /// Take in the state `y` at time `t`.
-    pub fn observe(&mut self, t: f64, y: &[f64]) {
+    /// R of a state, with its Euler parameters normalised.
+    fn end_to_end(&self, y: &[f64]) -> Vec3 {
+        let mut abs = Quat::IDENTITY;
+        let mut r = Vec3::ZERO;
+        for (b, c) in self.end_coef.iter().enumerate() {
+            abs = abs.mul(Quat::from_slice(&y[4 * b..4 * b + 4]).normalized());
+            r += *c * abs.rotate(Vec3::X);
+        }
+        r
+    }
+
+    /// Where between the previous state and `y` (fraction of the step) R_y vanishes, and R there.
+    /// With rates at both ends, on the cubic Hermite interpolant of the state (error O(h⁴));
+    /// otherwise linearly between the two end-to-end vectors (error O(h²)).
+    fn locate_crossing(&mut self, r0: Vec3, r1: Vec3, y: &[f64], rate: Option<&[f64]>, h: f64) -> (f64, Vec3) {
+        let linear = r0.y / (r0.y - r1.y);
+        let (Some(f0), Some(f1)) = (self.prev_rate.as_ref(), rate) else {
+            return (linear, r0 + linear * (r1 - r0));
+        };
+        let (y0, mut interp) = (&self.prev_state, std::mem::take(&mut self.interp));
+        interp.resize(y.len(), 0.0);
+        let at = |s: f64, interp: &mut Vec<f64>| {
+            let (s2, s3) = (s * s, s * s * s);
+            let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, 3.0 * s2 - 2.0 * s3, s3 - s2);
+            for i in 0..y.len() {
+                interp[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y[i] + h11 * h * f1[i];
+            }
+            self.end_to_end(interp)
+        };
+        // Illinois false position on [0, 1], where R_y changes sign.
+        let (mut a, mut b, mut fa, mut fb) = (0.0, 1.0, r0.y, r1.y);
+        let (mut s, mut r) = (linear, r0 + linear * (r1 - r0));
+        for _ in 0..60 {
+            s = (a * fb - b * fa) / (fb - fa);
+            r = at(s, &mut interp);
+            if r.y == 0.0 || (b - a) < 1e-14 {
+                break;
+            }
+            if (r.y < 0.0) == (fa < 0.0) {
+                (a, fa) = (s, r.y);
+                fb *= 0.5;
+            } else {
+                (b, fb) = (s, r.y);
+                fa *= 0.5;
+            }
+            if r.y.abs() < 1e-15 * r.norm() {
+                break;
+            }
+        }
+        self.interp = interp;
+        (s, r)
+    }
+
+    /// Take in the state `y` at time `t`, with its rate ẏ if the integrator has it.
+    pub fn observe(&mut self, t: f64, y: &[f64], rate: Option<&[f64]>) {
         let mut abs = Quat::IDENTITY;
         let mut r = Vec3::ZERO;
         let mut middle = Quat::IDENTITY;
@@ -119,8 +179,7 @@ impl Observer {
                 let axis = (m0.rotate(Vec3::X) + middle.rotate(Vec3::X)).normalized();
                 let dspin = 2.0 * d.v.dot(axis).atan2(d.w);
                 if r0.y * r.y < 0.0 {
-                    let f = r0.y / (r0.y - r.y);
-                    let rc = r0 + f * (r - r0);
+                    let (f, rc) = self.locate_crossing(r0, r, y, rate, t - t0);
                     self.pending = Some(Crossing { t: t0 + f * (t - t0), lambda_xz: lambda_xz(rc), spin: self.spin + f * dspin });
                 }
                 self.spin += dspin;
@@ -140,6 +199,13 @@ impl Observer {
         }
         self.seen += 1;
         self.prev = Some((t, r, middle));
+        self.prev_state.clear();
+        self.prev_state.extend_from_slice(y);
+        match (rate, &mut self.prev_rate) {
+            (Some(f), Some(p)) => p.copy_from_slice(f),
+            (Some(f), slot) => *slot = Some(f.to_vec()),
+            (None, slot) => *slot = None,
+        }
     }
 
     /// Complete rotations observed so far.

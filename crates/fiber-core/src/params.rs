@@ -176,13 +176,19 @@ pub struct RunSpec {
     /// Run length in rotations (two XZ-plane crossings each). Default 10.
     #[serde(default = "default_periods")]
     pub periods: f64,
-    /// Time step in 1/γ̇. Default: 1/ρ, with ρ ≈ 3.9·k(B)* the decay rate of the fastest
-    /// elastic mode, i.e. half explicit Euler's stability limit 2/ρ; at most 0.01.
+    /// Time step in 1/γ̇ (the first step of an adaptive run). Default: for fixed explicit steps
+    /// 1/ρ, with ρ ≈ 3.9·k(B)* the decay rate of the fastest elastic mode, i.e. half explicit
+    /// Euler's stability limit 2/ρ, at most 0.01; for `ros2` and adaptive runs 0.01.
     #[serde(default)]
     pub dt: Option<f64>,
     /// Time integrator. Default explicit Euler (the paper's).
     #[serde(default)]
     pub integrator: Integrator,
+    /// Tolerance of the local error (radians of bead orientation; see
+    /// [`crate::integrate::error_norm`]). Set: the step adapts (`bs32`, `ros2`); `dt` is then
+    /// the first step. Default: none (fixed steps), except 1e-6 for `bs32`.
+    #[serde(default)]
+    pub tol: Option<f64>,
     /// Upper bound on the simulated time, 1/γ̇. Default: 2 × `periods` × the rigid-chain period,
     /// which ends runs whose end-to-end vector stops crossing the XZ plane (e.g. C0 = 0).
     #[serde(default)]
@@ -206,6 +212,7 @@ pub struct Run {
     pub periods: f64,
     pub dt: f64,
     pub integrator: Integrator,
+    pub tol: Option<f64>,
     pub t_max: f64,
 }
 
@@ -219,6 +226,7 @@ impl RunSpec {
             periods: default_periods(),
             dt: None,
             integrator: Integrator::default(),
+            tol: None,
             t_max: None,
         }
     }
@@ -234,7 +242,16 @@ impl RunSpec {
         if !(self.periods.is_finite() && self.periods > 0.0) {
             return Err(invalid("periods", self.periods, "a finite number > 0"));
         }
-        let dt = self.dt.unwrap_or_else(|| default_dt(&fiber));
+        let tol = match self.tol {
+            Some(tol) if !(tol.is_finite() && tol > 0.0) => return Err(invalid("tol", tol, "a finite number > 0")),
+            Some(tol) if !self.integrator.has_error_estimate() => {
+                return Err(invalid("tol", tol, format!("no `tol` with integrator `{}` (only bs32 and ros2 adapt their step)", self.integrator.name())))
+            }
+            Some(tol) => Some(tol),
+            None if self.integrator.needs_tolerance() => Some(1e-6),
+            None => None,
+        };
+        let dt = self.dt.unwrap_or_else(|| default_dt(&fiber, self.integrator, tol));
         if !(dt.is_finite() && dt > 0.0) {
             return Err(invalid("dt", dt, "a finite number > 0"));
         }
@@ -248,11 +265,16 @@ impl RunSpec {
         if !(t_max.is_finite() && t_max > 0.0) {
             return Err(invalid("t_max", t_max, "a finite number > 0 (required in a quiescent fluid)"));
         }
-        Ok(Run { fiber, flow: self.flow, height: self.height, c0: self.c0, periods: self.periods, dt, integrator: self.integrator, t_max })
+        Ok(Run { fiber, flow: self.flow, height: self.height, c0: self.c0, periods: self.periods, dt, integrator: self.integrator, tol, t_max })
     }
 }
 
-/// 1/ρ with ρ ≈ 3.9·k(B)*: half explicit Euler's stability limit, capped at 0.01 for soft fibers.
-fn default_dt(fiber: &Fiber) -> f64 {
-    (1.0 / (3.9 * fiber.max_k_bend())).min(0.01)
+/// Fixed explicit steps: 1/ρ with ρ ≈ 3.9·k(B)*, half explicit Euler's stability limit, at most
+/// 0.01. ROS2 and adaptive runs: 0.01 (accuracy, not stability, bounds them; adaptive runs start there).
+fn default_dt(fiber: &Fiber, integrator: Integrator, tol: Option<f64>) -> f64 {
+    if tol.is_some() || integrator == Integrator::Ros2 {
+        0.01
+    } else {
+        (1.0 / (3.9 * fiber.max_k_bend())).min(0.01)
+    }
 }

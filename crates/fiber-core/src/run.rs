@@ -96,11 +96,11 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
     let n = run.fiber.n_beads;
     assert_eq!(y.len(), state_len(n), "state vector of the wrong length");
     let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
-    let mut stepper = Stepper::new(run.integrator, run.dt, y.len());
+    let mut stepper = Stepper::new(run.integrator, run.dt, run.tol, y.len());
     let mut observer = Observer::new(&model.topology, recording.sample_every);
     let wanted_crossings = 1 + (2.0 * run.periods).ceil() as usize;
     let mut t = 0.0;
-    observer.observe(t, &y);
+    observer.observe(t, &y, stepper.rate_at_state(&mut model, &y));
     let stop = loop {
         if observer.crossings.len() >= wanted_crossings {
             break Stop::Rotations;
@@ -111,7 +111,7 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         if let Err(e) = stepper.step(&mut model, &mut t, &mut y) {
             break Stop::Failed(e);
         }
-        observer.observe(t, &y);
+        observer.observe(t, &y, stepper.rate_at_state(&mut model, &y));
     };
     model.config.update(&model.topology, &y);
     let shear_rate = run.flow.shear_rate(model.config.centre_of_mass.y, run.height);

@@ -15,42 +15,67 @@ use crate::geometry::ChainTopology;
 use crate::math::Vec3;
 use crate::resistance::{ZETA_R, ZETA_T};
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
-use faer::{Mat, MatMut, MatRef, Par};
+use faer::{MatMut, MatRef, Par};
 
-/// Dense 3N×3N system with its LU workspace.
-pub struct AngularVelocitySystem {
-    n: usize,
-    /// Z, column-major 3N×3N (a plain buffer: assembly writes it with direct indexing).
-    z: Vec<f64>,
-    /// Right-hand side on input to [`Self::solve`], the solution ω on output.
-    rhs: Mat<f64>,
+/// A dense square matrix with faer's LU (partial pivoting) on storage allocated once.
+pub struct DenseLu {
+    dim: usize,
+    /// The matrix, column-major; after [`Self::factor`] its L and U factors.
+    pub a: Vec<f64>,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     scratch: MemBuffer,
 }
 
-impl AngularVelocitySystem {
-    pub fn new(n_beads: usize) -> Self {
-        let dim = 3 * n_beads;
+impl DenseLu {
+    pub fn new(dim: usize) -> Self {
         let req = factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, Default::default())
             .or(solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq));
-        AngularVelocitySystem {
-            n: n_beads,
-            z: vec![0.0; dim * dim],
-            rhs: Mat::zeros(dim, 1),
-            perm: vec![0; dim],
-            perm_inv: vec![0; dim],
-            scratch: MemBuffer::new(req),
-        }
+        DenseLu { dim, a: vec![0.0; dim * dim], perm: vec![0; dim], perm_inv: vec![0; dim], scratch: MemBuffer::new(req) }
+    }
+
+    /// Factor in place (sequential: sweeps parallelise across jobs, not inside one).
+    pub fn factor(&mut self) {
+        let mut stack = MemStack::new(&mut self.scratch);
+        let a = MatMut::from_column_major_slice_mut(&mut self.a, self.dim, self.dim);
+        factor::lu_in_place(a, &mut self.perm, &mut self.perm_inv, Par::Seq, &mut stack, Default::default());
+    }
+
+    /// Solve with the factors of the last [`Self::factor`]; `x` holds the right-hand side on entry.
+    pub fn solve(&mut self, x: &mut [f64]) {
+        let mut stack = MemStack::new(&mut self.scratch);
+        let lu = MatRef::from_column_major_slice(&self.a, self.dim, self.dim);
+        // perm and perm_inv were written together by `factor`; the check is O(dim).
+        let perm = faer::perm::PermRef::new_checked(&self.perm, &self.perm_inv, self.dim);
+        let rhs = MatMut::from_column_major_slice_mut(x, self.dim, 1);
+        solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, &mut stack);
+    }
+
+    pub fn matrix(&self) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(&self.a, self.dim, self.dim)
+    }
+}
+
+/// Dense 3N×3N system with its LU workspace.
+pub struct AngularVelocitySystem {
+    n: usize,
+    /// Z (column-major, a plain buffer: assembly writes it with direct indexing) and its LU.
+    lu: DenseLu,
+    /// Right-hand side on input to [`Self::solve`], the solution ω on output.
+    rhs: Vec<f64>,
+}
+
+impl AngularVelocitySystem {
+    pub fn new(n_beads: usize) -> Self {
+        AngularVelocitySystem { n: n_beads, lu: DenseLu::new(3 * n_beads), rhs: vec![0.0; 3 * n_beads] }
     }
 
     /// Fill Z from the bead axes: each block below the diagonal once, mirrored above it.
     pub fn assemble_matrix(&mut self, topology: &ChainTopology, axis: &[Vec3]) {
         let n = self.n;
         let dim = 3 * n;
-        let z = &mut self.z[..];
+        let z = &mut self.lu.a[..];
         for j in 0..n {
             let ej = axis[j].to_array();
             for h in j..n {
@@ -77,7 +102,7 @@ impl AngularVelocitySystem {
     pub fn assemble_rhs(&mut self, topology: &ChainTopology, axis: &[Vec3], drive: &[Vec3], torque: &[Vec3]) {
         let total = drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
         let mut outboard = Vec3::ZERO; // Σ_{k>h} drive_k
-        let col = self.rhs.col_as_slice_mut(0);
+        let col = &mut self.rhs[..];
         for h in (0..self.n).rev() {
             let lever = topology.bond * outboard + topology.half_socket * drive[h] - topology.alpha_mean[h] * total;
             let t = torque[h] + axis[h].cross(lever);
@@ -88,27 +113,27 @@ impl AngularVelocitySystem {
 
     /// Factor Z in place (it is overwritten) and solve for ω.
     pub fn solve(&mut self) {
-        let dim = 3 * self.n;
-        let mut stack = MemStack::new(&mut self.scratch);
-        let mut z = MatMut::from_column_major_slice_mut(&mut self.z, dim, dim);
-        let (_, perm) = factor::lu_in_place(
-            z.rb_mut(),
-            &mut self.perm,
-            &mut self.perm_inv,
-            Par::Seq,
-            &mut stack,
-            Default::default(),
-        );
-        solve::solve_in_place(z.rb(), z.rb(), perm, self.rhs.as_mut(), Par::Seq, &mut stack);
+        self.lu.factor();
+        self.lu.solve(&mut self.rhs);
     }
 
     /// The assembled matrix (valid between [`Self::assemble_matrix`] and [`Self::solve`]).
     pub fn matrix(&self) -> MatRef<'_, f64> {
-        MatRef::from_column_major_slice(&self.z, 3 * self.n, 3 * self.n)
+        self.lu.matrix()
+    }
+
+    /// Z as a column-major slice (valid between assembly and [`Self::solve`]).
+    pub fn matrix_storage(&self) -> &[f64] {
+        &self.lu.a
+    }
+
+    /// The assembled right-hand side t (before [`Self::solve`]) or ω (after).
+    pub fn rhs(&self) -> &[f64] {
+        &self.rhs
     }
 
     /// Angular velocity of bead h after [`Self::solve`].
     pub fn omega(&self, h: usize) -> Vec3 {
-        Vec3::new(self.rhs[(3 * h, 0)], self.rhs[(3 * h + 1, 0)], self.rhs[(3 * h + 2, 0)])
+        Vec3::new(self.rhs[3 * h], self.rhs[3 * h + 1], self.rhs[3 * h + 2])
     }
 }

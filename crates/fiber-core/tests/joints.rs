@@ -78,7 +78,7 @@ fn relax(f0: f64) -> (Vec<f64>, Vec<joints::JointAngles>) {
     let mut model = Model::new(fiber.clone(), Flow::Quiescent, 25.0);
     let mut y = random_bent_state(&mut rng(5), n, 0.8);
     let dt = 0.2 / (3.9 * 20.0);
-    let mut stepper = fiber_core::integrate::Stepper::new(fiber_core::Integrator::Euler, dt, y.len());
+    let mut stepper = fiber_core::integrate::Stepper::new(fiber_core::Integrator::Euler, dt, None, y.len());
     let mut t = 0.0;
     let mut energies = Vec::new();
     let mut c = Configuration::new(n);

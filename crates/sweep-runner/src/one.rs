@@ -43,6 +43,9 @@ pub struct Args {
     /// Time integrator.
     #[arg(long, value_enum, default_value_t = IntegratorArg::Euler)]
     integrator: IntegratorArg,
+    /// Local error tolerance: the step adapts (bs32, ros2) [default: none; 1e-6 for bs32].
+    #[arg(long)]
+    tol: Option<f64>,
     /// Upper bound on simulated time, 1/γ̇ [default: 2 × periods × the rigid-chain period].
     #[arg(long)]
     t_max: Option<f64>,
@@ -60,6 +63,10 @@ enum FlowArg {
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum IntegratorArg {
     Euler,
+    Heun,
+    Rk4,
+    Bs32,
+    Ros2,
 }
 
 impl Args {
@@ -76,8 +83,13 @@ impl Args {
         spec.periods = self.periods;
         spec.dt = self.dt;
         spec.t_max = self.t_max;
+        spec.tol = self.tol;
         spec.integrator = match self.integrator {
             IntegratorArg::Euler => Integrator::Euler,
+            IntegratorArg::Heun => Integrator::Heun,
+            IntegratorArg::Rk4 => Integrator::Rk4,
+            IntegratorArg::Bs32 => Integrator::Bs32,
+            IntegratorArg::Ros2 => Integrator::Ros2,
         };
         spec
     }
@@ -98,7 +110,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "k_bend": args.k_bend, "k_twist": run.fiber.k_twist[0], "f0": run.fiber.f0,
             "c0": if run.c0.is_finite() { serde_json::json!(run.c0) } else { serde_json::json!("inf") },
             "flow": run.flow.name(), "height": run.height, "periods": run.periods,
-            "integrator": run.integrator.name(), "dt": run.dt,
+            "integrator": run.integrator.name(), "dt": run.dt, "tol": run.tol,
             "period_mean": finite_or_null(outcome.period_mean()),
             "periods_each": outcome.periods,
             "lambda_xz": outcome.crossings.iter().map(|c| c.lambda_xz).collect::<Vec<_>>(),
@@ -106,7 +118,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "c_apparent": outcome.apparent_orbit_constants().into_iter().map(finite_or_null).collect::<Vec<_>>(),
             "spins": outcome.spins,
             "rigid_ar_e": outcome.rigid_ar_e, "theta0_deg": outcome.theta0,
-            "t_end": outcome.t_end, "steps": outcome.stats.steps, "solves": outcome.stats.solves,
+            "t_end": outcome.t_end, "steps": outcome.stats.steps, "rejected": outcome.stats.rejected, "solves": outcome.stats.solves,
             "wall_time_s": wall,
             "end_to_end_length": { "initial": outcome.initial_length, "min": outcome.min_length, "max": outcome.max_length },
             "elastic_energy_end": outcome.final_energy,
@@ -143,8 +155,8 @@ fn print_table(run: &fiber_core::Run, outcome: &fiber_core::Outcome, wall: f64) 
         println!("{:>9} {:>12.4} {:>10.4} {:>10.4} {:>10}", i, c.t, c.lambda_xz, apparent[i], period);
     }
     println!(
-        "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {}, solves = {}, wall time = {:.2} s",
-        outcome.periods.len(), outcome.period_mean(), outcome.t_end, outcome.stats.steps, outcome.stats.solves, wall
+        "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {}, wall time = {:.2} s",
+        outcome.periods.len(), outcome.period_mean(), outcome.t_end, outcome.stats.steps, outcome.stats.rejected, outcome.stats.solves, wall
     );
     match &outcome.stop {
         Stop::Rotations => {}

@@ -1,0 +1,268 @@
+//! Time integration of ẏ = f(y). A [`Stepper`] advances the state by one step (fixed, or chosen
+//! by an error estimate when a tolerance is set), renormalises the Euler parameters, counts its
+//! work, and refuses a step it cannot follow with the step and time in the error.
+//!
+//! Methods: explicit Runge–Kutta ([`explicit`]: Euler, Heun, RK4, Bogacki–Shampine 3(2)) and a
+//! linearly implicit Rosenbrock-W method for stiff fibers ([`rosenbrock`]).
+
+pub mod explicit;
+pub mod rosenbrock;
+
+use crate::error::{Error, Result};
+use crate::geometry::renormalize;
+use crate::model::Model;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Explicit (forward) Euler, order 1, as in the paper: one solve per step, stable for
+    /// dt < 2/ρ with ρ ≈ 3.7·k(B)* (N = 15).
+    #[default]
+    Euler,
+    /// Heun's method (explicit trapezoid), order 2, two solves per step; stable for dt < 2/ρ.
+    Heun,
+    /// Classic Runge–Kutta, order 4, four solves per step; stable for dt < 2.785/ρ.
+    Rk4,
+    /// Bogacki–Shampine 3(2), adaptive with `tol`: three solves per step (first same as last).
+    Bs32,
+    /// ROS2, a second-order, L-stable Rosenbrock-W method: the joints' stiffness is treated
+    /// implicitly (linearised), so the step is not bound by ρ. Two LU factorisations per step.
+    /// Adaptive when `tol` is set (embedded first-order estimate).
+    Ros2,
+}
+
+impl Integrator {
+    pub const ALL: [Integrator; 5] = [Integrator::Euler, Integrator::Heun, Integrator::Rk4, Integrator::Bs32, Integrator::Ros2];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Euler => "euler",
+            Integrator::Heun => "heun",
+            Integrator::Rk4 => "rk4",
+            Integrator::Bs32 => "bs32",
+            Integrator::Ros2 => "ros2",
+        }
+    }
+    /// Order of the solution.
+    pub fn order(self) -> u32 {
+        match self {
+            Integrator::Euler => 1,
+            Integrator::Heun | Integrator::Ros2 => 2,
+            Integrator::Bs32 => 3,
+            Integrator::Rk4 => 4,
+        }
+    }
+    /// Whether the method has an embedded error estimate (so `tol` can choose its steps).
+    pub fn has_error_estimate(self) -> bool {
+        matches!(self, Integrator::Bs32 | Integrator::Ros2)
+    }
+    /// Whether it must have `tol` (its whole point is adaptivity).
+    pub fn needs_tolerance(self) -> bool {
+        self == Integrator::Bs32
+    }
+}
+
+/// Work counters of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct StepStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Steps tried and rejected by the error estimate.
+    pub rejected: u64,
+    /// Solves of Z ω = t (or of the Rosenbrock matrix), i.e. LU factorisations.
+    pub solves: u64,
+}
+
+/// Largest rotation (radians) a joint may make in one step. Far above what an accurate step does
+/// (|Ω|·dt ≲ 0.02 in the paper's runs) and far below the O(1) rotations of an unstable one.
+pub const MAX_JOINT_ROTATION_PER_STEP: f64 = 0.25;
+
+/// Consecutive steps of growing, sign-alternating change in the joint rates after which a fixed
+/// explicit step is declared unstable. Above its stability limit an explicit method amplifies the
+/// fastest elastic mode by |R(−ρ dt)| > 1 each step with alternating sign; a resolved solution
+/// changes smoothly (successive changes point the same way), and a stable oscillation decays.
+const GROWING_ALTERNATIONS: u32 = 8;
+
+/// Changes in the joint rates below this fraction of the whole rate, or turning a joint by less
+/// than `ROUND_OFF_ROTATION` radians per step, are round-off, not a mode.
+const ROUND_OFF: f64 = 1e-10;
+const ROUND_OFF_ROTATION: f64 = 1e-12;
+
+/// Smallest step an adaptive run may take, relative to 1 + t.
+const MIN_STEP: f64 = 1e-12;
+
+/// Watches the rate at the start of each fixed explicit step for the signature of instability.
+struct InstabilityWatch {
+    previous_rate: Vec<f64>,
+    previous_change: Vec<f64>,
+    growing_alternations: u32,
+    started: bool,
+}
+
+impl InstabilityWatch {
+    fn new(len: usize) -> Self {
+        InstabilityWatch { previous_rate: vec![0.0; len], previous_change: vec![0.0; len], growing_alternations: 0, started: false }
+    }
+
+    fn check(&mut self, rate: &[f64], n: usize, dt: f64, step: u64, t: f64) -> Result<()> {
+        if self.started {
+            let (mut change2, mut previous2, mut dot) = (0.0, 0.0, 0.0);
+            for i in 4..4 * n {
+                let d = rate[i] - self.previous_rate[i];
+                change2 += d * d;
+                previous2 += self.previous_change[i] * self.previous_change[i];
+                dot += d * self.previous_change[i];
+                self.previous_change[i] = d;
+            }
+            let scale = rate.iter().map(|r| r * r).sum::<f64>().sqrt();
+            let floor = ROUND_OFF * scale + ROUND_OFF_ROTATION / dt;
+            let oscillating = dot < 0.0 && change2 > previous2 && change2 > floor * floor;
+            self.growing_alternations = if oscillating { self.growing_alternations + 1 } else { 0 };
+            if self.growing_alternations >= GROWING_ALTERNATIONS {
+                let norm = |b: usize| self.previous_change[4 * b..4 * b + 4].iter().map(|c| c * c).sum::<f64>();
+                let joint = (1..n).max_by(|&a, &b| norm(a).total_cmp(&norm(b))).unwrap_or(1);
+                let rotation = joint_rotation(rate, joint, dt);
+                return Err(Error::Unstable { step, t, joint: joint - 1, rotation, growth: (change2 / previous2).sqrt(), dt });
+            }
+        }
+        self.started = true;
+        self.previous_rate.copy_from_slice(rate);
+        Ok(())
+    }
+}
+
+/// Rotation of joint `b − 1` (bead b relative to b−1) in one step: |q̇| = |Ω|/2 for a unit quaternion.
+fn joint_rotation(rate: &[f64], b: usize, dt: f64) -> f64 {
+    2.0 * dt * rate[4 * b..4 * b + 4].iter().map(|c| c * c).sum::<f64>().sqrt()
+}
+
+/// Refuse a non-finite rate and a joint rotation no step can follow.
+fn check_rate(rate: &[f64], n: usize, dt: f64, step: u64, t: f64) -> Result<()> {
+    if rate.iter().any(|r| !r.is_finite()) {
+        return Err(Error::NonFinite { step, t, what: "the solution of Z ω = t" });
+    }
+    for b in 1..n {
+        let rotation = joint_rotation(rate, b, dt);
+        if rotation > MAX_JOINT_ROTATION_PER_STEP {
+            return Err(Error::Unstable { step, t, joint: b - 1, rotation, growth: f64::NAN, dt });
+        }
+    }
+    Ok(())
+}
+
+/// Size of a local error estimate `err` relative to the tolerance, in a norm that respects the
+/// geometry: each bead's orientation error in radians (2|δq| for a small rotation) and the
+/// centre-of-mass error in σ relative to 1 + |r_cm|; the largest of them, over `tol`.
+pub fn error_norm(err: &[f64], y: &[f64], n: usize, tol: f64) -> f64 {
+    let mut worst: f64 = 0.0;
+    for q in err[..4 * n].chunks_exact(4) {
+        worst = worst.max(2.0 * q.iter().map(|c| c * c).sum::<f64>().sqrt());
+    }
+    let cm = (err[4 * n].powi(2) + err[4 * n + 1].powi(2) + err[4 * n + 2].powi(2)).sqrt();
+    let r = (y[4 * n].powi(2) + y[4 * n + 1].powi(2) + y[4 * n + 2].powi(2)).sqrt();
+    worst.max(cm / (1.0 + r)) / tol
+}
+
+/// The next step size from an error norm (≤ 1 accepted) for an estimate of order `p` (local error
+/// O(h^{p+1})): the classic controller with safety 0.9, growth at most 5×, shrink at most 5×.
+fn next_step(h: f64, norm: f64, p: u32) -> f64 {
+    let factor = if norm == 0.0 { 5.0 } else { 0.9 * norm.powf(-1.0 / (p as f64 + 1.0)) };
+    h * factor.clamp(0.2, 5.0)
+}
+
+/// Advances a state, holding the integrator's scratch vectors.
+pub struct Stepper {
+    pub integrator: Integrator,
+    /// The current step size (the fixed one, or the adaptive one to try next).
+    pub dt: f64,
+    /// Tolerance of the error norm ([`error_norm`]); `None`: fixed steps.
+    pub tol: Option<f64>,
+    explicit: explicit::Work,
+    rosenbrock: Option<rosenbrock::Work>,
+    watch: Option<InstabilityWatch>,
+    pub stats: StepStats,
+}
+
+impl Stepper {
+    pub fn new(integrator: Integrator, dt: f64, tol: Option<f64>, state_len: usize) -> Self {
+        let fixed_explicit = tol.is_none() && integrator != Integrator::Ros2;
+        Stepper {
+            integrator,
+            dt,
+            tol,
+            explicit: explicit::Work::new(state_len),
+            rosenbrock: (integrator == Integrator::Ros2).then(|| rosenbrock::Work::new(state_len)),
+            watch: fixed_explicit.then(|| InstabilityWatch::new(state_len)),
+            stats: StepStats::default(),
+        }
+    }
+
+    /// ẏ at the current state if the method has it at no extra cost (explicit methods evaluate
+    /// it first thing; first-same-as-last methods have it from the previous step). Observers use
+    /// it for cubic interpolation between steps.
+    pub fn rate_at_state(&mut self, model: &mut Model, y: &[f64]) -> Option<&[f64]> {
+        if self.integrator == Integrator::Ros2 {
+            return None;
+        }
+        self.explicit.ensure_rate(model, y);
+        Some(self.explicit.rate())
+    }
+
+    /// Advance `y` from `t` by one accepted step; on success `t` is the new time.
+    pub fn step(&mut self, model: &mut Model, t: &mut f64, y: &mut [f64]) -> Result<()> {
+        let n = model.fiber.n_beads;
+        loop {
+            let step = self.stats.steps + 1;
+            let h = self.dt;
+            let norm = match self.integrator {
+                Integrator::Ros2 => {
+                    let work = self.rosenbrock.as_mut().expect("ROS2 work allocated in new");
+                    work.step(model, y, h, self.tol.is_some());
+                    check_rate(work.first_rate(), n, h, step, *t)?;
+                    self.tol.map(|tol| error_norm(work.error(), y, n, tol))
+                }
+                method => {
+                    let tableau = explicit::tableau(method);
+                    self.explicit.ensure_rate(model, y);
+                    check_rate(self.explicit.rate(), n, h, step, *t)?;
+                    if let Some(watch) = &mut self.watch {
+                        watch.check(self.explicit.rate(), n, h, step, *t)?;
+                    }
+                    self.explicit.step(model, y, h, tableau, self.tol.is_some());
+                    self.tol.map(|tol| error_norm(self.explicit.error(), y, n, tol))
+                }
+            };
+            self.stats.solves = model.solves;
+            let Some(norm) = norm else {
+                self.accept(y, n);
+                *t += h;
+                return Ok(());
+            };
+            let p = if self.integrator == Integrator::Ros2 { 1 } else { 2 };
+            if !norm.is_finite() {
+                return Err(Error::NonFinite { step, t: *t, what: "the local error estimate" });
+            }
+            self.dt = next_step(h, norm, p);
+            if norm <= 1.0 {
+                self.accept(y, n);
+                *t += h;
+                return Ok(());
+            }
+            self.stats.rejected += 1;
+            if self.dt < MIN_STEP * (1.0 + t.abs()) {
+                return Err(Error::StepTooSmall { step, t: *t, dt: self.dt });
+            }
+        }
+    }
+
+    /// Take the proposed state as the new one.
+    fn accept(&mut self, y: &mut [f64], n: usize) {
+        match self.integrator {
+            Integrator::Ros2 => y.copy_from_slice(self.rosenbrock.as_ref().expect("allocated").proposal()),
+            _ => self.explicit.accept(y),
+        }
+        renormalize(y, n);
+        self.stats.steps += 1;
+    }
+}
