@@ -49,9 +49,9 @@ fn run(case: &Case, integrator: Integrator, dt: Option<f64>, tol: Option<f64>) -
 fn main() {
     let csv_path = std::env::args().nth(1).unwrap_or_else(|| "work_precision.csv".into());
     let cases = [
-        Case { name: "a: period, k(B)*=2500", k_bend: 2500.0, c0: 0.5, periods: 1.0, reference_dt: 2.5e-4, measure: period, relative: true },
-        Case { name: "b: λxz(5 rot), k(B)*=10", k_bend: 10.0, c0: 0.2, periods: 5.0, reference_dt: 2.5e-3, measure: lambda_10, relative: false },
-        Case { name: "c: λxz(5 rot), k(B)*=100", k_bend: 100.0, c0: 0.2, periods: 5.0, reference_dt: 5e-4, measure: lambda_10, relative: false },
+        Case { name: "a: period k(B)*=2500", k_bend: 2500.0, c0: 0.5, periods: 1.0, reference_dt: 2.5e-4, measure: period, relative: true },
+        Case { name: "b: λxz(5 rot) k(B)*=10", k_bend: 10.0, c0: 0.2, periods: 5.0, reference_dt: 2.5e-3, measure: lambda_10, relative: false },
+        Case { name: "c: λxz(5 rot) k(B)*=100", k_bend: 100.0, c0: 0.2, periods: 5.0, reference_dt: 5e-4, measure: lambda_10, relative: false },
     ];
     let mut csv = std::fs::File::create(&csv_path).expect("create the CSV file");
     writeln!(csv, "case,integrator,setting,error,wall_s,steps,rejected,solves").unwrap();

@@ -80,11 +80,6 @@ impl Model {
         self.centre_of_mass_rate(dydt);
     }
 
-    /// Euler-parameter rates (Eq. 30) of the configuration last assembled; see [`orientation_rates`].
-    pub fn orientation_rates(&self, y: &[f64], omega: &[f64], dydt: &mut [f64]) {
-        orientation_rates(&self.config.orientation, y, omega, dydt);
-    }
-
     /// ṙ_cm (Eq. 21) of the configuration last assembled, into the tail of `dydt`. With equal,
     /// isotropic beads Σ_k b_hk = 0, so it does not depend on ω.
     pub fn centre_of_mass_rate(&self, dydt: &mut [f64]) {
