@@ -44,7 +44,7 @@ fn maximal_coordinates(model: &Model) -> (Vec<Vec3>, Vec<Vec3>) {
     let mut a = Mat::<f64>::zeros(dim, dim);
     let mut b = Mat::<f64>::zeros(dim, 1);
     // Writes M·x into rows r.. for a 3×3 M given as the map x ↦ M x.
-    let mut put = |a: &mut Mat<f64>, row: usize, col: usize, m: &dyn Fn(Vec3) -> Vec3| {
+    let put = |a: &mut Mat<f64>, row: usize, col: usize, m: &dyn Fn(Vec3) -> Vec3| {
         for (s, unit) in [Vec3::X, Vec3::Y, Vec3::Z].into_iter().enumerate() {
             for (r, v) in m(unit).to_array().into_iter().enumerate() {
                 a[(row + r, col + s)] += v;
