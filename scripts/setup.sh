@@ -9,6 +9,15 @@ if ! command -v cargo >/dev/null 2>&1; then
     exit 1
 fi
 
+# The system HDF5 library that the `hdf5-metno` crate links against, found through pkg-config.
+if ! { command -v pkg-config >/dev/null 2>&1 && pkg-config --exists hdf5; }; then
+    sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    echo "setup: installing libhdf5-dev and pkg-config" >&2
+    $sudo apt-get update -qq
+    $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libhdf5-dev pkg-config >/dev/null
+fi
+
 # Python side: only the packages the scripts import (see scripts/requirements.txt).
 if [ -s "$here/requirements.txt" ] && ! python3 -c "import $(paste -sd, "$here/requirements.txt" | sed 's/[<>=][^,]*//g')" >/dev/null 2>&1; then
     python3 -m pip install --quiet -r "$here/requirements.txt"

@@ -70,3 +70,169 @@ fn a_failed_run_reports_its_step_and_time() {
     let msg = v["error"].as_str().unwrap();
     assert!(msg.contains("step ") && msg.contains("t = ") && msg.contains("unstable"), "{msg}");
 }
+
+// ---- sweeps ----
+
+use std::path::{Path, PathBuf};
+use sweep_runner::store::{DriftCode, FlowCode, JobRow, Results, StatusCode};
+
+fn workspace() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().parent().unwrap()
+}
+
+fn fixture(name: &str) -> String {
+    workspace().join("tests/sweeps").join(name).display().to_string()
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("fibersweep-test-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run_sweep(sweep: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    let out = out.display().to_string();
+    let mut args = vec!["run", sweep, "-o", &out, "--quiet"];
+    args.extend_from_slice(extra);
+    fibersweep(&args)
+}
+
+fn sorted_rows(path: &Path) -> Vec<JobRow> {
+    let mut rows = Results::read(path).unwrap().rows;
+    rows.sort_by_key(|r| r.job_id);
+    rows
+}
+
+#[test]
+fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
+    let dir = scratch("tiny");
+    let out = dir.join("tiny.h5");
+    let done = run_sweep(&fixture("good/tiny.toml"), &out, &["--threads", "2"]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let results = Results::read(&out).unwrap();
+    assert_eq!(results.rows.len(), 8);
+    assert_eq!(results.axes, ["c0", "flow", "k_bend"]);
+    let rows = sorted_rows(&out);
+    // Job ids are row-major over the sorted axes, the last fastest: c0, flow, k_bend.
+    let expected: Vec<(f64, FlowCode, f64)> = [f64::INFINITY, 0.3]
+        .iter()
+        .flat_map(|&c| [FlowCode::Simple, FlowCode::Parabolic].into_iter().flat_map(move |f| [10.0, 30.0].map(|k| (c, f, k))))
+        .collect();
+    for (row, (c0, flow, k)) in rows.iter().zip(expected) {
+        assert_eq!((row.c0, row.flow, row.k_bend), (c0, flow, k), "job {}", row.job_id);
+        assert_eq!(row.status, StatusCode::Ok);
+        assert_eq!(row.converged, 1, "the sweep asks for converged outcomes");
+        assert_eq!(row.rotations, 2);
+        assert_eq!(row.crossing_count, 5, "start + 2 crossings per rotation");
+        // The start: tan λxz = C0·ar_e, so 90° for C0 = ∞.
+        let lambda = results.lambda_xz_of(row);
+        assert_eq!(lambda[0], row.lambda_first);
+        assert_eq!(*lambda.last().unwrap(), row.lambda_last);
+        if c0.is_infinite() {
+            assert!((row.lambda_first - 90.0).abs() < 1e-9);
+            assert_eq!(row.drift, DriftCode::None, "an orbit in the flow-gradient plane cannot rise");
+        }
+        assert!(row.steps > 0 && row.check_steps > row.steps, "the check halves dt");
+        assert!((row.dt - 0.02).abs() < 1e-15 && row.tol.is_nan());
+    }
+    // The same sweep read by h5py against the machine-checkable schema.
+    let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).arg("--complete").output().expect("python3 runs");
+    assert!(valid.status.success(), "{}{}", String::from_utf8_lossy(&valid.stdout), String::from_utf8_lossy(&valid.stderr));
+    // And as Table II.
+    let table = fibersweep(&["table", &out.display().to_string()]);
+    assert!(table.status.success(), "{}", String::from_utf8_lossy(&table.stderr));
+    let text = String::from_utf8(table.stdout).unwrap();
+    assert!(text.contains("simple shear: agrees with the paper in 2 of the 2 cells compared"), "{text}");
+}
+
+#[test]
+fn one_and_two_threads_give_bitwise_identical_results() {
+    let dir = scratch("threads");
+    let (one, two) = (dir.join("one.h5"), dir.join("two.h5"));
+    for (path, threads) in [(&one, "1"), (&two, "2")] {
+        let done = run_sweep(&fixture("good/tiny.toml"), path, &["--threads", threads]);
+        assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    }
+    let (a, b) = (sorted_rows(&one), sorted_rows(&two));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        let strip = |r: &JobRow| JobRow { wall_time: 0.0, check_wall_time: 0.0, crossing_offset: 0, rotation_offset: 0, ..*r };
+        let (x, y) = (strip(x), strip(y));
+        // Compare bit patterns so NaN fields compare too.
+        assert_eq!(format!("{x:?}"), format!("{y:?}"));
+        for (p, q) in [(x.lambda_last, y.lambda_last), (x.drift_rate, y.drift_rate), (x.t_end, y.t_end), (x.period_mean_last, y.period_mean_last)] {
+            assert_eq!(p.to_bits(), q.to_bits(), "job {}", x.job_id);
+        }
+    }
+    let (ra, rb) = (Results::read(&one).unwrap(), Results::read(&two).unwrap());
+    for (x, y) in a.iter().zip(&b) {
+        let (sx, sy) = (ra.lambda_xz_of(x), rb.lambda_xz_of(y));
+        assert!(sx.iter().zip(sy).all(|(p, q)| p.to_bits() == q.to_bits()), "series of job {}", x.job_id);
+    }
+}
+
+#[test]
+fn a_failing_job_is_recorded_and_the_sweep_goes_on() {
+    let dir = scratch("fails");
+    let out = dir.join("fails.h5");
+    let done = run_sweep(&fixture("good/one_job_fails.toml"), &out, &[]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let results = Results::read(&out).unwrap();
+    assert_eq!(results.rows.len(), 3);
+    for (row, message) in results.rows.iter().zip(&results.messages) {
+        if row.k_bend == 1000.0 {
+            assert_eq!(row.status, StatusCode::Failed);
+            assert!(message.contains("unstable") && message.contains("dt = 0.02"), "{message}");
+        } else {
+            assert_eq!(row.status, StatusCode::Ok, "{message}");
+            assert!(message.is_empty());
+            assert_eq!(row.rotations, 1);
+        }
+    }
+}
+
+/// Each bad sweep file says in its first line what the error must contain.
+#[test]
+fn bad_sweep_files_are_rejected_before_any_job_runs() {
+    let dir = scratch("bad");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(workspace().join("tests/sweeps/bad")).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text.lines().next().and_then(|l| l.strip_prefix("# expect: ")).unwrap_or_else(|| panic!("{}: no `# expect:` line", path.display()));
+        let out = dir.join("never.h5");
+        let done = run_sweep(&path.display().to_string(), &out, &[]);
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(2), "{}: {stderr}", path.display());
+        assert!(stderr.contains(&path.display().to_string()), "the message names the file: {stderr}");
+        assert!(stderr.contains(expect), "{}: expected {expect:?} in {stderr}", path.display());
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(!out.exists(), "{}: a results file was created", path.display());
+        seen += 1;
+    }
+    assert!(seen >= 10, "the bad fixtures were not found");
+}
+
+#[test]
+fn good_and_shipped_sweep_files_pass_a_dry_run() {
+    let mut files: Vec<PathBuf> = Vec::new();
+    for dir in ["tests/sweeps/good", "sweeps"] {
+        for entry in std::fs::read_dir(workspace().join(dir)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                files.push(path);
+            }
+        }
+    }
+    assert!(files.len() >= 6);
+    for path in files {
+        let done = fibersweep(&["run", &path.display().to_string(), "--dry-run"]);
+        let stdout = String::from_utf8_lossy(&done.stdout);
+        assert!(done.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&done.stderr));
+        assert!(stdout.contains("jobs: ") && stdout.contains("estimated cost"), "{stdout}");
+    }
+    let table2 = fibersweep(&["run", &workspace().join("sweeps/table2.toml").display().to_string(), "--dry-run"]);
+    assert!(String::from_utf8_lossy(&table2.stdout).contains("jobs: 84"), "6 k(B)* × 7 C0 × 2 flows");
+}

@@ -11,8 +11,11 @@
 //! [`geometry`] (state → bead axes and positions), [`joints`] (elastic torques),
 //! [`excluded_volume`], [`flow`], [`resistance`], [`system`] (Z, t and the LU), [`model`]
 //! (state → rates), [`integrate`] (steppers), [`observe`] (crossings, periods, spins),
-//! [`run`] (one fiber from its start to its outcome); [`rigid`] holds the analytic references.
+//! [`run`] (one fiber from its start to its outcome); [`rigid`] holds the analytic references,
+//! [`drift`] the Table II drift rule and [`converge`] the check of an outcome against a finer run.
 
+pub mod converge;
+pub mod drift;
 pub mod error;
 pub mod excluded_volume;
 pub mod flow;
@@ -28,6 +31,8 @@ pub mod rigid;
 pub mod run;
 pub mod system;
 
+pub use converge::{ConvergenceRule, Verdict};
+pub use drift::{Arrow, Drift, DriftRule};
 pub use error::{Error, Result};
 pub use flow::Flow;
 pub use integrate::{Integrator, StepStats};

@@ -1,5 +1,6 @@
 //! One run of one fiber: the straight start (Sec. III C), the step loop, and its outcome.
 
+use crate::drift::{Drift, DriftRule};
 use crate::error::{Error, Result};
 use crate::geometry::{state_len, straight_state};
 use crate::integrate::{StepStats, Stepper};
@@ -59,6 +60,23 @@ impl Outcome {
     /// Mean T γ̇ over complete rotations (NaN if none completed).
     pub fn period_mean(&self) -> f64 {
         self.periods.iter().sum::<f64>() / self.periods.len() as f64
+    }
+    /// Mean T γ̇ over the last half of the complete rotations (at least one; NaN if none): the
+    /// period once the start's transient has passed.
+    pub fn period_mean_last(&self) -> f64 {
+        let last = &self.periods[self.periods.len() / 2..];
+        last.iter().sum::<f64>() / last.len() as f64
+    }
+    /// λxz at the start and at the last crossing, degrees.
+    pub fn lambda_first(&self) -> f64 {
+        self.crossings.first().map_or(f64::NAN, |c| c.lambda_xz)
+    }
+    pub fn lambda_last(&self) -> f64 {
+        self.crossings.last().map_or(f64::NAN, |c| c.lambda_xz)
+    }
+    /// The drift of λxz over the run (Table II).
+    pub fn drift(&self, rule: &DriftRule) -> Drift {
+        rule.classify(&self.crossings.iter().map(|c| c.lambda_xz).collect::<Vec<_>>())
     }
     /// Apparent orbit constant at each crossing from Eq. 4, tan λxz = C·ar_e, with the rigid chain's ar_e.
     pub fn apparent_orbit_constants(&self) -> Vec<f64> {

@@ -1,6 +1,6 @@
 //! `fibersweep`: the command-line front end. The physics lives in `fiber-core`; this is glue.
 
-mod one;
+use sweep_runner::{one, run_sweep, table};
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -16,12 +16,18 @@ struct Cli {
 enum Command {
     /// Run one fiber and print its XZ-plane crossings and a summary.
     One(one::Args),
+    /// Run a sweep file's grid of jobs on all cores, streaming results into HDF5.
+    Run(run_sweep::Args),
+    /// Print a results file as Table II beside the paper's cells.
+    Table(table::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::One(args) => one::run(args),
+        Command::Run(args) => run_sweep::run(args),
+        Command::Table(args) => table::run(args),
     };
     match result {
         Ok(code) => code,

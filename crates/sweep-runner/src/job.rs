@@ -1,0 +1,84 @@
+//! One job of a sweep: simulate, classify the drift, and (when asked) check the answer against a
+//! run one refinement finer. A job never takes the sweep down: a failed step or a panic becomes a
+//! failed result with its reason.
+
+use crate::sweep::{Job, Sweep};
+use fiber_core::{converge, simulate, Drift, Outcome, Recording, Stop, Verdict};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::Instant;
+
+/// How a job ended, with the integer codes the results file stores.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Completed (and, if checked, converged) (code 0).
+    Ok = 0,
+    /// A step failed or the job panicked; the message says why (code 1).
+    Failed = 1,
+    /// Completed, but the finer run moved the answer (code 2): not a result.
+    Unconverged = 2,
+}
+
+/// Everything a job produced.
+pub struct JobResult {
+    pub job: Job,
+    pub status: Status,
+    pub message: String,
+    pub outcome: Option<Outcome>,
+    pub drift: Option<Drift>,
+    pub wall_time: f64,
+    /// The finer run's verdict and cost, when the sweep checks convergence and the job completed.
+    pub check: Option<(Verdict, Outcome, f64)>,
+}
+
+fn timed(run: &fiber_core::Run) -> Result<(Outcome, f64), String> {
+    let started = Instant::now();
+    let outcome = catch_unwind(AssertUnwindSafe(|| simulate(run, Recording::default()))).map_err(|panic| {
+        let text = panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned());
+        format!("panicked: {}", text.unwrap_or_else(|| "(no message)".into()))
+    })?;
+    Ok((outcome, started.elapsed().as_secs_f64()))
+}
+
+fn failure(outcome: &Outcome) -> Option<String> {
+    match &outcome.stop {
+        Stop::Failed(e) => Some(e.to_string()),
+        _ => None,
+    }
+}
+
+pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
+    let (outcome, wall_time) = match timed(&job.run) {
+        Ok(done) => done,
+        Err(message) => return JobResult { job, status: Status::Failed, message, outcome: None, drift: None, wall_time: 0.0, check: None },
+    };
+    let drift = Some(outcome.drift(&sweep.drift));
+    if let Some(message) = failure(&outcome) {
+        return JobResult { job, status: Status::Failed, message, outcome: Some(outcome), drift, wall_time, check: None };
+    }
+    if !sweep.converge {
+        return JobResult { job, status: Status::Ok, message: String::new(), outcome: Some(outcome), drift, wall_time, check: None };
+    }
+    let finer = converge::refined(&job.run);
+    let (status, message, check) = match timed(&finer) {
+        Err(message) => (Status::Unconverged, format!("the finer run (dt = {}, tol = {:?}) {message}", finer.dt, finer.tol), None),
+        Ok((fine, fine_wall)) => match failure(&fine) {
+            Some(e) => (Status::Unconverged, format!("the finer run failed: {e}"), None),
+            None => {
+                let verdict = sweep.convergence.compare(&sweep.drift, &outcome, &fine);
+                let message = if verdict.converged {
+                    String::new()
+                } else {
+                    format!(
+                        "the finer run moved the answer: {} λxz_last = {:.3}° against {} {:.3}°",
+                        verdict.check_drift.arrow.symbol(),
+                        verdict.check_lambda_last,
+                        drift.map_or("?", |d| d.arrow.symbol()),
+                        outcome.lambda_last()
+                    )
+                };
+                (if verdict.converged { Status::Ok } else { Status::Unconverged }, message, Some((verdict, fine, fine_wall)))
+            }
+        },
+    };
+    JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check }
+}

@@ -1,0 +1,10 @@
+//! fibersweep's runner: sweep files ([`sweep`]) expanded into jobs ([`job`]) run on a rayon pool
+//! ([`run_sweep`]) and streamed into HDF5 ([`store`]); [`table`] prints a results file as Table II;
+//! [`one`] runs a single fiber. The binary `fibersweep` is the command line over these.
+
+pub mod job;
+pub mod one;
+pub mod run_sweep;
+pub mod store;
+pub mod sweep;
+pub mod table;

@@ -1,0 +1,195 @@
+//! `fibersweep run`: jobs on a rayon pool, one writer (this thread) owning the HDF5 file.
+
+use crate::job::{execute, JobResult, Status};
+use crate::store::Writer;
+use crate::sweep::{Job, Sweep};
+use anyhow::{Context, Result};
+use fiber_core::geometry::state_len;
+use fiber_core::model::Model;
+use fiber_core::{Integrator, Run};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The sweep file (TOML; see sweeps/README.md).
+    sweep: PathBuf,
+    /// Results file [default: results/<sweep name>.h5].
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print the grid, the number of jobs and an estimate of the cost; run nothing.
+    #[arg(long)]
+    dry_run: bool,
+    /// No progress bar and no per-job lines.
+    #[arg(long)]
+    quiet: bool,
+}
+
+pub fn run(args: Args) -> Result<ExitCode> {
+    let sweep = Sweep::load(&args.sweep)?;
+    if args.dry_run {
+        print_plan(&sweep, args.threads.unwrap_or_else(rayon::current_num_threads));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let output = args.output.clone().unwrap_or_else(|| {
+        let stem = args.sweep.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+        Path::new("results").join(format!("{stem}.h5"))
+    });
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
+    }
+    let mut writer = Writer::create(&output, &sweep, &args.sweep.display().to_string())?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0)).build()?;
+    let total = sweep.jobs.len();
+    let bar = progress_bar(total as u64, args.quiet);
+    let log_lines = !args.quiet && bar.is_hidden();
+    let running = AtomicUsize::new(0);
+    let abort = AtomicBool::new(false);
+    let (mut failed, mut unconverged) = (0usize, 0usize);
+    let started = Instant::now();
+    let (tx, rx) = mpsc::channel::<JobResult>();
+    let write_error = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            pool.install(|| {
+                sweep.jobs.par_iter().for_each_with(tx, |tx, job: &Job| {
+                    if abort.load(Ordering::Relaxed) {
+                        return;
+                    }
+                    running.fetch_add(1, Ordering::Relaxed);
+                    let result = execute(&sweep, job.clone());
+                    running.fetch_sub(1, Ordering::Relaxed);
+                    // The writer only hangs up after a write error; then `abort` is set.
+                    let _ = tx.send(result);
+                })
+            })
+        });
+        // The writer: every result is on disk before the next one is taken.
+        for result in rx {
+            if let Err(e) = writer.append(&result) {
+                abort.store(true, Ordering::Relaxed);
+                return Some(e);
+            }
+            match result.status {
+                Status::Failed => failed += 1,
+                Status::Unconverged => unconverged += 1,
+                Status::Ok => {}
+            }
+            if log_lines {
+                eprintln!("{}", job_line(&result));
+            }
+            bar.set_message(format!("{} running, {failed} failed, {unconverged} unconverged", running.load(Ordering::Relaxed)));
+            bar.inc(1);
+        }
+        None
+    });
+    bar.finish_and_clear();
+    if let Some(e) = write_error {
+        return Err(e.context("the sweep stopped; every job written before this error is in the file"));
+    }
+    if !args.quiet {
+        eprintln!(
+            "{total} jobs in {:.1} s: {} ok, {unconverged} unconverged, {failed} failed; results in {}",
+            started.elapsed().as_secs_f64(),
+            total - failed - unconverged,
+            output.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template("{bar:40} {pos}/{len} jobs, {msg}, ETA {eta}").unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
+fn job_line(result: &JobResult) -> String {
+    let status = match result.status {
+        Status::Ok => "ok",
+        Status::Failed => "FAILED",
+        Status::Unconverged => "unconverged",
+    };
+    let drift = match (result.status, result.drift) {
+        (Status::Failed, _) | (_, None) => String::new(),
+        (_, Some(d)) => format!(" {} ({:+.3}°/rotation)", d.arrow.symbol(), d.rate),
+    };
+    let why = if result.message.is_empty() { String::new() } else { format!(": {}", result.message) };
+    format!("job {} ({}): {status}{drift}, {:.2} s{why}", result.job.id, result.job.label, result.wall_time)
+}
+
+/// Solves per step of each integrator (ROS2: its two stage solves).
+fn solves_per_step(integrator: Integrator) -> f64 {
+    match integrator {
+        Integrator::Euler => 1.0,
+        Integrator::Heun | Integrator::Ros2 => 2.0,
+        Integrator::Bs32 => 3.0,
+        Integrator::Rk4 => 4.0,
+    }
+}
+
+/// Steps a job will take, roughly: fixed steps exactly over the expected run time; adaptive
+/// explicit steps at their stability bound (ρ ≈ 3.9·k(B)*, BS32 stable to about 2.5/ρ), which is
+/// what measured bs32 runs take for k(B)* ≥ 10.
+fn estimated_steps(run: &Run) -> f64 {
+    let span = run.t_max / 2.0;
+    match (run.integrator, run.tol) {
+        (Integrator::Bs32, Some(_)) => span * (3.9 * run.fiber.max_k_bend() / 2.5).max(1.0 / run.dt),
+        _ => span / run.dt,
+    }
+}
+
+/// Wall time of one solve at this fiber size, measured here.
+fn seconds_per_solve(job: &Job) -> f64 {
+    let run = &job.run;
+    let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
+    let y = fiber_core::run::initial_state(run);
+    let mut rate = vec![0.0; state_len(run.fiber.n_beads)];
+    let repeats = 20;
+    let started = Instant::now();
+    for _ in 0..repeats {
+        model.rates(&y, &mut rate);
+    }
+    started.elapsed().as_secs_f64() / repeats as f64
+}
+
+fn print_plan(sweep: &Sweep, threads: usize) {
+    println!("axes (job ids run over them in this order, the last fastest):");
+    for axis in &sweep.axes {
+        println!("  {} = [{}]", axis.key, axis.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
+    }
+    println!("jobs: {}", sweep.jobs.len());
+    let refine = if sweep.converge { 3.0 } else { 1.0 };
+    let mut per_size: Vec<(usize, f64)> = Vec::new();
+    let mut cpu = 0.0;
+    for job in &sweep.jobs {
+        let n = job.run.fiber.n_beads;
+        let cost = match per_size.iter().find(|(m, _)| *m == n) {
+            Some((_, c)) => *c,
+            None => {
+                let c = seconds_per_solve(job);
+                per_size.push((n, c));
+                c
+            }
+        };
+        cpu += refine * estimated_steps(&job.run) * solves_per_step(job.run.integrator) * cost;
+    }
+    println!(
+        "estimated cost (rough{}): {:.0} CPU-s, about {:.1} min on {threads} threads",
+        if sweep.converge { ", converged outcomes: each job also runs one refinement finer" } else { "" },
+        cpu,
+        cpu / threads as f64 / 60.0
+    );
+}

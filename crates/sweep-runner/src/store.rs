@@ -1,0 +1,306 @@
+//! The results file (HDF5, layout in `results-schema/README.md`). One [`Writer`] owns the file and
+//! appends each job the moment it finishes, then flushes, so a reader sees every finished job.
+//! Text stays out of the compound rows (h5py returns strings inside compounds as bytes): codes are
+//! HDF5 enums, failure messages live in their own string dataset, aligned row for row.
+
+use crate::job::{JobResult, Status};
+use crate::sweep::Sweep;
+use anyhow::{Context, Result};
+use fiber_core::{Arrow, ExcludedVolume, Flow, Integrator};
+use hdf5::types::VarLenUnicode;
+use hdf5::{Dataset, Extent, File, H5Type};
+use std::path::Path;
+
+/// Version of the layout; bump on any change a reader could notice.
+pub const SCHEMA_VERSION: &str = "1.0";
+
+#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum FlowCode {
+    Simple = 0,
+    Parabolic = 1,
+    Quiescent = 2,
+}
+
+#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum IntegratorCode {
+    Euler = 0,
+    Heun = 1,
+    Rk4 = 2,
+    Bs32 = 3,
+    Ros2 = 4,
+}
+
+#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum ExcludedVolumeCode {
+    Gap = 0,
+    Centre = 1,
+}
+
+#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i8)]
+pub enum StatusCode {
+    Ok = 0,
+    Failed = 1,
+    Unconverged = 2,
+}
+
+#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i8)]
+pub enum DriftCode {
+    Down = -1,
+    None = 0,
+    Up = 1,
+}
+
+impl DriftCode {
+    fn of(arrow: Arrow) -> Self {
+        match arrow {
+            Arrow::Up => DriftCode::Up,
+            Arrow::None => DriftCode::None,
+            Arrow::Down => DriftCode::Down,
+        }
+    }
+    pub fn symbol(self) -> &'static str {
+        match self {
+            DriftCode::Up => "↑",
+            DriftCode::None => "×",
+            DriftCode::Down => "↓",
+        }
+    }
+}
+
+/// One row of `/jobs`. Field meanings and units: `results-schema/README.md`.
+#[derive(H5Type, Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+pub struct JobRow {
+    pub job_id: u64,
+    pub n_beads: u32,
+    pub k1: f64,
+    pub k2: f64,
+    pub k_bend: f64,
+    pub k_twist: f64,
+    pub theta_eq: f64,
+    pub phi_eq: f64,
+    pub f0: f64,
+    pub excluded_volume: ExcludedVolumeCode,
+    pub c0: f64,
+    pub flow: FlowCode,
+    pub height: f64,
+    pub periods: f64,
+    pub dt: f64,
+    pub integrator: IntegratorCode,
+    pub tol: f64,
+    pub t_max: f64,
+    pub status: StatusCode,
+    pub drift: DriftCode,
+    pub drift_rate: f64,
+    pub drift_rate_stderr: f64,
+    pub lambda_first: f64,
+    pub lambda_last: f64,
+    pub period_mean_last: f64,
+    pub rotations: u32,
+    pub t_end: f64,
+    pub steps: u64,
+    pub rejected: u64,
+    pub solves: u64,
+    pub wall_time: f64,
+    pub converged: i8,
+    pub check_drift: DriftCode,
+    pub check_lambda_last: f64,
+    pub check_steps: u64,
+    pub check_wall_time: f64,
+    pub crossing_offset: u64,
+    pub crossing_count: u64,
+    pub rotation_offset: u64,
+    pub rotation_count: u64,
+}
+
+/// The per-job series, concatenated; a row's offsets and counts select its part.
+const CROSSING_SERIES: [&str; 2] = ["series/t_cross", "series/lambda_xz"];
+const ROTATION_SERIES: [&str; 2] = ["series/period", "series/spins"];
+
+pub struct Writer {
+    file: File,
+    jobs: Dataset,
+    messages: Dataset,
+    crossing: [Dataset; 2],
+    rotation: [Dataset; 2],
+    rows: usize,
+    crossings: usize,
+    rotations: usize,
+}
+
+fn text(s: &str) -> VarLenUnicode {
+    // Only NUL is rejected; our messages and sweep files never contain one, but never panic.
+    s.replace('\0', " ").parse().unwrap_or_default()
+}
+
+fn attr_text(file: &File, name: &str, value: &str) -> hdf5::Result<()> {
+    file.new_attr::<VarLenUnicode>().create(name)?.write_scalar(&text(value))
+}
+
+fn extendable<T: H5Type>(file: &File, name: &str, chunk: usize) -> hdf5::Result<Dataset> {
+    file.new_dataset::<T>().chunk(chunk).shape(Extent::resizable(0)).create(name)
+}
+
+fn append<T: H5Type>(ds: &Dataset, at: usize, values: &[T]) -> hdf5::Result<()> {
+    if values.is_empty() {
+        return Ok(());
+    }
+    ds.resize(at + values.len())?;
+    ds.write_slice(values, at..at + values.len())
+}
+
+impl Writer {
+    /// Create (or overwrite) the results file of `sweep`.
+    pub fn create(path: &Path, sweep: &Sweep, sweep_file: &str) -> Result<Writer> {
+        let open = || -> hdf5::Result<Writer> {
+            let file = File::create(path)?;
+            attr_text(&file, "schema_version", SCHEMA_VERSION)?;
+            attr_text(&file, "fibersweep_version", env!("CARGO_PKG_VERSION"))?;
+            attr_text(&file, "sweep_file", sweep_file)?;
+            attr_text(&file, "sweep_toml", &sweep.text)?;
+            attr_text(&file, "created", &humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string())?;
+            attr_text(&file, "axes", &sweep.axes.iter().map(|a| a.key).collect::<Vec<_>>().join(","))?;
+            file.new_attr::<u64>().create("job_count")?.write_scalar(&(sweep.jobs.len() as u64))?;
+            file.new_attr::<u8>().create("converge")?.write_scalar(&(sweep.converge as u8))?;
+            file.new_attr::<f64>().create("lambda_tol")?.write_scalar(&sweep.convergence.lambda_tol)?;
+            file.new_attr::<f64>().create("drift_min_rate")?.write_scalar(&sweep.drift.min_rate)?;
+            file.new_attr::<f64>().create("drift_z")?.write_scalar(&sweep.drift.z)?;
+            file.create_group("series")?;
+            let jobs = extendable::<JobRow>(&file, "jobs", 64)?;
+            let messages = extendable::<VarLenUnicode>(&file, "messages", 64)?;
+            let crossing = [extendable::<f64>(&file, CROSSING_SERIES[0], 4096)?, extendable::<f64>(&file, CROSSING_SERIES[1], 4096)?];
+            let rotation = [extendable::<f64>(&file, ROTATION_SERIES[0], 4096)?, extendable::<f64>(&file, ROTATION_SERIES[1], 4096)?];
+            file.flush()?;
+            Ok(Writer { file, jobs, messages, crossing, rotation, rows: 0, crossings: 0, rotations: 0 })
+        };
+        open().with_context(|| format!("{}: cannot create the results file", path.display()))
+    }
+
+    /// Append one finished job and flush.
+    pub fn append(&mut self, result: &JobResult) -> Result<()> {
+        let (t_cross, lambda, period, spins) = match &result.outcome {
+            Some(o) => (o.crossings.iter().map(|c| c.t).collect(), o.crossings.iter().map(|c| c.lambda_xz).collect(), o.periods.clone(), o.spins.clone()),
+            None => (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+        };
+        let row = row_of(result, self.crossings, t_cross.len(), self.rotations, period.len());
+        let write = || -> hdf5::Result<()> {
+            append(&self.crossing[0], self.crossings, &t_cross)?;
+            append(&self.crossing[1], self.crossings, &lambda)?;
+            append(&self.rotation[0], self.rotations, &period)?;
+            append(&self.rotation[1], self.rotations, &spins)?;
+            append(&self.messages, self.rows, &[text(&result.message)])?;
+            append(&self.jobs, self.rows, &[row])?;
+            self.file.flush()
+        };
+        write().with_context(|| format!("{}: cannot append job {}", self.file.filename(), result.job.id))?;
+        self.rows += 1;
+        self.crossings += t_cross.len();
+        self.rotations += period.len();
+        Ok(())
+    }
+}
+
+fn row_of(result: &JobResult, crossing_offset: usize, crossing_count: usize, rotation_offset: usize, rotation_count: usize) -> JobRow {
+    let run = &result.job.run;
+    let o = result.outcome.as_ref();
+    let of = |f: fn(&fiber_core::Outcome) -> f64| o.map_or(f64::NAN, f);
+    let stats = o.map(|o| o.stats).unwrap_or_default();
+    let drift = result.drift;
+    let check = result.check.as_ref();
+    JobRow {
+        job_id: result.job.id,
+        n_beads: run.fiber.n_beads as u32,
+        k1: run.fiber.k1,
+        k2: run.fiber.k2,
+        k_bend: run.fiber.k_bend[0],
+        k_twist: run.fiber.k_twist[0],
+        theta_eq: run.fiber.theta_eq[0],
+        phi_eq: run.fiber.phi_eq[0],
+        f0: run.fiber.f0,
+        excluded_volume: match run.fiber.excluded_volume {
+            ExcludedVolume::Gap => ExcludedVolumeCode::Gap,
+            ExcludedVolume::Centre => ExcludedVolumeCode::Centre,
+        },
+        c0: run.c0,
+        flow: match run.flow {
+            Flow::Simple => FlowCode::Simple,
+            Flow::Parabolic => FlowCode::Parabolic,
+            Flow::Quiescent => FlowCode::Quiescent,
+        },
+        height: run.height,
+        periods: run.periods,
+        dt: run.dt,
+        integrator: match run.integrator {
+            Integrator::Euler => IntegratorCode::Euler,
+            Integrator::Heun => IntegratorCode::Heun,
+            Integrator::Rk4 => IntegratorCode::Rk4,
+            Integrator::Bs32 => IntegratorCode::Bs32,
+            Integrator::Ros2 => IntegratorCode::Ros2,
+        },
+        tol: run.tol.unwrap_or(f64::NAN),
+        t_max: run.t_max,
+        status: match result.status {
+            Status::Ok => StatusCode::Ok,
+            Status::Failed => StatusCode::Failed,
+            Status::Unconverged => StatusCode::Unconverged,
+        },
+        drift: drift.map_or(DriftCode::None, |d| DriftCode::of(d.arrow)),
+        drift_rate: drift.map_or(f64::NAN, |d| d.rate),
+        drift_rate_stderr: drift.map_or(f64::NAN, |d| d.rate_stderr),
+        lambda_first: of(|o| o.lambda_first()),
+        lambda_last: of(|o| o.lambda_last()),
+        period_mean_last: of(|o| o.period_mean_last()),
+        rotations: rotation_count as u32,
+        t_end: of(|o| o.t_end),
+        steps: stats.steps,
+        rejected: stats.rejected,
+        solves: stats.solves,
+        wall_time: result.wall_time,
+        converged: match (check, result.status) {
+            (Some((verdict, _, _)), _) => verdict.converged as i8,
+            (None, Status::Unconverged) => 0,
+            (None, _) => -1,
+        },
+        check_drift: check.map_or(DriftCode::None, |(v, _, _)| DriftCode::of(v.check_drift.arrow)),
+        check_lambda_last: check.map_or(f64::NAN, |(v, _, _)| v.check_lambda_last),
+        check_steps: check.map_or(0, |(_, fine, _)| fine.stats.steps),
+        check_wall_time: check.map_or(f64::NAN, |(_, _, wall)| *wall),
+        crossing_offset: crossing_offset as u64,
+        crossing_count: crossing_count as u64,
+        rotation_offset: rotation_offset as u64,
+        rotation_count: rotation_count as u64,
+    }
+}
+
+/// A results file read back: its rows (in the order written) and messages.
+pub struct Results {
+    pub rows: Vec<JobRow>,
+    pub messages: Vec<String>,
+    pub lambda_xz: Vec<f64>,
+    pub axes: Vec<String>,
+}
+
+impl Results {
+    pub fn read(path: &Path) -> Result<Results> {
+        let read = || -> hdf5::Result<Results> {
+            let file = File::open(path)?;
+            let rows = file.dataset("jobs")?.read_raw::<JobRow>()?;
+            let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect();
+            let lambda_xz = file.dataset(CROSSING_SERIES[1])?.read_raw::<f64>()?;
+            let axes: VarLenUnicode = file.attr("axes")?.read_scalar()?;
+            let axes = axes.as_str().split(',').filter(|s| !s.is_empty()).map(str::to_string).collect();
+            Ok(Results { rows, messages, lambda_xz, axes })
+        };
+        read().with_context(|| format!("{}: cannot read as a fibersweep results file", path.display()))
+    }
+
+    /// λxz at the crossings of one row.
+    pub fn lambda_xz_of(&self, row: &JobRow) -> &[f64] {
+        &self.lambda_xz[row.crossing_offset as usize..(row.crossing_offset + row.crossing_count) as usize]
+    }
+}

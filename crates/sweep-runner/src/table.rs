@@ -1,0 +1,229 @@
+//! `fibersweep table`: a results file as Table II (k(B)* across, C0 down, simple shear with
+//! parabolic in parentheses) beside the paper's cells, each agreement marked.
+
+use crate::store::{FlowCode, JobRow, Results, StatusCode};
+use anyhow::{bail, Result};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A results file written by `fibersweep run`.
+    results: PathBuf,
+}
+
+/// The paper's k(B)* columns and Table II cells as `../shared/model.md` recovers them from the
+/// OCR: "simple(parabolic)", a lone arrow where only simple shear is given, "-" where the cell is
+/// blank or not recoverable.
+const PAPER_K_BEND: [f64; 6] = [10.0, 20.0, 30.0, 50.0, 70.0, 100.0];
+const PAPER: [(f64, [&str; 6]); 7] = [
+    (f64::INFINITY, ["×(×)", "×(×)", "×(×)", "×(×)", "×(×)", "×(×)"]),
+    (0.5, ["↑(↑)", "↑(↑)", "↑(↑)", "↑(↑)", "×(↓)", "↓"]),
+    (0.2, ["↑(↑)", "↑(↑)", "↑(↑)", "↑(↑)", "↑(↑)", "↓(↑)"]),
+    (0.1, ["↑(↓)", "↑(↓)", "↑(↓)", "↑(↓)", "↓(×)", "↑"]),
+    (0.06, ["-", "-", "-", "-", "-", "-"]),
+    (0.05, ["↓(↓)", "↓(↓)", "↓(↓)", "↓(↓)", "↓(↓)", "↓"]),
+    (0.01, ["-", "-", "-", "-", "-", "-"]),
+];
+
+/// The paper's arrow for a cell and flow, if it gives one.
+fn paper_arrow(k_bend: f64, c0: f64, flow: FlowCode) -> Option<&'static str> {
+    let col = PAPER_K_BEND.iter().position(|k| *k == k_bend)?;
+    let cell = PAPER.iter().find(|(c, _)| *c == c0)?.1[col];
+    let mut parts = cell.split(['(', ')']).filter(|s| !s.is_empty());
+    let simple = parts.next().filter(|s| *s != "-");
+    match flow {
+        FlowCode::Simple => simple,
+        FlowCode::Parabolic => parts.next(),
+        FlowCode::Quiescent => None,
+    }
+}
+
+/// Our entry for one flow: the arrow if the job is a result, else why not.
+fn our_arrow(row: &JobRow) -> &'static str {
+    match row.status {
+        StatusCode::Ok => row.drift.symbol(),
+        StatusCode::Unconverged => "?",
+        StatusCode::Failed => "!",
+    }
+}
+
+/// Parameter values of a row by sweep key, for naming the table a row belongs to.
+fn param_text(row: &JobRow, key: &str) -> String {
+    match key {
+        "n_beads" => row.n_beads.to_string(),
+        "k1" => row.k1.to_string(),
+        "k2" => row.k2.to_string(),
+        "k_twist" => row.k_twist.to_string(),
+        "theta_eq" => row.theta_eq.to_string(),
+        "phi_eq" => row.phi_eq.to_string(),
+        "f0" => row.f0.to_string(),
+        "excluded_volume" => format!("{:?}", row.excluded_volume).to_lowercase(),
+        "height" => row.height.to_string(),
+        "periods" => row.periods.to_string(),
+        "dt" => row.dt.to_string(),
+        "integrator" => format!("{:?}", row.integrator).to_lowercase(),
+        "tol" => row.tol.to_string(),
+        "t_max" => row.t_max.to_string(),
+        _ => String::new(),
+    }
+}
+
+fn c0_text(c0: f64) -> String {
+    if c0.is_infinite() {
+        "∞".into()
+    } else {
+        c0.to_string()
+    }
+}
+
+#[derive(Default)]
+struct Tally {
+    agree: usize,
+    compared: usize,
+    paper_cells: usize,
+    not_results: usize,
+}
+
+pub fn run(args: Args) -> Result<ExitCode> {
+    let results = Results::read(&args.results)?;
+    if results.rows.is_empty() {
+        bail!("{}: no finished jobs yet", args.results.display());
+    }
+    let others: Vec<&String> = results.axes.iter().filter(|a| !matches!(a.as_str(), "k_bend" | "c0" | "flow")).collect();
+    let mut groups: Vec<String> = Vec::new();
+    for row in &results.rows {
+        let g = group_of(row, &others);
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    for group in &groups {
+        let rows: Vec<&JobRow> = results.rows.iter().filter(|r| group_of(r, &others) == *group).collect();
+        print_group(group, &rows);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn group_of(row: &JobRow, others: &[&String]) -> String {
+    others.iter().map(|k| format!("{k}={}", param_text(row, k))).collect::<Vec<_>>().join(" ")
+}
+
+fn print_group(group: &str, rows: &[&JobRow]) {
+    let mut k_bends: Vec<f64> = rows.iter().map(|r| r.k_bend).collect();
+    k_bends.sort_by(f64::total_cmp);
+    k_bends.dedup();
+    let mut c0s: Vec<f64> = rows.iter().map(|r| r.c0).collect();
+    c0s.sort_by(|a, b| b.total_cmp(a));
+    c0s.dedup();
+    let find = |k: f64, c: f64, flow: FlowCode| rows.iter().find(|r| r.k_bend == k && r.c0 == c && r.flow == flow);
+    let mut tally = [Tally::default(), Tally::default()];
+
+    println!();
+    println!("Table II: drift of λxz (↑ toward larger C, ↓ smaller, × none), simple shear (parabolic)");
+    if !group.is_empty() {
+        println!("{group}");
+    }
+    println!("fibersweep, each arrow marked = (agrees) or ≠ (differs) against the paper's; ? unconverged, ! failed");
+    let width = 14;
+    let header = |title: &str| {
+        let mut s = format!("{title:<10}");
+        for k in &k_bends {
+            s += &format!("{:<width$}", format!("{k}"));
+        }
+        s
+    };
+    println!("{}   | paper", header("C0\\k(B)*"));
+    for &c in &c0s {
+        let mut ours = format!("{:<10}", c0_text(c));
+        let mut paper = String::new();
+        for &k in &k_bends {
+            let mut cell = String::new();
+            let mut paper_cell = String::new();
+            for (i, flow) in [FlowCode::Simple, FlowCode::Parabolic].into_iter().enumerate() {
+                let Some(row) = find(k, c, flow) else { continue };
+                let ours = our_arrow(row);
+                let theirs = paper_arrow(k, c, flow);
+                let mark = match theirs {
+                    Some(p) if row.status == StatusCode::Ok => {
+                        tally[i].paper_cells += 1;
+                        tally[i].compared += 1;
+                        if p == ours {
+                            tally[i].agree += 1;
+                            "="
+                        } else {
+                            "≠"
+                        }
+                    }
+                    Some(_) => {
+                        tally[i].paper_cells += 1;
+                        tally[i].not_results += 1;
+                        ""
+                    }
+                    None => "",
+                };
+                let (open, close) = if flow == FlowCode::Parabolic { ("(", ")") } else { ("", "") };
+                cell += &format!("{open}{ours}{mark}{close}");
+                paper_cell += &format!("{open}{}{close}", theirs.unwrap_or(if flow == FlowCode::Parabolic { "" } else { "-" }));
+            }
+            if paper_cell.chars().all(|ch| "-()".contains(ch)) {
+                paper_cell = "-".into();
+            }
+            ours += &pad(&cell, width);
+            paper += &pad(&paper_cell, 8);
+        }
+        println!("{ours}   | {paper}");
+    }
+    println!("drift rate of λxz, degrees per rotation (± standard error), simple shear / parabolic:");
+    for &c in &c0s {
+        let mut line = format!("{:<10}", c0_text(c));
+        for &k in &k_bends {
+            let rate = |flow| find(k, c, flow).map_or("-".to_string(), |r| format!("{:+.2}", r.drift_rate));
+            line += &pad(&format!("{}/{}", rate(FlowCode::Simple), rate(FlowCode::Parabolic)), width);
+        }
+        println!("{line}");
+    }
+    for (name, t) in ["simple shear", "parabolic"].iter().zip(&tally) {
+        if t.paper_cells > 0 {
+            println!(
+                "{name}: agrees with the paper in {} of the {} cells compared ({} cells the paper fills here; {} not results: unconverged or failed)",
+                t.agree, t.compared, t.paper_cells, t.not_results
+            );
+        }
+    }
+    let disagreements: usize = tally.iter().map(|t| t.compared - t.agree).sum();
+    if disagreements > 0 {
+        println!(
+            "{disagreements} cells differ from the paper. The paper integrated with explicit Euler at a step it does not \
+             state; its step error makes drift of its own (README, \"Table II: converged against the paper\")."
+        );
+    }
+}
+
+/// Pad to a width in characters (arrows are multi-byte).
+fn pad(s: &str, width: usize) -> String {
+    let n = s.chars().count();
+    format!("{s}{}", " ".repeat(width.saturating_sub(n)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_cells_read_as_model_md_gives_them() {
+        assert_eq!(paper_arrow(10.0, 0.1, FlowCode::Simple), Some("↑"));
+        assert_eq!(paper_arrow(10.0, 0.1, FlowCode::Parabolic), Some("↓"));
+        assert_eq!(paper_arrow(70.0, 0.5, FlowCode::Simple), Some("×"));
+        assert_eq!(paper_arrow(100.0, 0.5, FlowCode::Simple), Some("↓"));
+        assert_eq!(paper_arrow(100.0, 0.5, FlowCode::Parabolic), None);
+        assert_eq!(paper_arrow(10.0, 0.06, FlowCode::Simple), None);
+        assert_eq!(paper_arrow(15.0, 0.1, FlowCode::Simple), None);
+        // Every filled cell is an arrow.
+        for (_, cells) in PAPER {
+            for cell in cells {
+                assert!(cell.chars().all(|ch| "↑↓×()-".contains(ch)), "{cell}");
+            }
+        }
+    }
+}

@@ -1,0 +1,62 @@
+"""Load a fibersweep results file.
+
+    from fibersweep_results import load, series, to_xarray
+    jobs = load("results/table2.h5")          # numpy structured array, sorted by job_id
+    t, lam = series("results/table2.h5", jobs[0], "t_cross", "lambda_xz")
+    ds = to_xarray("results/table2.h5")       # needs xarray: dims are the sweep's axes
+"""
+import h5py
+import numpy as np
+
+CROSSING = ("t_cross", "lambda_xz")
+ROTATION = ("period", "spins")
+
+
+def load(path):
+    """All finished jobs, sorted by job_id, as a numpy structured array; messages as a field-free list."""
+    with h5py.File(path, "r") as f:
+        rows = f["jobs"][:]
+    return np.sort(rows, order="job_id")
+
+
+def messages(path):
+    """job_id -> failure or unconverged message, for rows that have one."""
+    with h5py.File(path, "r") as f:
+        ids, msgs = f["jobs"]["job_id"], f["messages"].asstr()[:]
+    return {int(i): m for i, m in zip(ids, msgs) if m}
+
+
+def series(path, row, *names):
+    """One job's series by name (t_cross, lambda_xz: per crossing; period, spins: per rotation)."""
+    out = []
+    with h5py.File(path, "r") as f:
+        for name in names:
+            key = "crossing" if name in CROSSING else "rotation"
+            off, cnt = int(row[f"{key}_offset"]), int(row[f"{key}_count"])
+            out.append(f["series/" + name][off:off + cnt])
+    return out[0] if len(out) == 1 else out
+
+
+def axes(path):
+    with h5py.File(path, "r") as f:
+        return [a for a in f.attrs["axes"].split(",") if a]
+
+
+def to_xarray(path):
+    """The scalar outcomes as an xarray Dataset whose dimensions are the sweep's axes."""
+    import xarray as xr
+
+    rows = load(path)
+    dims = axes(path)
+    coords = {d: np.unique(rows[d]) for d in dims}
+    shape = tuple(len(coords[d]) for d in dims)
+    index = tuple(np.searchsorted(coords[d], rows[d]) for d in dims)
+    data = {}
+    for name in rows.dtype.names:
+        if name in dims or name.endswith(("_offset", "_count")):
+            continue
+        kind = rows.dtype[name].kind
+        arr = np.full(shape, np.nan) if kind == "f" else np.full(shape, -1, dtype=np.int64)
+        arr[index] = rows[name]
+        data[name] = (dims, arr)
+    return xr.Dataset(data, coords=coords)

@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""Check a fibersweep results file against results-schema/schema.json.
+
+    python3 scripts/validate_results.py results/table2.h5 [--complete]
+
+Checks the root attributes, the compound /jobs row type (names, order, dtypes, enum codes), the
+string and series datasets, that offsets and counts tile the series exactly, and the ranges of the
+codes. With --complete, also that every job of the sweep has a row. Exit status 0 when valid.
+"""
+import argparse
+import json
+import math
+import pathlib
+import sys
+
+import h5py
+import numpy as np
+
+SCHEMA = pathlib.Path(__file__).resolve().parent.parent / "results-schema" / "schema.json"
+
+
+def validate(path, complete=False):
+    schema = json.loads(SCHEMA.read_text())
+    problems = []
+
+    def need(ok, what):
+        if not ok:
+            problems.append(what)
+
+    with h5py.File(path, "r") as f:
+        for name, spec in schema["root_attributes"].items():
+            if name not in f.attrs:
+                problems.append(f"root attribute {name!r} missing")
+                continue
+            v = f.attrs[name]
+            kind = {"str": lambda v: isinstance(v, str),
+                    "uint": lambda v: isinstance(v, np.unsignedinteger),
+                    "float": lambda v: isinstance(v, np.floating)}[spec["type"]]
+            need(kind(v), f"root attribute {name!r}: expected {spec['type']}, found {type(v).__name__}")
+        need(f.attrs.get("schema_version") == schema["schema_version"],
+             f"schema_version {f.attrs.get('schema_version')!r}, this validator knows {schema['schema_version']!r}")
+
+        jobs = f["jobs"]
+        fields = schema["jobs"]["fields"]
+        names = [fld["name"] for fld in fields]
+        need(list(jobs.dtype.names) == names, f"/jobs fields {jobs.dtype.names} differ from the schema's {names}")
+        for fld in fields:
+            if fld["name"] not in jobs.dtype.names:
+                continue
+            dt = jobs.dtype[fld["name"]]
+            need(dt.str.lstrip("<>|=") == fld["dtype"], f"/jobs.{fld['name']}: dtype {dt.str}, schema says {fld['dtype']}")
+            if "enum" in fld:
+                mapping = h5py.check_enum_dtype(dt)
+                need(mapping == schema["enums"][fld["enum"]], f"/jobs.{fld['name']}: enum {mapping}, schema says {schema['enums'][fld['enum']]}")
+        rows = jobs[:]
+        n = len(rows)
+        messages = f["messages"].asstr()[:]
+        need(len(messages) == n, f"/messages has {len(messages)} entries for {n} rows")
+        job_count = int(f.attrs["job_count"])
+        ids = rows["job_id"]
+        need(len(set(ids.tolist())) == n, "job_id repeats")
+        need(bool(np.all(ids < job_count)), "job_id beyond job_count")
+        if complete:
+            need(n == job_count, f"{n} rows of {job_count} jobs")
+
+        for key, index in (("crossing", ("series/t_cross", "series/lambda_xz")), ("rotation", ("series/period", "series/spins"))):
+            off, cnt = rows[f"{key}_offset"].astype(np.int64), rows[f"{key}_count"].astype(np.int64)
+            order = np.argsort(off, kind="stable")
+            ends = np.cumsum(cnt[order])
+            starts = np.concatenate([[0], ends[:-1]])
+            need(bool(np.all(off[order] == starts)), f"{key} offsets do not tile the series")
+            total = int(ends[-1]) if n else 0
+            for name in index:
+                need(f[name].dtype == np.float64, f"/{name}: dtype {f[name].dtype}")
+                need(len(f[name]) == total, f"/{name} has {len(f[name])} values, the rows count {total}")
+        need(bool(np.all(rows["rotation_count"] == rows["rotations"])), "rotation_count differs from rotations")
+        has = rows["crossing_count"] > 0
+        need(bool(np.all(rows["rotation_count"][has] == (rows["crossing_count"][has] - 1) // 2)), "rotations do not match crossings")
+        lam = f["series/lambda_xz"][:]
+        need(bool(np.all((lam >= 0) & (lam <= 90))), "lambda_xz outside [0, 90] degrees")
+        need(set(rows["converged"].tolist()) <= {-1, 0, 1}, "converged code outside -1, 0, 1")
+        ok = rows["status"] == schema["enums"]["status"]["Ok"]
+        need(bool(np.all(np.isfinite(rows["lambda_first"][ok]))), "an ok row without lambda_first")
+        failed = rows["status"] == schema["enums"]["status"]["Failed"]
+        need(all(messages[i] for i in np.flatnonzero(failed)), "a failed row without a message")
+        need(not any(messages[i] for i in np.flatnonzero(ok)), "an ok row with a message")
+
+    readme = (SCHEMA.parent / "README.md").read_text()
+    for fld in fields:
+        need(f"`{fld['name']}`" in readme, f"field {fld['name']!r} is not described in results-schema/README.md")
+    return problems
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("results")
+    p.add_argument("--complete", action="store_true", help="every job of the sweep must have a row")
+    a = p.parse_args()
+    problems = validate(a.results, a.complete)
+    for pr in problems:
+        print(f"{a.results}: {pr}", file=sys.stderr)
+    if not problems:
+        print(f"{a.results}: valid (schema {json.loads(SCHEMA.read_text())['schema_version']})")
+    sys.exit(1 if problems else 0)
+
+
+if __name__ == "__main__":
+    main()
