@@ -12,24 +12,29 @@ pub struct Args {
     results: PathBuf,
 }
 
-/// The paper's k(B)* columns and Table II cells as `../shared/model.md` recovers them from the
-/// OCR: "simple(parabolic)", a lone arrow where only simple shear is given, "-" where the cell is
-/// blank or not recoverable.
-const PAPER_K_BEND: [f64; 6] = [10.0, 20.0, 30.0, 50.0, 70.0, 100.0];
-const PAPER: [(f64, [&str; 6]); 7] = [
-    (f64::INFINITY, ["×(×)", "×(×)", "×(×)", "×(×)", "×(×)", "×(×)"]),
-    (0.5, ["↑(↑)", "↑(↑)", "↑(↑)", "↑(↑)", "×(↓)", "↓"]),
-    (0.2, ["↑(↑)", "↑(↑)", "↑(↑)", "↑(↑)", "↑(↑)", "↓(↑)"]),
-    (0.1, ["↑(↓)", "↑(↓)", "↑(↓)", "↑(↓)", "↓(×)", "↑"]),
-    (0.06, ["-", "-", "-", "-", "-", "-"]),
-    (0.05, ["↓(↓)", "↓(↓)", "↓(↓)", "↓(↓)", "↓(↓)", "↓"]),
-    (0.01, ["-", "-", "-", "-", "-", "-"]),
-];
+/// The paper's Table II, from the one copy of it in `docs/paper-table2.toml`.
+#[derive(serde::Deserialize)]
+struct PaperTable {
+    k_bend: Vec<f64>,
+    row: Vec<PaperRow>,
+}
+
+#[derive(serde::Deserialize)]
+struct PaperRow {
+    c0: f64,
+    cells: Vec<String>,
+}
+
+fn paper() -> &'static PaperTable {
+    static PAPER: std::sync::OnceLock<PaperTable> = std::sync::OnceLock::new();
+    PAPER.get_or_init(|| toml::from_str(include_str!("../../../docs/paper-table2.toml")).expect("docs/paper-table2.toml is checked by a unit test"))
+}
 
 /// The paper's arrow for a cell and flow, if it gives one.
 fn paper_arrow(k_bend: f64, c0: f64, flow: FlowCode) -> Option<&'static str> {
-    let col = PAPER_K_BEND.iter().position(|k| *k == k_bend)?;
-    let cell = PAPER.iter().find(|(c, _)| *c == c0)?.1[col];
+    let table = paper();
+    let col = table.k_bend.iter().position(|k| *k == k_bend)?;
+    let cell = table.row.iter().find(|r| r.c0 == c0)?.cells.get(col)?;
     let mut parts = cell.split(['(', ')']).filter(|s| !s.is_empty());
     let simple = parts.next().filter(|s| *s != "-");
     match flow {
@@ -219,9 +224,10 @@ mod tests {
         assert_eq!(paper_arrow(100.0, 0.5, FlowCode::Parabolic), None);
         assert_eq!(paper_arrow(10.0, 0.06, FlowCode::Simple), None);
         assert_eq!(paper_arrow(15.0, 0.1, FlowCode::Simple), None);
-        // Every filled cell is an arrow.
-        for (_, cells) in PAPER {
-            for cell in cells {
+        // Every row is complete and every filled cell is an arrow.
+        for row in &paper().row {
+            assert_eq!(row.cells.len(), paper().k_bend.len());
+            for cell in &row.cells {
                 assert!(cell.chars().all(|ch| "↑↓×()-".contains(ch)), "{cell}");
             }
         }

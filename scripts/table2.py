@@ -1,0 +1,87 @@
+#!/usr/bin/env python3
+"""Table II from a results file, in Python: the drift arrows (simple shear, parabolic in
+parentheses) beside the paper's cells, with the count of agreements.
+
+    python3 scripts/table2.py results/table2.h5
+
+The same grid as `fibersweep table`, from the file alone (h5py); the paper's cells come from
+docs/paper-table2.toml. Extra axes (dt, integrator, ...) give one table per combination.
+"""
+import argparse
+import pathlib
+import tomllib
+
+import numpy as np
+
+from fibersweep_results import axes, load
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+ARROW = {1: "↑", 0: "×", -1: "↓"}
+SIMPLE, PARABOLIC = 0, 1
+OK, FAILED, UNCONVERGED = 0, 1, 2
+
+
+def paper_cells():
+    table = tomllib.loads((ROOT / "docs" / "paper-table2.toml").read_text())
+    cells = {}
+    for row in table["row"]:
+        for k, cell in zip(table["k_bend"], row["cells"]):
+            parts = [p for p in cell.replace(")", "").split("(") if p]
+            if parts and parts[0] != "-":
+                cells[(float(k), row["c0"], SIMPLE)] = parts[0]
+            if len(parts) > 1:
+                cells[(float(k), row["c0"], PARABOLIC)] = parts[1]
+    return cells
+
+
+def ours(row):
+    return {OK: ARROW[int(row["drift"])], UNCONVERGED: "?", FAILED: "!"}[int(row["status"])]
+
+
+def print_table(rows, paper):
+    ks = sorted(set(rows["k_bend"].tolist()))
+    c0s = sorted(set(rows["c0"].tolist()), reverse=True)
+    agree = {SIMPLE: [0, 0], PARABOLIC: [0, 0]}
+    print(f"{'C0':<8}" + "".join(f"{k:<16g}" for k in ks))
+    for c in c0s:
+        line = f"{'∞' if np.isinf(c) else f'{c:g}':<8}"
+        for k in ks:
+            cell = ""
+            for flow in (SIMPLE, PARABOLIC):
+                hit = rows[(rows["k_bend"] == k) & (rows["c0"] == c) & (rows["flow"] == flow)]
+                if not len(hit):
+                    continue
+                mine, theirs = ours(hit[0]), paper.get((k, c, flow))
+                mark = ""
+                if theirs is not None and hit[0]["status"] == OK:
+                    agree[flow][1] += 1
+                    agree[flow][0] += mine == theirs
+                    mark = "=" if mine == theirs else "≠"
+                text = f"{mine}{mark}/{theirs or '-'}"
+                cell += f"({text})" if flow == PARABOLIC else text
+            line += f"{cell:<16}"
+        print(line)
+    for flow, name in ((SIMPLE, "simple shear"), (PARABOLIC, "parabolic")):
+        if agree[flow][1]:
+            print(f"{name}: {agree[flow][0]} of {agree[flow][1]} compared cells agree with the paper")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("results")
+    a = p.parse_args()
+    rows, paper = load(a.results), paper_cells()
+    others = [x for x in axes(a.results) if x not in ("k_bend", "c0", "flow")]
+    print("cells: ours=/≠ against the paper's, then the paper's; ? unconverged, ! failed")
+    groups = sorted(set(tuple(r[x].item() for x in others) for r in rows)) if others else [()]
+    for g in groups:
+        sel = np.ones(len(rows), bool)
+        for x, v in zip(others, g):
+            sel &= rows[x] == v
+        if others:
+            print("\n" + " ".join(f"{x}={v}" for x, v in zip(others, g)))
+        print_table(rows[sel], paper)
+
+
+if __name__ == "__main__":
+    main()
