@@ -12,8 +12,8 @@ pub enum Error {
     /// [`crate::integrate::MAX_JOINT_ROTATION_PER_STEP`] in one step (then `growth` is NaN).
     /// The fastest elastic mode of a straight N = 15 chain decays at ρ ≈ 3.7·k(B)*.
     #[error(
-        "step {step} at t = {t:.6}: unstable, joint {joint} rates oscillate growing {growth:.3}× per step \
-         (turning {rotation:.2e} rad per step); dt = {dt} is above the stability limit of this integrator for this stiffness"
+        "step {step} at t = {t:.6}: unstable, {}; dt = {dt} is above the stability limit of this integrator for this stiffness",
+        unstable_symptom(*.joint, *.rotation, *.growth)
     )]
     Unstable { step: u64, t: f64, joint: usize, rotation: f64, growth: f64, dt: f64 },
 
@@ -24,6 +24,14 @@ pub enum Error {
     /// The state or the solution of the angular-velocity system is not finite.
     #[error("step {step} at t = {t:.6}: {what} is not finite")]
     NonFinite { step: u64, t: f64, what: &'static str },
+}
+
+fn unstable_symptom(joint: usize, rotation: f64, growth: f64) -> String {
+    if growth.is_nan() {
+        format!("joint {joint} turned {rotation:.2e} rad in one step")
+    } else {
+        format!("joint {joint} rates oscillate growing {growth:.3}× per step (turning {rotation:.2e} rad per step)")
+    }
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

@@ -23,6 +23,11 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Piped into `head`, end quietly like any Unix tool instead of panicking on a closed stdout.
+    #[cfg(unix)]
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::One(args) => one::run(args),

@@ -64,6 +64,8 @@ impl std::fmt::Display for Value {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Value::Count(n) => write!(f, "{n}"),
+            // Tolerances and small steps read better as 1e-7 than as 0.0000001.
+            Value::Number(x) if *x != 0.0 && x.is_finite() && x.abs() < 1e-3 => write!(f, "{x:e}"),
             Value::Number(x) => write!(f, "{x}"),
             Value::Choice(s) => f.write_str(s),
         }
