@@ -236,3 +236,31 @@ fn good_and_shipped_sweep_files_pass_a_dry_run() {
     let table2 = fibersweep(&["run", &workspace().join("sweeps/table2.toml").display().to_string(), "--dry-run"]);
     assert!(String::from_utf8_lossy(&table2.stdout).contains("jobs: 84"), "6 k(B)* × 7 C0 × 2 flows");
 }
+
+/// The writer flushes after every job and holds no lock: the file can be read while the sweep
+/// runs, and a sweep killed outright keeps every job it wrote.
+#[test]
+fn finished_jobs_are_readable_during_the_sweep_and_survive_a_kill() {
+    let dir = scratch("kill");
+    let sweep = dir.join("slow.toml");
+    std::fs::write(&sweep, "[fixed]\nn_beads = 15\nk1 = 0.1\nk2 = 0.1\nc0 = 0.5\nperiods = 2\nintegrator = \"bs32\"\n[grid]\nk_bend = [10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]\n").unwrap();
+    let out = dir.join("slow.h5");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
+        .args(["run", &sweep.display().to_string(), "-o", &out.display().to_string(), "--threads", "1", "--quiet"])
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let mut seen = 0;
+    while seen < 2 && started.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        seen = Results::read(&out).map_or(0, |r| r.rows.len());
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(seen >= 2, "no finished job was readable while the sweep ran");
+    let results = Results::read(&out).expect("the killed sweep's file opens");
+    assert!(results.rows.len() >= seen);
+    assert!(results.rows.iter().all(|r| r.status == StatusCode::Ok && r.rotations == 2));
+    let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).output().unwrap();
+    assert!(valid.status.success(), "{}", String::from_utf8_lossy(&valid.stderr));
+}

@@ -158,7 +158,9 @@ impl Writer {
     /// Create (or overwrite) the results file of `sweep`.
     pub fn create(path: &Path, sweep: &Sweep, sweep_file: &str) -> Result<Writer> {
         let open = || -> hdf5::Result<Writer> {
-            let file = File::create(path)?;
+            // Without the writer's lock, h5py and `fibersweep table` can open the file while the
+            // sweep runs (HDF5 ≥ 1.10 otherwise refuses: "unable to lock file"). One writer only.
+            let file = File::with_options().with_fapl(|fapl| fapl.file_locking(false)).create(path)?;
             attr_text(&file, "schema_version", SCHEMA_VERSION)?;
             attr_text(&file, "fibersweep_version", env!("CARGO_PKG_VERSION"))?;
             attr_text(&file, "sweep_file", sweep_file)?;
