@@ -63,7 +63,10 @@ def main():
         w2, j2 = timed_run(sized, tmp / "two.h5", 2)
         print(f"Table II-sized jobs (N = 15, k(B)* = 10, bs32 tol 1e-6, 6 rotations), {a.sized} jobs:")
         print(f"  1 thread {w1:.2f} s, 2 threads {w2:.2f} s: speed-up {w1 / w2:.2f}, parallel efficiency {w1 / (2 * w2):.0%}")
-        print(f"  mean job wall time {j1['wall_time'].mean():.2f} s (1 thread), {j2['wall_time'].mean():.2f} s (2 threads)")
+        print(f"  mean job wall time {j1['wall_time'].mean():.2f} s (1 thread), {j2['wall_time'].mean():.2f} s (2 threads):"
+              f" each job runs {j2['wall_time'].mean() / j1['wall_time'].mean():.2f}x slower when both threads compute")
+        print(f"  threads busy with jobs {j2['wall_time'].sum() / (2 * w2):.0%} of the 2-thread run"
+              " (the rest is load imbalance at the end, start-up and writing)")
 
 
 if __name__ == "__main__":

@@ -8,7 +8,6 @@ use fiber_core::geometry::state_len;
 use fiber_core::model::Model;
 use fiber_core::{Integrator, Run};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -58,19 +57,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let started = Instant::now();
     let (tx, rx) = mpsc::channel::<JobResult>();
     let write_error = std::thread::scope(|scope| {
-        scope.spawn(|| {
-            pool.install(|| {
-                sweep.jobs.par_iter().for_each_with(tx, |tx, job: &Job| {
-                    if abort.load(Ordering::Relaxed) {
-                        return;
-                    }
-                    running.fetch_add(1, Ordering::Relaxed);
-                    let result = execute(&sweep, job.clone());
-                    running.fetch_sub(1, Ordering::Relaxed);
-                    // The writer only hangs up after a write error; then `abort` is set.
-                    let _ = tx.send(result);
-                })
-            })
+        let (abort, running, sweep) = (&abort, &running, &sweep);
+        scope.spawn(move || {
+            // Longest jobs first, each worker taking the next one when it is free: the sweep does
+            // not end with one thread still on a long job the others could have shared.
+            let order = longest_first(&sweep.jobs);
+            let next = AtomicUsize::new(0);
+            pool.broadcast(|_| loop {
+                let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) else { break };
+                if abort.load(Ordering::Relaxed) {
+                    break;
+                }
+                running.fetch_add(1, Ordering::Relaxed);
+                let result = execute(&sweep, sweep.jobs[i].clone());
+                running.fetch_sub(1, Ordering::Relaxed);
+                // The writer only hangs up after a write error; then `abort` is set.
+                let _ = tx.send(result);
+            });
         });
         // The writer: every result is on disk before the next one is taken.
         for result in rx {
@@ -130,6 +133,14 @@ fn job_line(result: &JobResult) -> String {
     format!("job {} ({}): {status}{drift}, {:.2} s{why}", result.job.id, result.job.label, result.wall_time)
 }
 
+/// Job indices, the most expensive first by [`estimated_steps`] × solves per step × N³ (the LU).
+fn longest_first(jobs: &[Job]) -> Vec<usize> {
+    let cost = |job: &Job| estimated_steps(&job.run) * solves_per_step(job.run.integrator) * (job.run.fiber.n_beads as f64).powi(3);
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by(|&a, &b| cost(&jobs[b]).total_cmp(&cost(&jobs[a])));
+    order
+}
+
 /// Solves per step of each integrator (ROS2: its two stage solves).
 fn solves_per_step(integrator: Integrator) -> f64 {
     match integrator {
@@ -140,14 +151,25 @@ fn solves_per_step(integrator: Integrator) -> f64 {
     }
 }
 
-/// Steps a job will take, roughly: fixed steps exactly over the expected run time; adaptive
-/// explicit steps at their stability bound (ρ ≈ 3.9·k(B)*, BS32 stable to about 2.5/ρ), which is
-/// what measured bs32 runs take for k(B)* ≥ 10.
+/// Steps a job will take, roughly: fixed steps exactly over the expected run time (`periods`
+/// rigid periods); adaptive explicit steps at their stability bound (ρ ≈ 3.9·k(B)*, BS32 stable to
+/// about 2.5/ρ), which is what bs32 takes at tol ≤ 1e-6 for k(B)* ≥ 10 (measured: 156 steps per
+/// unit time at k(B)* = 100, 17 at 10); adaptive ROS2 as if at its first step.
 fn estimated_steps(run: &Run) -> f64 {
     let span = run.t_max / 2.0;
     match (run.integrator, run.tol) {
-        (Integrator::Bs32, Some(_)) => span * (3.9 * run.fiber.max_k_bend() / 2.5).max(1.0 / run.dt),
+        (Integrator::Bs32, Some(_)) => span * 3.9 * run.fiber.max_k_bend() / 2.5,
         _ => span / run.dt,
+    }
+}
+
+/// Cost of a converged outcome's finer run relative to the run: half the step doubles it; a tenth
+/// of the tolerance leaves a stability-bound explicit run where it was (measured: the Table II
+/// checks cost 0.99× their runs) and costs a third-order method 10^(1/3) ≈ 2.2× when accuracy binds.
+fn refinement_cost(run: &Run) -> f64 {
+    match run.tol {
+        None => 2.0,
+        Some(_) => 1.0,
     }
 }
 
@@ -171,7 +193,7 @@ fn print_plan(sweep: &Sweep, threads: usize) {
         println!("  {} = [{}]", axis.key, axis.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
     }
     println!("jobs: {}", sweep.jobs.len());
-    let refine = if sweep.converge { 3.0 } else { 1.0 };
+
     let mut per_size: Vec<(usize, f64)> = Vec::new();
     let mut cpu = 0.0;
     for job in &sweep.jobs {
@@ -184,6 +206,7 @@ fn print_plan(sweep: &Sweep, threads: usize) {
                 c
             }
         };
+        let refine = if sweep.converge { 1.0 + refinement_cost(&job.run) } else { 1.0 };
         cpu += refine * estimated_steps(&job.run) * solves_per_step(job.run.integrator) * cost;
     }
     println!(

@@ -169,17 +169,18 @@ fn print_group(group: &str, rows: &[&JobRow]) {
                 };
                 let (open, close) = if flow == FlowCode::Parabolic { ("(", ")") } else { ("", "") };
                 cell += &format!("{open}{ours}{mark}{close}");
-                paper_cell += &format!("{open}{}{close}", theirs.unwrap_or(if flow == FlowCode::Parabolic { "" } else { "-" }));
-            }
-            if paper_cell.chars().all(|ch| "-()".contains(ch)) {
-                paper_cell = "-".into();
+                paper_cell += &match (theirs, flow) {
+                    (Some(p), _) => format!("{open}{p}{close}"),
+                    (None, FlowCode::Parabolic) => String::new(),
+                    (None, _) => "-".into(),
+                };
             }
             ours += &pad(&cell, width);
             paper += &pad(&paper_cell, 8);
         }
         println!("{ours}   | {paper}");
     }
-    println!("drift rate of λxz, degrees per rotation (± standard error), simple shear / parabolic:");
+    println!("drift rate of λxz, degrees per rotation (fitted slope; its standard error is in the file), simple shear / parabolic:");
     for &c in &c0s {
         let mut line = format!("{:<10}", c0_text(c));
         for &k in &k_bends {
