@@ -5,6 +5,7 @@ k(B)*, for the jobs of a results file at one C0 and flow.
     python3 scripts/fig11_12.py results/table2.h5 --c0 0.1 --flow simple -o fig11_12.png
 """
 import argparse
+import sys
 
 import matplotlib
 
@@ -39,7 +40,7 @@ def main():
     left.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(a.output, dpi=120)
-    print(f"wrote {a.output}")
+    print(f"wrote {a.output}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ rigid chain (results-schema-independent: computed here from N, k1, k2).
     python3 scripts/fig4_5.py results/fig4.h5 -o fig4_5.png
 """
 import argparse
+import sys
 
 import matplotlib
 
@@ -60,7 +61,7 @@ def main():
     right.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(a.output, dpi=120)
-    print(f"wrote {a.output}")
+    print(f"wrote {a.output}", file=sys.stderr)
 
 
 if __name__ == "__main__":

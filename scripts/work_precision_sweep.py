@@ -7,6 +7,7 @@ For each k(B)*, the reference is the finest-step RK4 job; every other completed 
 final λxz minus the reference's. Prints a Markdown table and draws a log-log plot, one panel per k(B)*.
 """
 import argparse
+import sys
 
 import matplotlib
 
@@ -46,7 +47,8 @@ def main():
             for adaptive in (False, True):
                 sel = np.isfinite(mine["tol"]) == adaptive
                 if sel.any():
-                    order = np.argsort(mine["wall_time"][sel])
+                    # Connect the points in order of refinement (wall times are noisy).
+                    order = np.argsort(-(mine["tol"] if adaptive else mine["dt"])[sel])
                     ax.loglog(mine["wall_time"][sel][order], np.maximum(err[sel][order], 1e-14), "o--" if adaptive else "o-",
                               label=name + (" (tol)" if adaptive else " (dt)"))
         ax.set(xlabel="wall time (s)", ylabel="|λxz error| after 5 rotations (°)",
@@ -54,7 +56,7 @@ def main():
         ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(a.output, dpi=120)
-    print(f"wrote {a.output}")
+    print(f"wrote {a.output}", file=sys.stderr)
 
 
 if __name__ == "__main__":
