@@ -264,3 +264,22 @@ fn finished_jobs_are_readable_during_the_sweep_and_survive_a_kill() {
     let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).output().unwrap();
     assert!(valid.status.success(), "{}", String::from_utf8_lossy(&valid.stderr));
 }
+
+/// The periods a sweep stores for stiff fibers are the analytic rigid chain's (Figs. 4–5).
+#[test]
+fn stored_periods_of_stiff_fibers_match_the_rigid_chain() {
+    let dir = scratch("rigid");
+    let sweep = dir.join("rigid.toml");
+    std::fs::write(&sweep, "[fixed]\nk_bend = 2500\nc0 = inf\nk1 = 0.1\nperiods = 2\nintegrator = \"ros2\"\ndt = 0.01\n[grid]\nn_beads = [4, 6]\nk2 = [0.0, 0.1]\n").unwrap();
+    let out = dir.join("rigid.h5");
+    let done = run_sweep(&sweep.display().to_string(), &out, &[]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let rows = sorted_rows(&out);
+    assert_eq!(rows.len(), 4);
+    for row in rows {
+        let fiber = fiber_core::FiberSpec::uniform(row.n_beads as usize, row.k1, row.k2, row.k_bend).validate().unwrap();
+        let analytic = fiber_core::rigid::RigidChain::of(&fiber).period();
+        let rel = (row.period_mean_last - analytic) / analytic;
+        assert!(rel.abs() < 1e-4, "N = {}, k2 = {}: T γ̇ = {} against {analytic} ({rel:e})", row.n_beads, row.k2, row.period_mean_last);
+    }
+}

@@ -264,3 +264,35 @@ fn spec_of(point: &[(&'static str, Value)]) -> RunSpec {
     }
     spec
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FIXED: &str = "[fixed]\nn_beads = 4\nk1 = 0.1\nk2 = 0.1\n";
+
+    #[test]
+    fn job_ids_do_not_depend_on_the_order_keys_are_written_in() {
+        let a = Sweep::parse(&format!("{FIXED}[grid]\nk_bend = [10, 20]\nc0 = [inf, 0.5, 0.1]\n"), "a.toml").unwrap();
+        let b = Sweep::parse(&format!("[grid]\nc0 = [inf, 0.5, 0.1]\nk_bend = [10, 20]\n{FIXED}"), "b.toml").unwrap();
+        let labels = |s: &Sweep| s.jobs.iter().map(|j| (j.id, j.label.clone())).collect::<Vec<_>>();
+        assert_eq!(labels(&a), labels(&b));
+        assert_eq!(a.jobs.len(), 6);
+        // Axes sorted by key, the last fastest, values in the file's order.
+        assert_eq!(a.jobs[1].label, "c0=inf k_bend=20");
+        assert_eq!(a.jobs[2].label, "c0=0.5 k_bend=10");
+        assert_eq!(a.jobs[5].run.c0, 0.1);
+        assert_eq!(a.jobs[5].run.fiber.k_bend, vec![20.0; 3]);
+    }
+
+    #[test]
+    fn defaults_fill_what_the_file_leaves_out() {
+        let s = Sweep::parse(&format!("{FIXED}k_bend = 50\nc0 = 0.5\n"), "d.toml").unwrap();
+        assert_eq!(s.jobs.len(), 1);
+        assert!(!s.converge);
+        assert_eq!(s.drift, DriftRule::default());
+        let run = &s.jobs[0].run;
+        assert_eq!((run.flow, run.height, run.periods, run.integrator), (Flow::Simple, 25.0, 10.0, Integrator::Euler));
+        assert_eq!(run.fiber.k_twist, vec![50.0 * 2.0 / 3.0; 3]);
+    }
+}

@@ -198,11 +198,17 @@ fn print_group(group: &str, rows: &[&JobRow]) {
         }
     }
     let disagreements: usize = tally.iter().map(|t| t.compared - t.agree).sum();
-    if disagreements > 0 {
-        println!(
-            "{disagreements} cells differ from the paper. The paper integrated with explicit Euler at a step it does not \
-             state; its step error makes drift of its own (README, \"Table II: converged against the paper\")."
-        );
+    let checked = rows.iter().all(|r| r.converged == 1);
+    match (disagreements, checked) {
+        (0, _) => {}
+        (n, true) => println!(
+            "{n} converged cells differ from the paper. The paper integrated with explicit Euler at a step it does \
+             not state, and its step error makes drift of its own (README, \"Table II: converged against the paper\")."
+        ),
+        (n, false) => println!(
+            "{n} cells differ from the paper. These runs were not all checked for convergence (set `converge = true` \
+             in [sweep]): a difference may be step error, not physics."
+        ),
     }
 }
 
