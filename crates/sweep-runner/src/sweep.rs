@@ -286,6 +286,12 @@ mod tests {
     }
 
     #[test]
+    fn the_integrator_choices_are_fiber_core_s() {
+        let Some((_, Kind::Choice(names))) = lookup("integrator") else { panic!("integrator is a choice") };
+        assert_eq!(names.to_vec(), Integrator::ALL.map(|i| i.name()).to_vec());
+    }
+
+    #[test]
     fn defaults_fill_what_the_file_leaves_out() {
         let s = Sweep::parse(&format!("{FIXED}k_bend = 50\nc0 = 0.5\n"), "d.toml").unwrap();
         assert_eq!(s.jobs.len(), 1);
