@@ -283,3 +283,17 @@ fn stored_periods_of_stiff_fibers_match_the_rigid_chain() {
         assert!(rel.abs() < 1e-4, "N = {}, k2 = {}: T γ̇ = {} against {analytic} ({rel:e})", row.n_beads, row.k2, row.period_mean_last);
     }
 }
+
+#[test]
+fn an_existing_results_file_is_not_overwritten_without_force() {
+    let dir = scratch("force");
+    let out = dir.join("kept.h5");
+    std::fs::write(&out, b"finished jobs").unwrap();
+    let refused = run_sweep(&fixture("good/defaults.toml"), &out, &[]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--force"));
+    assert_eq!(std::fs::read(&out).unwrap(), b"finished jobs");
+    let forced = run_sweep(&fixture("good/defaults.toml"), &out, &["--force"]);
+    assert!(forced.status.success(), "{}", String::from_utf8_lossy(&forced.stderr));
+    assert_eq!(Results::read(&out).unwrap().rows.len(), 1);
+}

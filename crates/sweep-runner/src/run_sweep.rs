@@ -3,7 +3,7 @@
 use crate::job::{execute, JobResult, Status};
 use crate::store::Writer;
 use crate::sweep::{Job, Sweep};
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use fiber_core::geometry::state_len;
 use fiber_core::model::Model;
 use fiber_core::{Integrator, Run};
@@ -31,6 +31,10 @@ pub struct Args {
     /// No progress bar and no per-job lines.
     #[arg(long)]
     quiet: bool,
+    /// Overwrite the results file if it exists (without it, an existing file is an error: it may
+    /// hold the finished jobs of a killed sweep).
+    #[arg(long)]
+    force: bool,
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
@@ -43,6 +47,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         let stem = args.sweep.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
         Path::new("results").join(format!("{stem}.h5"))
     });
+    if output.exists() && !args.force {
+        bail!("{}: the results file exists (it may hold finished jobs): choose another -o, or pass --force to overwrite it", output.display());
+    }
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
     }
