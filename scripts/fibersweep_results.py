@@ -48,6 +48,8 @@ def to_xarray(path):
 
     rows = load(path)
     dims = axes(path)
+    with h5py.File(path, "r") as f:
+        enums = {d: h5py.check_enum_dtype(f["jobs"].dtype[d]) for d in dims}
     coords = {d: np.unique(rows[d]) for d in dims}
     shape = tuple(len(coords[d]) for d in dims)
     index = tuple(np.searchsorted(coords[d], rows[d]) for d in dims)
@@ -59,4 +61,9 @@ def to_xarray(path):
         arr = np.full(shape, np.nan) if kind == "f" else np.full(shape, -1, dtype=np.int64)
         arr[index] = rows[name]
         data[name] = (dims, arr)
+    # Enum axes (flow, integrator) get their names as coordinates.
+    for d, mapping in enums.items():
+        if mapping:
+            names = {v: k.lower() for k, v in mapping.items()}
+            coords[d] = [names[int(v)] for v in coords[d]]
     return xr.Dataset(data, coords=coords)

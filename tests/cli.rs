@@ -140,6 +140,17 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
     // The same sweep read by h5py against the machine-checkable schema.
     let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).arg("--complete").output().expect("python3 runs");
     assert!(valid.status.success(), "{}{}", String::from_utf8_lossy(&valid.stdout), String::from_utf8_lossy(&valid.stderr));
+    // The Python analysis reads it too: the same Table II counts, and a Fig. 11–12 plot.
+    let script = |name: &str, args: &[&str]| {
+        let done = Command::new("python3").arg(workspace().join("scripts").join(name)).args(args).output().expect("python3 runs");
+        assert!(done.status.success(), "{name}: {}", String::from_utf8_lossy(&done.stderr));
+        String::from_utf8(done.stdout).unwrap()
+    };
+    let py_table = script("table2.py", &[&out.display().to_string()]);
+    assert!(py_table.contains("simple shear: 2 of 2 compared cells agree with the paper"), "{py_table}");
+    let png = dir.join("fig11_12.png");
+    script("fig11_12.py", &[&out.display().to_string(), "--c0", "0.3", "-o", &png.display().to_string()]);
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     // And as Table II.
     let table = fibersweep(&["table", &out.display().to_string()]);
     assert!(table.status.success(), "{}", String::from_utf8_lossy(&table.stderr));
