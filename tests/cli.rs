@@ -8,7 +8,8 @@ fn fibersweep(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn one_fiber_json_has_the_documented_fields() {
-    let out = fibersweep(&["one", "--n-beads", "15", "--k1", "0.1", "--k2", "0.1", "--k-bend", "10", "--c0", "0.2", "--flow", "simple", "--periods", "1", "--json"]);
+    let out =
+        fibersweep(&["one", "--n-beads", "15", "--k1", "0.1", "--k2", "0.1", "--k-bend", "10", "--c0", "0.2", "--flow", "simple", "--periods", "1", "--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let lambda: Vec<f64> = v["lambda_xz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
@@ -281,7 +282,11 @@ fn finished_jobs_are_readable_during_the_sweep_and_survive_a_kill() {
 fn stored_periods_of_stiff_fibers_match_the_rigid_chain() {
     let dir = scratch("rigid");
     let sweep = dir.join("rigid.toml");
-    std::fs::write(&sweep, "[fixed]\nk_bend = 2500\nc0 = inf\nk1 = 0.1\nperiods = 2\nintegrator = \"ros2\"\ndt = 0.01\n[grid]\nn_beads = [4, 6]\nk2 = [0.0, 0.1]\n").unwrap();
+    std::fs::write(
+        &sweep,
+        "[fixed]\nk_bend = 2500\nc0 = inf\nk1 = 0.1\nperiods = 2\nintegrator = \"ros2\"\ndt = 0.01\n[grid]\nn_beads = [4, 6]\nk2 = [0.0, 0.1]\n",
+    )
+    .unwrap();
     let out = dir.join("rigid.h5");
     let done = run_sweep(&sweep.display().to_string(), &out, &[]);
     assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));

@@ -16,9 +16,7 @@ const SIZES: [usize; 4] = [5, 15, 30, 60];
 
 /// A bent, rotating fiber after a short run, so Z is not at a special configuration.
 fn warmed_up(n: usize) -> (Model, Vec<f64>) {
-    let run = RunSpec { periods: 0.2, dt: Some(0.002), ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 10.0), Flow::Simple, 0.5) }
-        .validate()
-        .unwrap();
+    let run = RunSpec { periods: 0.2, dt: Some(0.002), ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 10.0), Flow::Simple, 0.5) }.validate().unwrap();
     let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
     let mut y = fiber_core::run::initial_state(&run);
     let mut stepper = Stepper::new(Integrator::Euler, run.dt, None, state_len(n));
@@ -51,8 +49,7 @@ fn bench(c: &mut Criterion) {
         let mut rhs = Mat::<f64>::zeros(dim, 1);
         let (mut p, mut pi) = (vec![0usize; dim], vec![0usize; dim]);
         let mut buf = MemBuffer::new(
-            factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, Default::default())
-                .or(solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq)),
+            factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, Default::default()).or(solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq)),
         );
         group.bench_with_input(BenchmarkId::new("bare_lu", n), &n, |b, _| {
             b.iter(|| {

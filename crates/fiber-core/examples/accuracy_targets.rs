@@ -78,9 +78,7 @@ fn main() {
     println!("| accuracy (°) | k(B)* = 10: fewest steps/rotation | k(B)* = 2500: fewest steps/rotation | ratio |");
     println!("|---|---|---|---|");
     for eps in [1e-2, 1e-3, 1e-4] {
-        let best = |rows: &[(String, f64, f64)]| {
-            rows.iter().filter(|(_, e, _)| *e <= eps).min_by(|a, b| a.2.total_cmp(&b.2)).map(|(s, _, n)| (s.clone(), *n))
-        };
+        let best = |rows: &[(String, f64, f64)]| rows.iter().filter(|(_, e, _)| *e <= eps).min_by(|a, b| a.2.total_cmp(&b.2)).map(|(s, _, n)| (s.clone(), *n));
         match (best(&e10), best(&e2500)) {
             (Some((s10, n10)), Some((s25, n25))) => println!("| {eps:e} | {n10:.0} ({s10}) | {n25:.0} ({s25}) | {:.2} |", n25 / n10),
             _ => println!("| {eps:e} | not reached by the settings tried | | |"),

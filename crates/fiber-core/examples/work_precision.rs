@@ -33,13 +33,7 @@ fn lambda_10(o: &Outcome) -> f64 {
 }
 
 fn run(case: &Case, integrator: Integrator, dt: Option<f64>, tol: Option<f64>) -> (Outcome, f64) {
-    let spec = RunSpec {
-        periods: case.periods,
-        dt,
-        tol,
-        integrator,
-        ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, case.k_bend), Flow::Simple, case.c0)
-    };
+    let spec = RunSpec { periods: case.periods, dt, tol, integrator, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, case.k_bend), Flow::Simple, case.c0) };
     let run = spec.validate().expect("valid study run");
     let start = Instant::now();
     let out = simulate(&run, Recording::default());
@@ -64,7 +58,13 @@ fn main() {
         let rho = 3.7 * case.k_bend;
         let fixed = |limit: f64| -> Vec<f64> {
             let mut dt = 0.02f64.min(0.9 * limit / rho);
-            (0..3).map(|_| { let d = dt; dt /= 2.0; d }).collect()
+            (0..3)
+                .map(|_| {
+                    let d = dt;
+                    dt /= 2.0;
+                    d
+                })
+                .collect()
         };
         let mut settings: Vec<(Integrator, Option<f64>, Option<f64>)> = Vec::new();
         for (method, limit) in [(Integrator::Euler, 2.0), (Integrator::Heun, 2.0), (Integrator::Rk4, 2.785)] {
@@ -84,9 +84,17 @@ fn main() {
             };
             println!(
                 "| {} | {} | {} | {:.2e} | {:.2} | {} | {} | {} |",
-                case.name, method.name(), setting, error, wall, out.stats.steps, out.stats.rejected, out.stats.solves
+                case.name,
+                method.name(),
+                setting,
+                error,
+                wall,
+                out.stats.steps,
+                out.stats.rejected,
+                out.stats.solves
             );
-            writeln!(csv, "{},{},{},{:e},{},{},{},{}", case.name, method.name(), setting, error, wall, out.stats.steps, out.stats.rejected, out.stats.solves).unwrap();
+            writeln!(csv, "{},{},{},{:e},{},{},{},{}", case.name, method.name(), setting, error, wall, out.stats.steps, out.stats.rejected, out.stats.solves)
+                .unwrap();
         }
     }
     eprintln!("wrote {csv_path}");

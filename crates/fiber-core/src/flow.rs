@@ -67,14 +67,10 @@ mod tests {
         assert_eq!(Flow::Parabolic.velocity(wall, h).x, 0.0);
         // Centred finite difference of U_x at y = 0 equals the stated local shear rate.
         let e = 1e-6;
-        let du = (Flow::Parabolic.velocity(Vec3::new(0.0, e, 0.0), h).x
-            - Flow::Parabolic.velocity(Vec3::new(0.0, -e, 0.0), h).x)
-            / (2.0 * e);
+        let du = (Flow::Parabolic.velocity(Vec3::new(0.0, e, 0.0), h).x - Flow::Parabolic.velocity(Vec3::new(0.0, -e, 0.0), h).x) / (2.0 * e);
         assert!((du - 1.0).abs() < 1e-8, "{du}");
         for y in [-10.0, 3.0, 11.0] {
-            let d = (Flow::Parabolic.velocity(Vec3::new(0.0, y + e, 0.0), h).x
-                - Flow::Parabolic.velocity(Vec3::new(0.0, y - e, 0.0), h).x)
-                / (2.0 * e);
+            let d = (Flow::Parabolic.velocity(Vec3::new(0.0, y + e, 0.0), h).x - Flow::Parabolic.velocity(Vec3::new(0.0, y - e, 0.0), h).x) / (2.0 * e);
             assert!((d - Flow::Parabolic.shear_rate(y, h)).abs() < 1e-7);
         }
         // The centreline (s = H) has zero shear.

@@ -81,12 +81,7 @@ pub struct Configuration {
 
 impl Configuration {
     pub fn new(n: usize) -> Self {
-        Configuration {
-            orientation: vec![Quat::IDENTITY; n],
-            axis: vec![Vec3::X; n],
-            position: vec![Vec3::ZERO; n],
-            centre_of_mass: Vec3::ZERO,
-        }
+        Configuration { orientation: vec![Quat::IDENTITY; n], axis: vec![Vec3::X; n], position: vec![Vec3::ZERO; n], centre_of_mass: Vec3::ZERO }
     }
 
     /// Rebuild from the state vector `y` (Eq. 31). Positions are walked hinge to hinge from the

@@ -49,19 +49,14 @@ pub fn joint_angles(q_rel: Quat, e_in: Vec3, e_out: Vec3) -> JointAngles {
 
 /// All joint angles of a configuration. `y` is the state (relative quaternions).
 pub fn angles<'a>(config: &'a Configuration, y: &'a [f64]) -> impl Iterator<Item = JointAngles> + 'a {
-    (1..config.axis.len()).map(move |b| {
-        joint_angles(Quat::from_slice(&y[4 * b..4 * b + 4]), config.axis[b - 1], config.axis[b])
-    })
+    (1..config.axis.len()).map(move |b| joint_angles(Quat::from_slice(&y[4 * b..4 * b + 4]), config.axis[b - 1], config.axis[b]))
 }
 
 /// Elastic energy E in πσ³ηγ̇ (units of k(B)*).
 pub fn elastic_energy(fiber: &Fiber, config: &Configuration, y: &[f64]) -> f64 {
     angles(config, y)
         .enumerate()
-        .map(|(a, ang)| {
-            0.5 * fiber.k_bend[a] * (ang.theta - fiber.theta_eq[a]).powi(2)
-                + 0.5 * fiber.k_twist[a] * (ang.phi - fiber.phi_eq[a]).powi(2)
-        })
+        .map(|(a, ang)| 0.5 * fiber.k_bend[a] * (ang.theta - fiber.theta_eq[a]).powi(2) + 0.5 * fiber.k_twist[a] * (ang.phi - fiber.phi_eq[a]).powi(2))
         .sum()
 }
 
@@ -93,11 +88,7 @@ pub fn add_joint_torques(fiber: &Fiber, config: &Configuration, y: &[f64], torqu
         let phi = 2.0 * q.v.x.atan2(q.w);
         let denom = q.w * q.w + q.v.x * q.v.x;
         let twist = if denom > 1e-300 {
-            let g = Vec3::new(
-                1.0,
-                (q.w * q.v.z + q.v.x * q.v.y) / denom,
-                (q.v.x * q.v.z - q.w * q.v.y) / denom,
-            );
+            let g = Vec3::new(1.0, (q.w * q.v.z + q.v.x * q.v.y) / denom, (q.v.x * q.v.z - q.w * q.v.y) / denom);
             (-fiber.k_twist[a] * (phi - fiber.phi_eq[a])) * config.orientation[inb].rotate(g)
         } else {
             Vec3::ZERO // folded back by π: twist is undefined; excluded volume keeps the chain away

@@ -24,11 +24,7 @@ impl Vec3 {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
     pub fn cross(self, o: Vec3) -> Vec3 {
-        Vec3::new(
-            self.y * o.z - self.z * o.y,
-            self.z * o.x - self.x * o.z,
-            self.x * o.y - self.y * o.x,
-        )
+        Vec3::new(self.y * o.z - self.z * o.y, self.z * o.x - self.x * o.z, self.x * o.y - self.y * o.x)
     }
     pub fn norm(self) -> f64 {
         self.dot(self).sqrt()
@@ -96,10 +92,7 @@ impl Quat {
     }
     /// Hamilton product `self ⊗ o` (apply `o` first, then `self`).
     pub fn mul(self, o: Quat) -> Quat {
-        Quat {
-            w: self.w * o.w - self.v.dot(o.v),
-            v: self.w * o.v + o.w * self.v + self.v.cross(o.v),
-        }
+        Quat { w: self.w * o.w - self.v.dot(o.v), v: self.w * o.v + o.w * self.v + self.v.cross(o.v) }
     }
     pub fn norm(self) -> f64 {
         (self.w * self.w + self.v.dot(self.v)).sqrt()

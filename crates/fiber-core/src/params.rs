@@ -109,17 +109,7 @@ impl FiberSpec {
         check_all("k_twist", &k_twist, |k| k.is_finite() && k >= 0.0, "finite numbers ≥ 0")?;
         check_all("theta_eq", &theta_eq, |t| (0.0..std::f64::consts::PI).contains(&t), "angles in [0, π) radians")?;
         check_all("phi_eq", &phi_eq, |p| p > -std::f64::consts::PI && p <= std::f64::consts::PI, "angles in (−π, π] radians")?;
-        Ok(Fiber {
-            n_beads: n,
-            k1: self.k1,
-            k2: self.k2,
-            k_bend,
-            k_twist,
-            theta_eq,
-            phi_eq,
-            f0: self.f0,
-            excluded_volume: self.excluded_volume,
-        })
+        Ok(Fiber { n_beads: n, k1: self.k1, k2: self.k2, k_bend, k_twist, theta_eq, phi_eq, f0: self.f0, excluded_volume: self.excluded_volume })
     }
 }
 
@@ -218,17 +208,7 @@ pub struct Run {
 
 impl RunSpec {
     pub fn new(fiber: FiberSpec, flow: Flow, c0: f64) -> Self {
-        RunSpec {
-            fiber,
-            flow,
-            height: default_height(),
-            c0,
-            periods: default_periods(),
-            dt: None,
-            integrator: Integrator::default(),
-            tol: None,
-            t_max: None,
-        }
+        RunSpec { fiber, flow, height: default_height(), c0, periods: default_periods(), dt: None, integrator: Integrator::default(), tol: None, t_max: None }
     }
 
     pub fn validate(&self) -> Result<Run> {

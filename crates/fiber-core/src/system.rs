@@ -30,8 +30,8 @@ pub struct DenseLu {
 
 impl DenseLu {
     pub fn new(dim: usize) -> Self {
-        let req = factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, Default::default())
-            .or(solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq));
+        let req =
+            factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, Default::default()).or(solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq));
         DenseLu { dim, a: vec![0.0; dim * dim], perm: vec![0; dim], perm_inv: vec![0; dim], scratch: MemBuffer::new(req) }
     }
 

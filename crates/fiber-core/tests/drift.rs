@@ -16,7 +16,13 @@ fn a_flexible_fiber_at_c0_0_1_drifts_down_and_the_answer_is_converged() {
     let rule = DriftRule::default();
     let drift = outcome.drift(&rule);
     let fall = outcome.lambda_first() - outcome.lambda_last();
-    println!("k(B)* = 10, C0 = 0.1: λxz {:.2}° → {:.2}° in 10 rotations, rate {:.3} ± {:.3}°/rotation", outcome.lambda_first(), outcome.lambda_last(), drift.rate, drift.rate_stderr);
+    println!(
+        "k(B)* = 10, C0 = 0.1: λxz {:.2}° → {:.2}° in 10 rotations, rate {:.3} ± {:.3}°/rotation",
+        outcome.lambda_first(),
+        outcome.lambda_last(),
+        drift.rate,
+        drift.rate_stderr
+    );
     assert_eq!(drift.arrow, Arrow::Down);
     assert!((25.0..45.0).contains(&fall), "λxz fell {fall}°; an independent implementation finds about 30°");
     let finer = simulate(&converge::refined(&run), Recording::default()).into_result().unwrap();

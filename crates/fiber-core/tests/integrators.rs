@@ -23,11 +23,15 @@ fn smooth_end_state(integrator: Integrator, dt: f64) -> Vec<f64> {
 
 /// Orientation error in radians (largest over beads) between two states.
 fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a[..32].chunks_exact(4).zip(b[..32].chunks_exact(4)).map(|(p, q)| {
-        let d = p.iter().zip(q).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
-        let s = p.iter().zip(q).map(|(x, y)| (x + y).powi(2)).sum::<f64>().sqrt();
-        2.0 * d.min(s)
-    }).fold(0.0, f64::max)
+    a[..32]
+        .chunks_exact(4)
+        .zip(b[..32].chunks_exact(4))
+        .map(|(p, q)| {
+            let d = p.iter().zip(q).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
+            let s = p.iter().zip(q).map(|(x, y)| (x + y).powi(2)).sum::<f64>().sqrt();
+            2.0 * d.min(s)
+        })
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -48,7 +52,13 @@ fn adaptive_bs32_meets_its_tolerance_on_the_rigid_period() {
     // k(B)* = 100 keeps the explicit pair's stability-bounded step affordable; the rigid-period
     // reference is a tight ROS2 run of the same fiber (its finite-stiffness period differs from
     // the analytic rigid one by about 10⁻²).
-    let spec = |integrator, tol, dt| RunSpec { periods: 1.0, tol, dt, integrator, ..RunSpec::new(FiberSpec::uniform(10, 0.1, 0.1, 100.0), Flow::Simple, f64::INFINITY) };
+    let spec = |integrator, tol, dt| RunSpec {
+        periods: 1.0,
+        tol,
+        dt,
+        integrator,
+        ..RunSpec::new(FiberSpec::uniform(10, 0.1, 0.1, 100.0), Flow::Simple, f64::INFINITY)
+    };
     let reference = simulate(&spec(Integrator::Rk4, None, Some(5e-4)).validate().unwrap(), Recording::default());
     let t_ref = reference.periods[0];
     for tol in [1e-5, 1e-7] {

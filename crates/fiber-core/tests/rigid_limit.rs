@@ -33,12 +33,7 @@ fn table_one(flow: Flow) -> Vec<f64> {
         let ar_e = equivalent_aspect_ratio_from_period(period);
 
         // Orbit θ(φ) follows Jeffery's Eq. 1 at ar_e.
-        let worst = out
-            .samples
-            .iter()
-            .map(|s| (s.theta - jeffery_theta(c0, ar_e, s.phi)).abs())
-            .fold(0.0, f64::max)
-            .to_degrees();
+        let worst = out.samples.iter().map(|s| (s.theta - jeffery_theta(c0, ar_e, s.phi)).abs()).fold(0.0, f64::max).to_degrees();
         assert!(worst < 0.1, "C0 = {c0}: orbit departs from Jeffery's by {worst}°");
 
         // Table I: simulated / Jeffery for λxz, λyz and spins per period.

@@ -143,8 +143,17 @@ fn finite_or_null(x: f64) -> serde_json::Value {
 fn print_table(run: &fiber_core::Run, outcome: &fiber_core::Outcome, wall: f64) {
     println!(
         "N = {}, k1 = {}, k2 = {}, k(B)* = {}, k(T)* = {}, F0* = {}, C0 = {}, {} flow, H/σ = {}, {} dt = {}",
-        run.fiber.n_beads, run.fiber.k1, run.fiber.k2, run.fiber.k_bend[0], run.fiber.k_twist[0], run.fiber.f0,
-        run.c0, run.flow.name(), run.height, run.integrator.name(), run.dt
+        run.fiber.n_beads,
+        run.fiber.k1,
+        run.fiber.k2,
+        run.fiber.k_bend[0],
+        run.fiber.k_twist[0],
+        run.fiber.f0,
+        run.c0,
+        run.flow.name(),
+        run.height,
+        run.integrator.name(),
+        run.dt
     );
     println!("start: straight in the XZ plane at θ0 = {:.4}° from Z (tan θ0 = C0·ar_e, rigid ar_e = {:.5})", outcome.theta0, outcome.rigid_ar_e);
     println!("{:>9} {:>12} {:>10} {:>10} {:>10}", "crossing", "t", "λxz (°)", "C (Eq. 4)", "T γ̇");
@@ -156,7 +165,13 @@ fn print_table(run: &fiber_core::Run, outcome: &fiber_core::Outcome, wall: f64) 
     }
     println!(
         "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {}, wall time = {:.2} s",
-        outcome.periods.len(), outcome.period_mean(), outcome.t_end, outcome.stats.steps, outcome.stats.rejected, outcome.stats.solves, wall
+        outcome.periods.len(),
+        outcome.period_mean(),
+        outcome.t_end,
+        outcome.stats.steps,
+        outcome.stats.rejected,
+        outcome.stats.solves,
+        wall
     );
     match &outcome.stop {
         Stop::Rotations => {}

@@ -124,7 +124,9 @@ impl Sweep {
         for (key, v) in &section("sweep") {
             match key.as_str() {
                 "converge" => converge = v.as_bool().ok_or_else(|| bad("sweep.converge", format!("expected true or false, found {}", v.type_str())))?,
-                "lambda_tol" => convergence.lambda_tol = positive(v).ok_or_else(|| bad("sweep.lambda_tol", format!("expected a number > 0 (degrees), found {v}")))?,
+                "lambda_tol" => {
+                    convergence.lambda_tol = positive(v).ok_or_else(|| bad("sweep.lambda_tol", format!("expected a number > 0 (degrees), found {v}")))?
+                }
                 _ => return Err(bad(&format!("sweep.{key}"), "unknown key: expected converge or lambda_tol".into())),
             }
         }

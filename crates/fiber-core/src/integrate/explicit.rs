@@ -14,12 +14,7 @@ pub struct Tableau {
 
 const EULER: Tableau = Tableau { a: &[&[]], b: &[1.0], error: None, fsal: false };
 const HEUN: Tableau = Tableau { a: &[&[], &[1.0]], b: &[0.5, 0.5], error: None, fsal: false };
-const RK4: Tableau = Tableau {
-    a: &[&[], &[0.5], &[0.0, 0.5], &[0.0, 0.0, 1.0]],
-    b: &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
-    error: None,
-    fsal: false,
-};
+const RK4: Tableau = Tableau { a: &[&[], &[0.5], &[0.0, 0.5], &[0.0, 0.0, 1.0]], b: &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0], error: None, fsal: false };
 /// Bogacki & Shampine (1989): third-order solution, second-order embedded one b̂ = (7/24, 1/4, 1/3, 1/8).
 const BS32: Tableau = Tableau {
     a: &[&[], &[0.5], &[0.0, 0.75], &[2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0]],
