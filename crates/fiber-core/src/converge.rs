@@ -3,7 +3,7 @@
 //! the final λxz) must not move.
 
 use crate::drift::{Drift, DriftRule};
-use crate::params::Run;
+use crate::setup::Run;
 use crate::run::Outcome;
 use serde::{Deserialize, Serialize};
 

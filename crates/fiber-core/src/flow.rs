@@ -3,20 +3,7 @@
 //! y = −H/2; s = y + H/2 is the distance from it.
 
 use crate::math::Vec3;
-use serde::{Deserialize, Serialize};
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Flow {
-    /// U = (γ̇ s, 0, 0): uniform shear rate γ̇.
-    #[default]
-    Simple,
-    /// U = (γ̇ H [1 − (1 − s/H)²], 0, 0): no slip at the wall, centreline at s = H, local shear rate
-    /// γ̇ (2 − 2s/H), which is γ̇ at y = 0 (model.md's reading of the printed profile, y read as s).
-    Parabolic,
-    /// No flow: for relaxation of a deformed fiber.
-    Quiescent,
-}
+pub use crate::params::Flow;
 
 impl Flow {
     /// Fluid velocity U^∞ at `r`.
@@ -44,15 +31,6 @@ impl Flow {
     /// Ω^∞ = half the vorticity: (0, 0, −γ̇_local/2).
     pub fn half_vorticity(self, r: Vec3, height: f64) -> Vec3 {
         Vec3::new(0.0, 0.0, -0.5 * self.shear_rate(r.y, height))
-    }
-
-    /// The name used in parameter files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Flow::Simple => "simple",
-            Flow::Parabolic => "parabolic",
-            Flow::Quiescent => "quiescent",
-        }
     }
 }
 

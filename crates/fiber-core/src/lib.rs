@@ -29,12 +29,13 @@ pub mod params;
 pub mod resistance;
 pub mod rigid;
 pub mod run;
+pub mod setup;
 pub mod system;
 
 pub use converge::{ConvergenceRule, Verdict};
 pub use drift::{Arrow, Drift, DriftRule};
 pub use error::{Error, Result};
-pub use flow::Flow;
-pub use integrate::{Integrator, StepStats};
-pub use params::{ExcludedVolume, Fiber, FiberSpec, PerJoint, Run, RunSpec};
+pub use integrate::StepStats;
+pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Integrator, PerJoint, RunSpec};
+pub use setup::Run;
 pub use run::{simulate, simulate_from, Outcome, Recording, Stop};

@@ -1,12 +1,299 @@
-//! Parameters of a fiber and of a run, in the paper's units (length σ = bead diameter, time 1/γ̇,
-//! force πσ²ηγ̇). The field names are the project's vocabulary: the same names are the keys of
-//! `fibersweep one` and of sweep files. A `*Spec` is what a user writes; `validate` turns it into
-//! the checked form everything downstream trusts.
+//! The project's vocabulary. Every run parameter is declared once, in [`PARAMS`]: its key, kind,
+//! default, valid range, unit and one line of documentation. Every choice is declared once, as an
+//! enum with its names ([`choice!`]). The options of `fibersweep one`, the keys of sweep files and
+//! their checks, the `/jobs` columns of the results file, its schema and the README's parameter
+//! table are all made from these; a test holds the typed [`FiberSpec`] / [`RunSpec`] (and the
+//! validated [`Fiber`] / [`crate::Run`]) to the same keys.
+//!
+//! Units are the paper's: length σ (bead diameter), time 1/γ̇, force πσ²ηγ̇. This module sits below
+//! the physics and the steppers: it imports nothing of the model. The defaults that need the
+//! physics (`dt`, `t_max`) are resolved in [`crate::setup`].
+//!
+//! Adding a parameter: one entry in [`PARAMS`], the field of the same name in the spec and in the
+//! validated form below, its check in `validate`, and the physics that uses it.
 
 use crate::error::{invalid, Result};
-use crate::flow::Flow;
-use crate::integrate::Integrator;
 use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Declares a choice: an enum whose variants each have one name, used in sweep files, on the
+/// command line and (capitalised) as the HDF5 enum member. A variant's code in the results file is
+/// its position: append new variants at the end.
+macro_rules! choice {
+    ($(#[$meta:meta])* pub enum $name:ident { $($(#[$vmeta:meta])* $variant:ident = $text:literal,)+ }) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+        pub enum $name {
+            $($(#[$vmeta])* #[serde(rename = $text)] $variant,)+
+        }
+        impl $name {
+            pub const ALL: &'static [$name] = &[$($name::$variant,)+];
+            pub const NAMES: &'static [&'static str] = &[$($text,)+];
+            /// The name used in files and on the command line.
+            pub fn name(self) -> &'static str {
+                Self::NAMES[self as usize]
+            }
+            /// The choice of this name.
+            pub fn from_name(name: &str) -> Option<Self> {
+                Self::NAMES.iter().position(|n| *n == name).map(|i| Self::ALL[i])
+            }
+        }
+    };
+}
+
+choice! {
+    /// The imposed flow (Sec. II E); physics in [`crate::flow`].
+    pub enum Flow {
+        /// U = (γ̇ s, 0, 0): uniform shear rate γ̇.
+        Simple = "simple",
+        /// U = (γ̇ H [1 − (1 − s/H)²], 0, 0): no slip at the wall, centreline at s = H, local shear
+        /// rate γ̇ (2 − 2s/H), which is γ̇ at y = 0 (model.md's reading of the printed profile).
+        Parabolic = "parabolic",
+        /// No flow: for relaxation of a deformed fiber.
+        Quiescent = "quiescent",
+    }
+}
+
+choice! {
+    /// The time integrator; the methods are in [`crate::integrate`].
+    pub enum Integrator {
+        /// Explicit (forward) Euler, order 1, as in the paper: one solve per step, stable for
+        /// dt < 2/ρ with ρ ≈ 3.7·k(B)* (N = 15).
+        Euler = "euler",
+        /// Heun's method (explicit trapezoid), order 2, two solves per step; stable for dt < 2/ρ.
+        Heun = "heun",
+        /// Classic Runge–Kutta, order 4, four solves per step; stable for dt < 2.785/ρ.
+        Rk4 = "rk4",
+        /// Bogacki–Shampine 3(2), adaptive with `tol`: three solves per step (first same as last).
+        Bs32 = "bs32",
+        /// ROS2, a second-order, L-stable Rosenbrock-W method: the joints' stiffness is treated
+        /// implicitly (linearised), so the step is not bound by ρ. Two LU factorisations per step.
+        /// Adaptive when `tol` is set (embedded first-order estimate).
+        Ros2 = "ros2",
+    }
+}
+
+choice! {
+    /// How the excluded-volume force of Eq. 19, F0·exp(−10·x), measures the separation x.
+    pub enum ExcludedVolume {
+        /// x = |r_n − r_m| − σ, the surface gap: a real repulsion at contact (F0 at touching beads).
+        Gap = "gap",
+        /// x = |r_n − r_m| as the OCR prints it: about 5·10⁻⁵ F0 at contact, so it excludes nothing.
+        Centre = "centre",
+    }
+}
+
+/// One parameter value as files and the command line give it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Count(usize),
+    Number(f64),
+    Choice(&'static str),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Count(n) => write!(f, "{n}"),
+            // Tolerances and small steps read better as 1e-7 than as 0.0000001.
+            Value::Number(x) if *x != 0.0 && x.is_finite() && x.abs() < 1e-3 => write!(f, "{x:e}"),
+            Value::Number(x) => write!(f, "{x}"),
+            Value::Choice(s) => f.write_str(s),
+        }
+    }
+}
+
+/// What a parameter's values are.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    /// A non-negative integer (HDF5 uint32).
+    Count,
+    /// A number (float64).
+    Number,
+    /// A number per joint: one value in files and on the command line (stored as that value), or a
+    /// list of N − 1 through the library.
+    PerJoint,
+    /// One of these names (an HDF5 enum of uint8, codes in this order).
+    Choice(&'static [&'static str]),
+}
+
+/// A parameter's default.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamDefault {
+    /// Every run must give it.
+    Required,
+    Value(Value),
+    /// Computed from the other parameters, as described.
+    Derived(&'static str),
+}
+
+/// The values a parameter accepts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Range {
+    /// An integer ≥ this.
+    CountFrom(usize),
+    /// A finite number ≥ 0.
+    NonNegative,
+    /// A finite number > 0.
+    Positive,
+    /// A number ≥ 0, or +∞.
+    NonNegativeOrInfinite,
+    /// An angle in [0, π) radians.
+    BendAngle,
+    /// An angle in (−π, π] radians.
+    TwistAngle,
+    /// One of the choice's names.
+    Named,
+}
+
+impl Range {
+    pub fn contains(self, x: f64) -> bool {
+        match self {
+            Range::CountFrom(min) => x >= min as f64,
+            Range::NonNegative => x.is_finite() && x >= 0.0,
+            Range::Positive => x.is_finite() && x > 0.0,
+            Range::NonNegativeOrInfinite => x >= 0.0,
+            Range::BendAngle => (0.0..PI).contains(&x),
+            Range::TwistAngle => x > -PI && x <= PI,
+            Range::Named => true,
+        }
+    }
+
+    /// What is expected, for one value or (`per_joint`) for each of a list.
+    pub fn expected(self, per_joint: bool) -> String {
+        let (one, each) = match self {
+            Range::CountFrom(min) => return format!("an integer ≥ {min}"),
+            Range::NonNegative => ("a finite number ≥ 0", "finite numbers ≥ 0"),
+            Range::Positive => ("a finite number > 0", "finite numbers > 0"),
+            Range::NonNegativeOrInfinite => ("a number ≥ 0, or inf", "numbers ≥ 0, or inf"),
+            Range::BendAngle => ("an angle in [0, π) radians", "angles in [0, π) radians"),
+            Range::TwistAngle => ("an angle in (−π, π] radians", "angles in (−π, π] radians"),
+            Range::Named => ("one of the names", "one of the names"),
+        };
+        (if per_joint { each } else { one }).to_string()
+    }
+}
+
+/// The declaration of one parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// The key in sweep files, `/jobs` and (with `-` for `_`) on the command line.
+    pub key: &'static str,
+    pub kind: Kind,
+    pub default: ParamDefault,
+    pub range: Range,
+    /// Unit in the paper's scales (empty: dimensionless).
+    pub unit: &'static str,
+    /// One line of documentation.
+    pub doc: &'static str,
+}
+
+const fn param(key: &'static str, kind: Kind, default: ParamDefault, range: Range, unit: &'static str, doc: &'static str) -> Param {
+    Param { key, kind, default, range, unit, doc }
+}
+
+use Kind::{Count, Number};
+use ParamDefault::{Derived, Required};
+
+/// A default value.
+const fn is(value: Value) -> ParamDefault {
+    ParamDefault::Value(value)
+}
+
+/// Every run parameter, in the order of the `/jobs` columns (append new ones at the end of their group).
+pub const PARAMS: &[Param] = &[
+    // The fiber.
+    param("n_beads", Count, is(Value::Count(15)), Range::CountFrom(2), "", "Number of beads N."),
+    param("k1", Number, is(Value::Number(0.1)), Range::NonNegative, "σ", "Ball length beyond the sphere surface."),
+    param("k2", Number, is(Value::Number(0.1)), Range::NonNegative, "σ", "Socket length beyond the sphere surface."),
+    param("k_bend", Kind::PerJoint, Required, Range::NonNegative, "", "Bending stiffness k(B)* of each joint; k(B) = EI/(2a) for small deflections."),
+    param("k_twist", Kind::PerJoint, Derived("2/3 of k_bend, as in the paper"), Range::NonNegative, "", "Twisting stiffness k(T)* of each joint."),
+    param("theta_eq", Kind::PerJoint, is(Value::Number(0.0)), Range::BendAngle, "rad", "Equilibrium bend angle θ_eq of each joint (permanent deformation)."),
+    param("phi_eq", Kind::PerJoint, is(Value::Number(0.0)), Range::TwistAngle, "rad", "Equilibrium twist angle φ_eq of each joint."),
+    param("f0", Number, is(Value::Number(1.0)), Range::NonNegative, "", "Excluded-volume strength F0* (0 switches the force off)."),
+    param(
+        "excluded_volume",
+        Kind::Choice(ExcludedVolume::NAMES),
+        is(Value::Choice("gap")),
+        Range::Named,
+        "",
+        "Separation x in F0·exp(−10x): the surface gap, or the centre distance as printed; bonded neighbours never repel.",
+    ),
+    // The flow and the start.
+    param("c0", Number, Required, Range::NonNegativeOrInfinite, "", "Orbit constant C0 of the straight start in the XZ plane (inf: along the flow)."),
+    param("flow", Kind::Choice(Flow::NAMES), is(Value::Choice("simple")), Range::Named, "", "Imposed flow."),
+    param("height", Number, is(Value::Number(25.0)), Range::Positive, "σ", "Channel height H: the wall is at y = −H/2, the fiber starts at y = 0."),
+    // The numerics.
+    param("periods", Number, is(Value::Number(10.0)), Range::Positive, "rotation", "Run length in rotations (two XZ-plane crossings each)."),
+    param(
+        "dt",
+        Number,
+        Derived("fixed explicit steps: 1/(3.9·k_bend), at most 0.01; ros2 and adaptive runs: 0.01"),
+        Range::Positive,
+        "1/γ̇",
+        "Time step (the first step of an adaptive run).",
+    ),
+    param("integrator", Kind::Choice(Integrator::NAMES), is(Value::Choice("euler")), Range::Named, "", "Time integrator (explicit Euler is the paper's)."),
+    param(
+        "tol",
+        Number,
+        Derived("none (fixed steps; NaN in /jobs); 1e-6 for bs32"),
+        Range::Positive,
+        "rad",
+        "Local error tolerance: set, the step adapts (bs32, ros2).",
+    ),
+    param(
+        "t_max",
+        Number,
+        Derived("2 × periods × the rigid-chain period"),
+        Range::Positive,
+        "1/γ̇",
+        "Upper bound on simulated time; ends runs that stop crossing the XZ plane.",
+    ),
+];
+
+/// The declaration of `key`.
+pub fn param_of(key: &str) -> Option<&'static Param> {
+    PARAMS.iter().find(|p| p.key == key)
+}
+
+fn declared(key: &'static str) -> &'static Param {
+    param_of(key).unwrap_or_else(|| panic!("`{key}` is not declared in PARAMS"))
+}
+
+/// The declared default of a parameter with a fixed default value.
+fn default_number(key: &'static str) -> f64 {
+    match &declared(key).default {
+        ParamDefault::Value(Value::Number(x)) => *x,
+        ParamDefault::Value(Value::Count(n)) => *n as f64,
+        other => panic!("`{key}` has no numeric default: {other:?}"),
+    }
+}
+
+fn default_choice<T>(key: &'static str, from_name: fn(&str) -> Option<T>) -> T {
+    match &declared(key).default {
+        ParamDefault::Value(Value::Choice(name)) => from_name(name).unwrap_or_else(|| panic!("`{key}`: default {name} is not a name")),
+        other => panic!("`{key}` has no default choice: {other:?}"),
+    }
+}
+
+/// `x` within the declared range of `key`, or the error that names both.
+pub(crate) fn check(key: &'static str, x: f64) -> Result<f64> {
+    let range = declared(key).range;
+    if range.contains(x) {
+        Ok(x)
+    } else {
+        Err(invalid(key, x, range.expected(false)))
+    }
+}
+
+fn check_all(key: &'static str, values: Vec<f64>) -> Result<Vec<f64>> {
+    let range = declared(key).range;
+    match values.iter().find(|v| !range.contains(**v)) {
+        Some(v) => Err(invalid(key, v, range.expected(true))),
+        None => Ok(values),
+    }
+}
 
 /// A per-joint quantity: one value for every joint, or a list with one entry per joint (N−1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -18,61 +305,32 @@ pub enum PerJoint {
 
 impl PerJoint {
     fn expand(&self, key: &'static str, joints: usize) -> Result<Vec<f64>> {
-        match self {
-            PerJoint::Uniform(v) => Ok(vec![*v; joints]),
-            PerJoint::List(l) if l.len() == joints => Ok(l.clone()),
-            PerJoint::List(l) => Err(invalid(key, format!("a list of {}", l.len()), format!("one value or a list of {joints} (one per joint)"))),
-        }
+        let values = match self {
+            PerJoint::Uniform(v) => vec![*v; joints],
+            PerJoint::List(l) if l.len() == joints => l.clone(),
+            PerJoint::List(l) => return Err(invalid(key, format!("a list of {}", l.len()), format!("one value or a list of {joints} (one per joint)"))),
+        };
+        check_all(key, values)
     }
 }
 
-/// How the excluded-volume force of Eq. 19, F0·exp(−10·x), measures the separation x.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ExcludedVolume {
-    /// x = |r_n − r_m| − σ, the surface gap: a real repulsion at contact (F0 at touching beads).
-    #[default]
-    Gap,
-    /// x = |r_n − r_m| as the OCR prints it: about 5·10⁻⁵ F0 at contact, so it excludes nothing.
-    Centre,
-}
-
-/// The fiber as a user describes it.
+/// The fiber as a user describes it (the keys of [`PARAMS`]' first group).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct FiberSpec {
-    /// Number of beads N (≥ 2).
     pub n_beads: usize,
-    /// Ball length beyond the sphere surface, in σ (k1 ≥ 0).
     pub k1: f64,
-    /// Socket length beyond the sphere surface, in σ (k2 ≥ 0).
     pub k2: f64,
-    /// Bending stiffness k(B)* per joint (≥ 0); k(B) = EI/(2a) for small deflections.
     pub k_bend: PerJoint,
-    /// Twisting stiffness k(T)* per joint (≥ 0). Default: 2/3 of `k_bend`, as in the paper.
-    #[serde(default)]
+    /// None: 2/3 of `k_bend`.
     pub k_twist: Option<PerJoint>,
-    /// Equilibrium bend angle θ_eq per joint, radians in [0, π) (permanent deformation). Default 0.
-    #[serde(default)]
-    pub theta_eq: Option<PerJoint>,
-    /// Equilibrium twist angle φ_eq per joint, radians in (−π, π]. Default 0.
-    #[serde(default)]
-    pub phi_eq: Option<PerJoint>,
-    /// Excluded-volume strength F0* (≥ 0; 0 switches the force off). Default 1, as in the paper.
-    #[serde(default = "default_f0")]
+    pub theta_eq: PerJoint,
+    pub phi_eq: PerJoint,
     pub f0: f64,
-    /// Separation measure of the excluded-volume force. Bonded neighbours never repel each other
-    /// (the joint holds them); all other pairs do. Default `gap`.
-    #[serde(default)]
     pub excluded_volume: ExcludedVolume,
 }
 
-fn default_f0() -> f64 {
-    1.0
-}
-
 impl FiberSpec {
-    /// A fiber with uniform stiffness, k(T)* = 2/3 k(B)*, no permanent deformation, F0* = 1.
+    /// A fiber with uniform stiffness and every other key at its declared default.
     pub fn uniform(n_beads: usize, k1: f64, k2: f64, k_bend: f64) -> Self {
         FiberSpec {
             n_beads,
@@ -80,22 +338,17 @@ impl FiberSpec {
             k2,
             k_bend: PerJoint::Uniform(k_bend),
             k_twist: None,
-            theta_eq: None,
-            phi_eq: None,
-            f0: default_f0(),
-            excluded_volume: ExcludedVolume::Gap,
+            theta_eq: PerJoint::Uniform(default_number("theta_eq")),
+            phi_eq: PerJoint::Uniform(default_number("phi_eq")),
+            f0: default_number("f0"),
+            excluded_volume: default_choice("excluded_volume", ExcludedVolume::from_name),
         }
     }
 
     pub fn validate(&self) -> Result<Fiber> {
         let n = self.n_beads;
-        if n < 2 {
-            return Err(invalid("n_beads", n, "an integer ≥ 2"));
-        }
-        for (key, v) in [("k1", self.k1), ("k2", self.k2), ("f0", self.f0)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(invalid(key, v, "a finite number ≥ 0"));
-            }
+        if !declared("n_beads").range.contains(n as f64) {
+            return Err(invalid("n_beads", n, declared("n_beads").range.expected(false)));
         }
         let joints = n - 1;
         let k_bend = self.k_bend.expand("k_bend", joints)?;
@@ -103,25 +356,22 @@ impl FiberSpec {
             Some(k) => k.expand("k_twist", joints)?,
             None => k_bend.iter().map(|k| k * 2.0 / 3.0).collect(),
         };
-        let theta_eq = self.theta_eq.as_ref().map_or(Ok(vec![0.0; joints]), |t| t.expand("theta_eq", joints))?;
-        let phi_eq = self.phi_eq.as_ref().map_or(Ok(vec![0.0; joints]), |t| t.expand("phi_eq", joints))?;
-        check_all("k_bend", &k_bend, |k| k.is_finite() && k >= 0.0, "finite numbers ≥ 0")?;
-        check_all("k_twist", &k_twist, |k| k.is_finite() && k >= 0.0, "finite numbers ≥ 0")?;
-        check_all("theta_eq", &theta_eq, |t| (0.0..std::f64::consts::PI).contains(&t), "angles in [0, π) radians")?;
-        check_all("phi_eq", &phi_eq, |p| p > -std::f64::consts::PI && p <= std::f64::consts::PI, "angles in (−π, π] radians")?;
-        Ok(Fiber { n_beads: n, k1: self.k1, k2: self.k2, k_bend, k_twist, theta_eq, phi_eq, f0: self.f0, excluded_volume: self.excluded_volume })
-    }
-}
-
-fn check_all(key: &'static str, values: &[f64], ok: impl Fn(f64) -> bool, expected: &str) -> Result<()> {
-    match values.iter().find(|v| !ok(**v)) {
-        Some(v) => Err(invalid(key, v, expected)),
-        None => Ok(()),
+        Ok(Fiber {
+            n_beads: n,
+            k1: check("k1", self.k1)?,
+            k2: check("k2", self.k2)?,
+            k_bend,
+            k_twist,
+            theta_eq: self.theta_eq.expand("theta_eq", joints)?,
+            phi_eq: self.phi_eq.expand("phi_eq", joints)?,
+            f0: check("f0", self.f0)?,
+            excluded_volume: self.excluded_volume,
+        })
     }
 }
 
 /// A validated fiber: per-joint arrays have N−1 entries (joint `a` joins bead `a` to bead `a+1`, 0-based).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Fiber {
     pub n_beads: usize,
     pub k1: f64,
@@ -149,112 +399,73 @@ impl Fiber {
     }
 }
 
-/// One run of one fiber, as a user describes it.
+/// One run of one fiber, as a user describes it: every key of [`PARAMS`]. `None` takes the
+/// derived default; validated by [`RunSpec::validate`] (in [`crate::setup`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct RunSpec {
     #[serde(flatten)]
     pub fiber: FiberSpec,
-    /// Imposed flow. Default `simple`.
-    #[serde(default)]
-    pub flow: Flow,
-    /// Channel height H/σ: the wall is at y = −H/2, the fiber starts at y = 0. Default 25 (Sec. III C).
-    #[serde(default = "default_height")]
-    pub height: f64,
-    /// Orbit constant C0 ≥ 0 of the straight start in the XZ plane (`inf`: along the flow).
     pub c0: f64,
-    /// Run length in rotations (two XZ-plane crossings each). Default 10.
-    #[serde(default = "default_periods")]
+    pub flow: Flow,
+    pub height: f64,
     pub periods: f64,
-    /// Time step in 1/γ̇ (the first step of an adaptive run). Default: for fixed explicit steps
-    /// 1/ρ, with ρ ≈ 3.9·k(B)* the decay rate of the fastest elastic mode, i.e. half explicit
-    /// Euler's stability limit 2/ρ, at most 0.01; for `ros2` and adaptive runs 0.01.
-    #[serde(default)]
     pub dt: Option<f64>,
-    /// Time integrator. Default explicit Euler (the paper's).
-    #[serde(default)]
     pub integrator: Integrator,
-    /// Tolerance of the local error (radians of bead orientation; see
-    /// [`crate::integrate::error_norm`]). Set: the step adapts (`bs32`, `ros2`); `dt` is then
-    /// the first step. Default: none (fixed steps), except 1e-6 for `bs32`.
-    #[serde(default)]
     pub tol: Option<f64>,
-    /// Upper bound on the simulated time, 1/γ̇. Default: 2 × `periods` × the rigid-chain period,
-    /// which ends runs whose end-to-end vector stops crossing the XZ plane (e.g. C0 = 0).
-    #[serde(default)]
     pub t_max: Option<f64>,
 }
 
-fn default_height() -> f64 {
-    25.0
-}
-fn default_periods() -> f64 {
-    10.0
-}
-
-/// A validated run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Run {
-    pub fiber: Fiber,
-    pub flow: Flow,
-    pub height: f64,
-    pub c0: f64,
-    pub periods: f64,
-    pub dt: f64,
-    pub integrator: Integrator,
-    pub tol: Option<f64>,
-    pub t_max: f64,
-}
-
 impl RunSpec {
+    /// A run of `fiber` from orbit constant `c0` in `flow`, every other key at its declared default.
     pub fn new(fiber: FiberSpec, flow: Flow, c0: f64) -> Self {
-        RunSpec { fiber, flow, height: default_height(), c0, periods: default_periods(), dt: None, integrator: Integrator::default(), tol: None, t_max: None }
-    }
-
-    pub fn validate(&self) -> Result<Run> {
-        let fiber = self.fiber.validate()?;
-        if !(self.height.is_finite() && self.height > 0.0) {
-            return Err(invalid("height", self.height, "a finite number > 0"));
+        RunSpec {
+            fiber,
+            c0,
+            flow,
+            height: default_number("height"),
+            periods: default_number("periods"),
+            dt: None,
+            integrator: default_choice("integrator", Integrator::from_name),
+            tol: None,
+            t_max: None,
         }
-        if self.c0.is_nan() || self.c0 < 0.0 {
-            return Err(invalid("c0", self.c0, "a number ≥ 0, or inf"));
-        }
-        if !(self.periods.is_finite() && self.periods > 0.0) {
-            return Err(invalid("periods", self.periods, "a finite number > 0"));
-        }
-        let tol = match self.tol {
-            Some(tol) if !(tol.is_finite() && tol > 0.0) => return Err(invalid("tol", tol, "a finite number > 0")),
-            Some(tol) if !self.integrator.has_error_estimate() => {
-                return Err(invalid("tol", tol, format!("no `tol` with integrator `{}` (only bs32 and ros2 adapt their step)", self.integrator.name())))
-            }
-            Some(tol) => Some(tol),
-            None if self.integrator.needs_tolerance() => Some(1e-6),
-            None => None,
-        };
-        let dt = self.dt.unwrap_or_else(|| default_dt(&fiber, self.integrator, tol));
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(invalid("dt", dt, "a finite number > 0"));
-        }
-        let t_max = match self.t_max {
-            Some(t) => t,
-            None => {
-                let rigid_period = crate::rigid::RigidChain::of(&fiber).period();
-                2.0 * self.periods * rigid_period / self.flow.shear_rate(0.0, self.height)
-            }
-        };
-        if !(t_max.is_finite() && t_max > 0.0) {
-            return Err(invalid("t_max", t_max, "a finite number > 0 (required in a quiescent fluid)"));
-        }
-        Ok(Run { fiber, flow: self.flow, height: self.height, c0: self.c0, periods: self.periods, dt, integrator: self.integrator, tol, t_max })
     }
 }
 
-/// Fixed explicit steps: 1/ρ with ρ ≈ 3.9·k(B)*, half explicit Euler's stability limit, at most
-/// 0.01. ROS2 and adaptive runs: 0.01 (accuracy, not stability, bounds them; adaptive runs start there).
-fn default_dt(fiber: &Fiber, integrator: Integrator, tol: Option<f64>) -> f64 {
-    if tol.is_some() || integrator == Integrator::Ros2 {
-        0.01
-    } else {
-        (1.0 / (3.9 * fiber.max_k_bend())).min(0.01)
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_choice_default_is_one_of_its_names_and_every_range_admits_its_default() {
+        for p in PARAMS {
+            match (&p.kind, &p.default) {
+                (Kind::Choice(names), ParamDefault::Value(Value::Choice(d))) => assert!(names.contains(d), "{}", p.key),
+                (Kind::Choice(_), other) => panic!("{}: a choice needs a default name, has {other:?}", p.key),
+                (_, ParamDefault::Value(Value::Number(x))) => assert!(p.range.contains(*x), "{}", p.key),
+                (Kind::Count, ParamDefault::Value(Value::Count(n))) => assert!(p.range.contains(*n as f64), "{}", p.key),
+                (_, ParamDefault::Value(v)) => panic!("{}: default {v:?} of the wrong kind", p.key),
+                _ => {}
+            }
+        }
+    }
+
+    #[test]
+    fn choice_names_round_trip_and_codes_are_positions() {
+        for (i, f) in Flow::ALL.iter().enumerate() {
+            assert_eq!(Flow::from_name(f.name()), Some(*f));
+            assert_eq!(*f as usize, i);
+        }
+        assert_eq!(Integrator::NAMES, ["euler", "heun", "rk4", "bs32", "ros2"]);
+        assert_eq!(Integrator::from_name("rk45"), None);
+    }
+
+    #[test]
+    fn ranges_say_what_they_expect() {
+        assert_eq!(check("k1", -1.0).unwrap_err().to_string(), "parameter `k1` = -1: expected a finite number ≥ 0");
+        assert!(check("c0", f64::INFINITY).is_ok() && check("c0", f64::NAN).is_err());
+        assert!(check("height", f64::INFINITY).is_err());
+        let bend = PerJoint::List(vec![0.1, PI]).expand("theta_eq", 2).unwrap_err();
+        assert!(bend.to_string().contains("angles in [0, π) radians"), "{bend}");
     }
 }

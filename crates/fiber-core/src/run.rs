@@ -8,7 +8,7 @@ use crate::joints;
 use crate::math::Vec3;
 use crate::model::Model;
 use crate::observe::{Crossing, Observer, Sample};
-use crate::params::Run;
+use crate::setup::Run;
 use crate::rigid::{start_angle, RigidChain};
 use serde::Serialize;
 

@@ -18,8 +18,8 @@ fn joint_torques_are_minus_the_energy_gradient() {
     let mut spec = FiberSpec::uniform(n, 0.1, 0.2, 10.0);
     spec.k_bend = PerJoint::List((0..n - 1).map(|a| 5.0 + a as f64).collect());
     spec.k_twist = Some(PerJoint::Uniform(4.0));
-    spec.theta_eq = Some(PerJoint::List(vec![0.0, 0.3, 0.0, 0.1, 0.5, 0.0]));
-    spec.phi_eq = Some(PerJoint::List(vec![0.0, -0.2, 0.4, 0.0, 0.0, 1.0]));
+    spec.theta_eq = PerJoint::List(vec![0.0, 0.3, 0.0, 0.1, 0.5, 0.0]);
+    spec.phi_eq = PerJoint::List(vec![0.0, -0.2, 0.4, 0.0, 0.0, 1.0]);
     let fiber = spec.validate().unwrap();
     let mut model = Model::new(fiber.clone(), Flow::Quiescent, 25.0);
     for _ in 0..5 {

@@ -8,7 +8,7 @@
 //! errors cancel (halving dt changes T γ̇ by < 1e-9), so what remains is finite stiffness.
 
 use fiber_core::rigid::{equivalent_aspect_ratio_from_period, jeffery_spins_per_period, jeffery_theta, RigidChain};
-use fiber_core::{simulate, FiberSpec, Flow, Outcome, Recording, RunSpec, Stop};
+use fiber_core::{simulate, FiberSpec, Flow, Integrator, Outcome, Recording, RunSpec, Stop};
 
 const DT: f64 = 1.5e-4;
 const C0S: [f64; 5] = [f64::INFINITY, 2.0, 0.5, 0.1, 0.05];
@@ -88,12 +88,25 @@ fn parabolic_flow_period_equals_simple_shear() {
     }
 }
 
+/// The straight start carries a one-time phase lag: the fiber bends within ~1/ρ and its
+/// end-to-end vector's phase shifts once, so the first rotation differs from the chain's period
+/// (−3.2e-4 at N = 15: that shift, not a period error). From the second rotation on, the period is
+/// the closed-form chain's. ROS2 at dt = 0.002: its time-step error is far below 1e-5 here.
 #[test]
-fn rigid_chain_period_is_analytic_for_short_chains() {
-    for n in [4, 10] {
-        let (out, analytic) = stiff(n, f64::INFINITY, Flow::Simple, 1.0, 0);
-        let residual = out.periods[0] / analytic - 1.0;
-        assert!(residual.abs() < 1e-3, "N = {n}: T γ̇ = {} vs {analytic}", out.periods[0]);
+fn periodic_period_is_the_rigid_chain_s() {
+    for n in [10, 15] {
+        let spec = RunSpec { periods: 3.0, dt: Some(0.002), integrator: Integrator::Ros2, ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), Flow::Simple, f64::INFINITY) };
+        let run = spec.validate().unwrap();
+        let analytic = RigidChain::of(&run.fiber).period();
+        let out = simulate(&run, Recording::default());
+        assert_eq!(out.periods.len(), 3, "N = {n}: {:?}", out.stop);
+        for (i, period) in out.periods.iter().enumerate().skip(1) {
+            let residual = period / analytic - 1.0;
+            assert!(residual.abs() < 1e-5, "N = {n}, rotation {}: T γ̇ = {period} vs {analytic} ({residual:e})", i + 1);
+            eprintln!("N = {n}, rotation {}: T γ̇ = {period:.8}, {residual:+.2e} against the rigid chain", i + 1);
+        }
+        // The lag shows in the first rotation only, and is far larger than what follows.
+        eprintln!("N = {n}, rotation 1: {:+.2e} (the start's lag)", out.periods[0] / analytic - 1.0);
     }
 }
 

@@ -11,39 +11,10 @@ pub mod rosenbrock;
 use crate::error::{Error, Result};
 use crate::geometry::renormalize;
 use crate::model::Model;
-use serde::{Deserialize, Serialize};
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Integrator {
-    /// Explicit (forward) Euler, order 1, as in the paper: one solve per step, stable for
-    /// dt < 2/ρ with ρ ≈ 3.7·k(B)* (N = 15).
-    #[default]
-    Euler,
-    /// Heun's method (explicit trapezoid), order 2, two solves per step; stable for dt < 2/ρ.
-    Heun,
-    /// Classic Runge–Kutta, order 4, four solves per step; stable for dt < 2.785/ρ.
-    Rk4,
-    /// Bogacki–Shampine 3(2), adaptive with `tol`: three solves per step (first same as last).
-    Bs32,
-    /// ROS2, a second-order, L-stable Rosenbrock-W method: the joints' stiffness is treated
-    /// implicitly (linearised), so the step is not bound by ρ. Two LU factorisations per step.
-    /// Adaptive when `tol` is set (embedded first-order estimate).
-    Ros2,
-}
+use crate::params::Integrator;
+use serde::Serialize;
 
 impl Integrator {
-    pub const ALL: [Integrator; 5] = [Integrator::Euler, Integrator::Heun, Integrator::Rk4, Integrator::Bs32, Integrator::Ros2];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Integrator::Euler => "euler",
-            Integrator::Heun => "heun",
-            Integrator::Rk4 => "rk4",
-            Integrator::Bs32 => "bs32",
-            Integrator::Ros2 => "ros2",
-        }
-    }
     /// Order of the solution.
     pub fn order(self) -> u32 {
         match self {

@@ -1,0 +1,62 @@
+//! From what a user describes ([`RunSpec`]) to the checked run everything downstream trusts
+//! ([`Run`]): the ranges declared in [`crate::params::PARAMS`], the checks that join two keys, and
+//! the defaults that need the physics (the step from the stiffness, `t_max` from the rigid period).
+
+use crate::error::{invalid, Result};
+use crate::params::{check, Fiber, Flow, Integrator, RunSpec};
+use crate::rigid::RigidChain;
+use serde::Serialize;
+
+/// A validated run: every default resolved (`tol` stays `None` for fixed steps).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Run {
+    #[serde(flatten)]
+    pub fiber: Fiber,
+    pub c0: f64,
+    pub flow: Flow,
+    pub height: f64,
+    pub periods: f64,
+    pub dt: f64,
+    pub integrator: Integrator,
+    pub tol: Option<f64>,
+    pub t_max: f64,
+}
+
+impl RunSpec {
+    pub fn validate(&self) -> Result<Run> {
+        let fiber = self.fiber.validate()?;
+        let height = check("height", self.height)?;
+        let c0 = check("c0", self.c0)?;
+        let periods = check("periods", self.periods)?;
+        let tol = match self.tol {
+            Some(tol) => {
+                check("tol", tol)?;
+                if !self.integrator.has_error_estimate() {
+                    return Err(invalid("tol", tol, format!("no `tol` with integrator `{}` (only bs32 and ros2 adapt their step)", self.integrator.name())));
+                }
+                Some(tol)
+            }
+            None if self.integrator.needs_tolerance() => Some(1e-6),
+            None => None,
+        };
+        let dt = check("dt", self.dt.unwrap_or_else(|| default_dt(&fiber, self.integrator, tol)))?;
+        let t_max = match self.t_max {
+            Some(t) => t,
+            None => 2.0 * periods * RigidChain::of(&fiber).period() / self.flow.shear_rate(0.0, height),
+        };
+        if !(t_max.is_finite() && t_max > 0.0) {
+            return Err(invalid("t_max", t_max, "a finite number > 0 (required in a quiescent fluid)"));
+        }
+        Ok(Run { fiber, c0, flow: self.flow, height, periods, dt, integrator: self.integrator, tol, t_max })
+    }
+}
+
+/// Fixed explicit steps: 1/ρ with ρ ≈ 3.9·k(B)*, half explicit Euler's stability limit, at most
+/// 0.01. ROS2 and adaptive runs: 0.01 (accuracy, not stability, bounds them; adaptive runs start there).
+fn default_dt(fiber: &Fiber, integrator: Integrator, tol: Option<f64>) -> f64 {
+    if tol.is_some() || integrator == Integrator::Ros2 {
+        0.01
+    } else {
+        (1.0 / (3.9 * fiber.max_k_bend())).min(0.01)
+    }
+}
