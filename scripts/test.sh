@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The test command: installs what is missing, then runs every test of the workspace in an
-# optimised build (physics tests take hundreds of thousands of steps).
+# The test command: installs what is missing, checks formatting and lints, then runs every test
+# of the workspace in an optimised build (physics tests take hundreds of thousands of steps).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+cargo fmt --all --check
+cargo clippy --release --workspace --all-targets --quiet -- -D warnings
 cargo test --workspace --release "$@"

@@ -85,9 +85,10 @@ def validate(path, complete=False):
         need(all(messages[i] for i in np.flatnonzero(failed)), "a failed row without a message")
         need(not any(messages[i] for i in np.flatnonzero(ok)), "an ok row with a message")
 
-    readme = (SCHEMA.parent / "README.md").read_text()
+    # Outcome fields are described in results-schema/README.md, parameters in the README's table.
+    readme = (SCHEMA.parent / "README.md").read_text() + (SCHEMA.parent.parent / "README.md").read_text()
     for fld in fields:
-        need(f"`{fld['name']}`" in readme, f"field {fld['name']!r} is not described in results-schema/README.md")
+        need(f"`{fld['name']}`" in readme, f"field {fld['name']!r} is not described in results-schema/README.md or README.md")
     return problems
 
 

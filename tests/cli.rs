@@ -74,8 +74,10 @@ fn a_failed_run_reports_its_step_and_time() {
 
 // ---- sweeps ----
 
+use fiber_core::params::Value;
 use std::path::{Path, PathBuf};
-use sweep_runner::store::{DriftCode, FlowCode, JobRow, Results, StatusCode};
+use sweep_runner::row::JobRow;
+use sweep_runner::store::{DriftCode, JobOutcome, Results, StatusCode};
 
 fn workspace() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().parent().unwrap()
@@ -117,26 +119,26 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
     assert_eq!(results.axes, ["c0", "flow", "k_bend"]);
     let rows = sorted_rows(&out);
     // Job ids are row-major over the sorted axes, the last fastest: c0, flow, k_bend.
-    let expected: Vec<(f64, FlowCode, f64)> = [f64::INFINITY, 0.3]
+    let expected: Vec<(f64, Value, f64)> = [f64::INFINITY, 0.3]
         .iter()
-        .flat_map(|&c| [FlowCode::Simple, FlowCode::Parabolic].into_iter().flat_map(move |f| [10.0, 30.0].map(|k| (c, f, k))))
+        .flat_map(|&c| ["simple", "parabolic"].into_iter().flat_map(move |f| [10.0, 30.0].map(|k| (c, Value::Choice(f), k))))
         .collect();
     for (row, (c0, flow, k)) in rows.iter().zip(expected) {
-        assert_eq!((row.c0, row.flow, row.k_bend), (c0, flow, k), "job {}", row.job_id);
-        assert_eq!(row.status, StatusCode::Ok);
-        assert_eq!(row.converged, 1, "the sweep asks for converged outcomes");
-        assert_eq!(row.rotations, 2);
-        assert_eq!(row.crossing_count, 5, "start + 2 crossings per rotation");
+        assert_eq!((row.number("c0"), row.param("flow").clone(), row.number("k_bend")), (c0, flow, k), "job {}", row.job_id);
+        assert_eq!(row.outcome.status, StatusCode::Ok);
+        assert_eq!(row.outcome.converged, 1, "the sweep asks for converged outcomes");
+        assert_eq!(row.outcome.rotations, 2);
+        assert_eq!(row.outcome.crossing_count, 5, "start + 2 crossings per rotation");
         // The start: tan λxz = C0·ar_e, so 90° for C0 = ∞.
         let lambda = results.lambda_xz_of(row);
-        assert_eq!(lambda[0], row.lambda_first);
-        assert_eq!(*lambda.last().unwrap(), row.lambda_last);
+        assert_eq!(lambda[0], row.outcome.lambda_first);
+        assert_eq!(*lambda.last().unwrap(), row.outcome.lambda_last);
         if c0.is_infinite() {
-            assert!((row.lambda_first - 90.0).abs() < 1e-9);
-            assert_eq!(row.drift, DriftCode::None, "an orbit in the flow-gradient plane cannot rise");
+            assert!((row.outcome.lambda_first - 90.0).abs() < 1e-9);
+            assert_eq!(row.outcome.drift, DriftCode::None, "an orbit in the flow-gradient plane cannot rise");
         }
-        assert!(row.steps > 0 && row.check_steps > row.steps, "the check halves dt");
-        assert!((row.dt - 0.02).abs() < 1e-15 && row.tol.is_nan());
+        assert!(row.outcome.steps > 0 && row.outcome.check_steps > row.outcome.steps, "the check halves dt");
+        assert!((row.number("dt") - 0.02).abs() < 1e-15 && row.number("tol").is_nan());
     }
     // The same sweep read by h5py against the machine-checkable schema.
     let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).arg("--complete").output().expect("python3 runs");
@@ -170,11 +172,19 @@ fn one_and_two_threads_give_bitwise_identical_results() {
     let (a, b) = (sorted_rows(&one), sorted_rows(&two));
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
-        let strip = |r: &JobRow| JobRow { wall_time: 0.0, check_wall_time: 0.0, crossing_offset: 0, rotation_offset: 0, ..*r };
+        let strip = |r: &JobRow| JobRow {
+            outcome: JobOutcome { wall_time: 0.0, check_wall_time: 0.0, crossing_offset: 0, rotation_offset: 0, ..r.outcome },
+            ..r.clone()
+        };
         let (x, y) = (strip(x), strip(y));
         // Compare bit patterns so NaN fields compare too.
         assert_eq!(format!("{x:?}"), format!("{y:?}"));
-        for (p, q) in [(x.lambda_last, y.lambda_last), (x.drift_rate, y.drift_rate), (x.t_end, y.t_end), (x.period_mean_last, y.period_mean_last)] {
+        for (p, q) in [
+            (x.outcome.lambda_last, y.outcome.lambda_last),
+            (x.outcome.drift_rate, y.outcome.drift_rate),
+            (x.outcome.t_end, y.outcome.t_end),
+            (x.outcome.period_mean_last, y.outcome.period_mean_last),
+        ] {
             assert_eq!(p.to_bits(), q.to_bits(), "job {}", x.job_id);
         }
     }
@@ -194,13 +204,13 @@ fn a_failing_job_is_recorded_and_the_sweep_goes_on() {
     let results = Results::read(&out).unwrap();
     assert_eq!(results.rows.len(), 3);
     for (row, message) in results.rows.iter().zip(&results.messages) {
-        if row.k_bend == 1000.0 {
-            assert_eq!(row.status, StatusCode::Failed);
+        if row.number("k_bend") == 1000.0 {
+            assert_eq!(row.outcome.status, StatusCode::Failed);
             assert!(message.contains("unstable") && message.contains("dt = 0.02"), "{message}");
         } else {
-            assert_eq!(row.status, StatusCode::Ok, "{message}");
+            assert_eq!(row.outcome.status, StatusCode::Ok, "{message}");
             assert!(message.is_empty());
-            assert_eq!(row.rotations, 1);
+            assert_eq!(row.outcome.rotations, 1);
         }
     }
 }
@@ -272,7 +282,7 @@ fn finished_jobs_are_readable_during_the_sweep_and_survive_a_kill() {
     assert!(seen >= 2, "no finished job was readable while the sweep ran");
     let results = Results::read(&out).expect("the killed sweep's file opens");
     assert!(results.rows.len() >= seen);
-    assert!(results.rows.iter().all(|r| r.status == StatusCode::Ok && r.rotations == 2));
+    assert!(results.rows.iter().all(|r| r.outcome.status == StatusCode::Ok && r.outcome.rotations == 2));
     let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).output().unwrap();
     assert!(valid.status.success(), "{}", String::from_utf8_lossy(&valid.stderr));
 }
@@ -293,10 +303,17 @@ fn stored_periods_of_stiff_fibers_match_the_rigid_chain() {
     let rows = sorted_rows(&out);
     assert_eq!(rows.len(), 4);
     for row in rows {
-        let fiber = fiber_core::FiberSpec::uniform(row.n_beads as usize, row.k1, row.k2, row.k_bend).validate().unwrap();
+        let fiber =
+            fiber_core::FiberSpec::uniform(row.number("n_beads") as usize, row.number("k1"), row.number("k2"), row.number("k_bend")).validate().unwrap();
         let analytic = fiber_core::rigid::RigidChain::of(&fiber).period();
-        let rel = (row.period_mean_last - analytic) / analytic;
-        assert!(rel.abs() < 1e-4, "N = {}, k2 = {}: T γ̇ = {} against {analytic} ({rel:e})", row.n_beads, row.k2, row.period_mean_last);
+        let rel = (row.outcome.period_mean_last - analytic) / analytic;
+        assert!(
+            rel.abs() < 1e-4,
+            "N = {}, k2 = {}: T γ̇ = {} against {analytic} ({rel:e})",
+            row.number("n_beads"),
+            row.number("k2"),
+            row.outcome.period_mean_last
+        );
     }
 }
 
@@ -312,4 +329,56 @@ fn an_existing_results_file_is_not_overwritten_without_force() {
     let forced = run_sweep(&fixture("good/defaults.toml"), &out, &["--force"]);
     assert!(forced.status.success(), "{}", String::from_utf8_lossy(&forced.stderr));
     assert_eq!(Results::read(&out).unwrap().rows.len(), 1);
+}
+
+/// `fibersweep one --job SWEEP ID` reruns one job of a sweep exactly, and `--sweep-point` runs the
+/// same point from a file: the series in the results file, bit for bit.
+#[test]
+fn one_job_of_a_sweep_reruns_exactly() {
+    let dir = scratch("rerun");
+    let out = dir.join("tiny.h5");
+    let sweep = fixture("good/tiny.toml");
+    assert!(run_sweep(&sweep, &out, &[]).status.success());
+    let results = Results::read(&out).unwrap();
+    let point = dir.join("point.toml");
+    std::fs::write(&point, "n_beads = 5\nk1 = 0.1\nk2 = 0.1\nperiods = 2\nintegrator = \"rk4\"\ndt = 0.02\nk_bend = 30\nc0 = 0.3\n").unwrap();
+    let point = point.display().to_string();
+    for args in [vec!["one", "--job", &sweep, "7", "--json"], vec!["one", "--sweep-point", &point, "--flow", "parabolic", "--json"]] {
+        let done = fibersweep(&args);
+        assert!(done.status.success(), "{args:?}: {}", String::from_utf8_lossy(&done.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&done.stdout).unwrap();
+        let row = results.rows.iter().find(|r| r.job_id == 7).unwrap();
+        assert_eq!(
+            (row.number("k_bend"), row.number("c0"), row.param("flow").clone()),
+            (30.0, 0.3, Value::Choice("parabolic")),
+            "job 7 of tiny.toml (axes c0, flow, k_bend, the last fastest)"
+        );
+        assert_eq!(v["k_bend"], 30.0);
+        assert_eq!(v["flow"], "parabolic");
+        let lambda: Vec<u64> = v["lambda_xz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap().to_bits()).collect();
+        let stored: Vec<u64> = results.lambda_xz_of(row).iter().map(|x| x.to_bits()).collect();
+        assert_eq!(lambda, stored, "{args:?}");
+        assert_eq!(v["steps"], row.outcome.steps);
+        assert_eq!(v["drift"]["arrow"], row.outcome.drift.symbol());
+    }
+}
+
+#[test]
+fn one_names_what_is_wrong_with_a_job_or_a_point() {
+    let dir = scratch("rerun-bad");
+    let sweep = fixture("good/tiny.toml");
+    let point = dir.join("typo.toml");
+    std::fs::write(&point, "k_bnd = 30\nc0 = 0.3\n").unwrap();
+    let point = point.display().to_string();
+    for (args, expect) in [
+        (vec!["one", "--job", &sweep, "8"], "job 8: expected an id below 8"),
+        (vec!["one", "--job", &sweep, "0", "--k-bend", "5"], "`k_bend`: --job reruns a job exactly"),
+        (vec!["one", "--k-bend", "10"], "`c0`: missing: expected --c0"),
+        (vec!["one", "--sweep-point", &point], "`k_bnd`: unknown key"),
+    ] {
+        let done = fibersweep(&args);
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expect), "{args:?}: expected {expect:?} in {stderr}");
+    }
 }

@@ -3,8 +3,8 @@
 //! the final λxz) must not move.
 
 use crate::drift::{Drift, DriftRule};
-use crate::setup::Run;
 use crate::run::Outcome;
+use crate::setup::Run;
 use serde::{Deserialize, Serialize};
 
 /// When two runs of the same job agree.

@@ -93,7 +93,7 @@ impl Configuration {
         let mut sum = Vec3::ZERO;
         for b in 0..n {
             // Stage states of a Runge–Kutta step are off the unit sphere by O(dt²): use the rotation.
-            abs = abs.mul(Quat::from_slice(&y[4 * b..4 * b + 4]).normalized());
+            abs = abs * Quat::from_slice(&y[4 * b..4 * b + 4]).normalized();
             self.orientation[b] = abs;
             self.axis[b] = abs.rotate(Vec3::X);
             if b > 0 {

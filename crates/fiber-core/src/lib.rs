@@ -37,5 +37,5 @@ pub use drift::{Arrow, Drift, DriftRule};
 pub use error::{Error, Result};
 pub use integrate::StepStats;
 pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Integrator, PerJoint, RunSpec};
-pub use setup::Run;
 pub use run::{simulate, simulate_from, Outcome, Recording, Stop};
+pub use setup::Run;

@@ -82,6 +82,14 @@ pub struct Quat {
     pub v: Vec3,
 }
 
+/// Hamilton product `a * o` = a ⊗ o (apply `o` first, then `a`).
+impl Mul for Quat {
+    type Output = Quat;
+    fn mul(self, o: Quat) -> Quat {
+        Quat { w: self.w * o.w - self.v.dot(o.v), v: self.w * o.v + o.w * self.v + self.v.cross(o.v) }
+    }
+}
+
 impl Quat {
     pub const IDENTITY: Quat = Quat { w: 1.0, v: Vec3::ZERO };
 
@@ -89,10 +97,6 @@ impl Quat {
     pub fn from_axis_angle(axis: Vec3, angle: f64) -> Quat {
         let (s, c) = (0.5 * angle).sin_cos();
         Quat { w: c, v: s * axis }
-    }
-    /// Hamilton product `self ⊗ o` (apply `o` first, then `self`).
-    pub fn mul(self, o: Quat) -> Quat {
-        Quat { w: self.w * o.w - self.v.dot(o.v), v: self.w * o.v + o.w * self.v + self.v.cross(o.v) }
     }
     pub fn norm(self) -> f64 {
         (self.w * self.w + self.v.dot(self.v)).sqrt()
@@ -136,7 +140,7 @@ mod tests {
         let a = Quat::from_axis_angle(Vec3::new(0.6, 0.0, 0.8), 0.7);
         let b = Quat::from_axis_angle(Vec3::Y, -1.3);
         let x = Vec3::new(0.3, -0.2, 0.9);
-        let composed = a.mul(b).rotate(x);
+        let composed = (a * b).rotate(x);
         let sequential = a.rotate(b.rotate(x));
         assert!((composed - sequential).norm() < 1e-15);
     }

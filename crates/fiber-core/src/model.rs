@@ -107,7 +107,7 @@ pub fn orientation_rates(orientation: &[Quat], y: &[f64], omega: &[f64], dydt: &
         let w = Vec3::new(omega[3 * b], omega[3 * b + 1], omega[3 * b + 2]);
         let relative = abs.rotate_inv(w - inboard);
         inboard = w;
-        let qdot = Quat::from_slice(&y[4 * b..4 * b + 4]).mul(Quat { w: 0.0, v: relative });
+        let qdot = Quat::from_slice(&y[4 * b..4 * b + 4]) * Quat { w: 0.0, v: relative };
         dydt[4 * b..4 * b + 4].copy_from_slice(&[0.5 * qdot.w, 0.5 * qdot.v.x, 0.5 * qdot.v.y, 0.5 * qdot.v.z]);
     }
 }
@@ -119,7 +119,7 @@ pub fn angular_velocities(orientation: &[Quat], y: &[f64], rates: &[f64], omega:
     for (b, abs) in orientation.iter().enumerate() {
         let q = Quat::from_slice(&y[4 * b..4 * b + 4]);
         let qdot = Quat::from_slice(&rates[4 * b..4 * b + 4]);
-        let body = (2.0 / (q.w * q.w + q.v.dot(q.v))) * Quat { w: q.w, v: -q.v }.mul(qdot).v;
+        let body = (2.0 / (q.w * q.w + q.v.dot(q.v))) * (Quat { w: q.w, v: -q.v } * qdot).v;
         w += abs.rotate(body);
         omega[3 * b..3 * b + 3].copy_from_slice(&w.to_array());
     }

@@ -101,7 +101,7 @@ impl Observer {
         let mut abs = Quat::IDENTITY;
         let mut r = Vec3::ZERO;
         for (b, c) in self.end_coef.iter().enumerate() {
-            abs = abs.mul(Quat::from_slice(&y[4 * b..4 * b + 4]).normalized());
+            abs = abs * Quat::from_slice(&y[4 * b..4 * b + 4]).normalized();
             r += *c * abs.rotate(Vec3::X);
         }
         r
@@ -155,7 +155,7 @@ impl Observer {
         let mut r = Vec3::ZERO;
         let mut middle = Quat::IDENTITY;
         for (b, c) in self.end_coef.iter().enumerate() {
-            abs = abs.mul(Quat::from_slice(&y[4 * b..4 * b + 4]));
+            abs = abs * Quat::from_slice(&y[4 * b..4 * b + 4]);
             r += *c * abs.rotate(Vec3::X);
             if b == self.middle {
                 middle = abs;
@@ -174,7 +174,7 @@ impl Observer {
             }
             Some((t0, r0, m0)) => {
                 // Spin increment: the axial part of the rotation from m0 to `middle`.
-                let d = middle.mul(Quat { w: m0.w, v: -m0.v });
+                let d = middle * Quat { w: m0.w, v: -m0.v };
                 let d = if d.w < 0.0 { Quat { w: -d.w, v: -d.v } } else { d };
                 let axis = (m0.rotate(Vec3::X) + middle.rotate(Vec3::X)).normalized();
                 let dspin = 2.0 * d.v.dot(axis).atan2(d.w);
@@ -193,7 +193,7 @@ impl Observer {
                 }
             }
         }
-        if self.sample_every > 0 && self.seen % self.sample_every == 0 {
+        if self.sample_every > 0 && self.seen.is_multiple_of(self.sample_every) {
             let (theta, phi) = polar_angles(r);
             self.samples.push(Sample { t, end_to_end: r.to_array(), theta, phi });
         }

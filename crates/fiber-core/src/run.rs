@@ -8,8 +8,8 @@ use crate::joints;
 use crate::math::Vec3;
 use crate::model::Model;
 use crate::observe::{Crossing, Observer, Sample};
-use crate::setup::Run;
 use crate::rigid::{start_angle, RigidChain};
+use crate::setup::Run;
 use serde::Serialize;
 
 /// Why a run ended.

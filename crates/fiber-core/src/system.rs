@@ -37,19 +37,19 @@ impl DenseLu {
 
     /// Factor in place (sequential: sweeps parallelise across jobs, not inside one).
     pub fn factor(&mut self) {
-        let mut stack = MemStack::new(&mut self.scratch);
+        let stack = MemStack::new(&mut self.scratch);
         let a = MatMut::from_column_major_slice_mut(&mut self.a, self.dim, self.dim);
-        factor::lu_in_place(a, &mut self.perm, &mut self.perm_inv, Par::Seq, &mut stack, Default::default());
+        factor::lu_in_place(a, &mut self.perm, &mut self.perm_inv, Par::Seq, stack, Default::default());
     }
 
     /// Solve with the factors of the last [`Self::factor`]; `x` holds the right-hand side on entry.
     pub fn solve(&mut self, x: &mut [f64]) {
-        let mut stack = MemStack::new(&mut self.scratch);
+        let stack = MemStack::new(&mut self.scratch);
         let lu = MatRef::from_column_major_slice(&self.a, self.dim, self.dim);
         // perm and perm_inv were written together by `factor`; the check is O(dim).
         let perm = faer::perm::PermRef::new_checked(&self.perm, &self.perm_inv, self.dim);
         let rhs = MatMut::from_column_major_slice_mut(x, self.dim, 1);
-        solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, &mut stack);
+        solve::solve_in_place(lu, lu, perm, rhs, Par::Seq, stack);
     }
 
     pub fn matrix(&self) -> MatRef<'_, f64> {

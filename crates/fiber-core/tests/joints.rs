@@ -36,7 +36,7 @@ fn joint_torques_are_minus_the_energy_gradient() {
             for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
                 let turned = |sign: f64| {
                     let mut a = abs.clone();
-                    a[b] = Quat::from_axis_angle(axis, sign * h).mul(a[b]);
+                    a[b] = Quat::from_axis_angle(axis, sign * h) * a[b];
                     energy(&state_from_absolute(&a, &y))
                 };
                 let gradient = (turned(1.0) - turned(-1.0)) / (2.0 * h);

@@ -95,7 +95,12 @@ fn parabolic_flow_period_equals_simple_shear() {
 #[test]
 fn periodic_period_is_the_rigid_chain_s() {
     for n in [10, 15] {
-        let spec = RunSpec { periods: 3.0, dt: Some(0.002), integrator: Integrator::Ros2, ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), Flow::Simple, f64::INFINITY) };
+        let spec = RunSpec {
+            periods: 3.0,
+            dt: Some(0.002),
+            integrator: Integrator::Ros2,
+            ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), Flow::Simple, f64::INFINITY)
+        };
         let run = spec.validate().unwrap();
         let analytic = RigidChain::of(&run.fiber).period();
         let out = simulate(&run, Recording::default());

@@ -99,14 +99,14 @@ fn angular_velocities_match_a_maximal_coordinate_solve() {
                 model.rates(&y, &mut dydt);
                 let (v, w) = maximal_coordinates(&model);
                 let scale = w.iter().map(|x| x.norm()).fold(0.0, f64::max);
-                for k in 0..n {
-                    let err = (w[k] - model.omega[k]).norm() / scale;
+                for (k, (wk, omega)) in w.iter().zip(&model.omega).enumerate() {
+                    let err = (*wk - *omega).norm() / scale;
                     assert!(err < 1e-10, "{flow:?}, N = {n}, bead {k}: ω differs by {err:e} (relative)");
                 }
                 let v_cm = Vec3::new(dydt[4 * n], dydt[4 * n + 1], dydt[4 * n + 2]);
                 let vscale = v.iter().map(|x| x.norm()).fold(0.0, f64::max);
-                for k in 0..n {
-                    let err = (v[k] - model.bead_velocity(k, v_cm)).norm() / vscale;
+                for (k, vk) in v.iter().enumerate() {
+                    let err = (*vk - model.bead_velocity(k, v_cm)).norm() / vscale;
                     assert!(err < 1e-10, "{flow:?}, N = {n}, bead {k}: velocity differs by {err:e}");
                 }
             }

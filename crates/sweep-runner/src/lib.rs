@@ -4,7 +4,11 @@
 
 pub mod job;
 pub mod one;
+pub mod options;
+pub mod point;
+pub mod row;
 pub mod run_sweep;
 pub mod store;
 pub mod sweep;
 pub mod table;
+pub mod vocabulary;

@@ -1,6 +1,6 @@
 //! `fibersweep`: the command-line front end. The physics lives in `fiber-core`; this is glue.
 
-use sweep_runner::{one, run_sweep, table};
+use sweep_runner::{one, run_sweep, table, vocabulary};
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +20,8 @@ enum Command {
     Run(run_sweep::Args),
     /// Print a results file as Table II beside the paper's cells.
     Table(table::Args),
+    /// List every run parameter: its key, values, default, unit and meaning.
+    Params(vocabulary::Args),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +35,7 @@ fn main() -> ExitCode {
         Command::One(args) => one::run(args),
         Command::Run(args) => run_sweep::run(args),
         Command::Table(args) => table::run(args),
+        Command::Params(args) => vocabulary::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,102 +1,72 @@
 //! `fibersweep one`: a single fiber from the straight start, reported as a table or as JSON.
 
-use anyhow::Result;
-use fiber_core::{simulate, FiberSpec, Flow, Integrator, PerJoint, Recording, RunSpec, Stop};
+use crate::options::{flag, ParamOptions};
+use crate::point::{self, values_of, Point};
+use crate::sweep::Sweep;
+use anyhow::{anyhow, bail, Context, Result};
+use fiber_core::params::{param_of, Value, PARAMS};
+use fiber_core::{simulate, DriftRule, Recording, Run, Stop};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Number of beads N.
-    #[arg(long, default_value_t = 15)]
-    n_beads: usize,
-    /// Ball length beyond the sphere surface, σ.
-    #[arg(long, default_value_t = 0.1)]
-    k1: f64,
-    /// Socket length beyond the sphere surface, σ.
-    #[arg(long, default_value_t = 0.1)]
-    k2: f64,
-    /// Bending stiffness k(B)*.
-    #[arg(long)]
-    k_bend: f64,
-    /// Twisting stiffness k(T)* [default: 2/3 of k_bend].
-    #[arg(long)]
-    k_twist: Option<f64>,
-    /// Excluded-volume strength F0*.
-    #[arg(long, default_value_t = 1.0)]
-    f0: f64,
-    /// Orbit constant of the straight start in the XZ plane (a number ≥ 0, or inf).
-    #[arg(long)]
-    c0: f64,
-    /// Imposed flow.
-    #[arg(long, value_enum, default_value_t = FlowArg::Simple)]
-    flow: FlowArg,
-    /// Channel height H/σ.
-    #[arg(long, default_value_t = 25.0)]
-    height: f64,
-    /// Run length in rotations.
-    #[arg(long, default_value_t = 10.0)]
-    periods: f64,
-    /// Time step, 1/γ̇ [default: 1/(3.9·k_bend), at most 0.01].
-    #[arg(long)]
-    dt: Option<f64>,
-    /// Time integrator.
-    #[arg(long, value_enum, default_value_t = IntegratorArg::Euler)]
-    integrator: IntegratorArg,
-    /// Local error tolerance: the step adapts (bs32, ros2) [default: none; 1e-6 for bs32].
-    #[arg(long)]
-    tol: Option<f64>,
-    /// Upper bound on simulated time, 1/γ̇ [default: 2 × periods × the rigid-chain period].
-    #[arg(long)]
-    t_max: Option<f64>,
+    #[command(flatten)]
+    params: ParamOptions,
+    /// Run one point of parameter space from a TOML file of `key = value` lines (the keys of a
+    /// sweep's [fixed]); options given here override it.
+    #[arg(long, value_name = "FILE.toml", conflicts_with = "job")]
+    sweep_point: Option<PathBuf>,
+    /// Rerun job ID of a sweep file exactly (the run its sweep runs, judged by its drift rule).
+    #[arg(long, num_args = 2, value_names = ["SWEEP.toml", "ID"])]
+    job: Option<Vec<String>>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum FlowArg {
-    Simple,
-    Parabolic,
+/// The run the arguments name, the drift rule to judge it by, and the job id it reruns.
+fn setup(args: &Args) -> Result<(Run, DriftRule, Option<u64>)> {
+    if let Some([sweep_file, id]) = args.job.as_deref() {
+        if let Some((key, _)) = args.params.given.first() {
+            bail!("`{key}`: --job reruns a job exactly: expected no parameter options with it (vary one with --sweep-point)");
+        }
+        let sweep = Sweep::load(Path::new(sweep_file))?;
+        let id: u64 = id.parse().map_err(|_| anyhow!("{sweep_file}: job `{id}`: expected a job id, an integer"))?;
+        let job = sweep.jobs.iter().find(|j| j.id == id).ok_or_else(|| anyhow!("{sweep_file}: job {id}: expected an id below {}", sweep.jobs.len()))?;
+        return Ok((job.run.clone(), sweep.drift, Some(id)));
+    }
+    let mut point = match &args.sweep_point {
+        Some(file) => read_point(file)?,
+        None => Point::new(),
+    };
+    point.extend(args.params.given.iter().cloned());
+    if let Some(key) = point::missing(&point).next() {
+        bail!("`{key}`: missing: expected --{} <{}>, or a --sweep-point or --job that sets it", flag(param_of(key).expect("declared")), key.to_uppercase());
+    }
+    let run = point::spec_of(&point).map_err(|e| anyhow!(e))?.validate()?;
+    Ok((run, DriftRule::default(), None))
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum IntegratorArg {
-    Euler,
-    Heun,
-    Rk4,
-    Bs32,
-    Ros2,
+fn read_point(file: &Path) -> Result<Point> {
+    let text = std::fs::read_to_string(file).with_context(|| format!("{}: cannot read the sweep point", file.display()))?;
+    let table: toml::Table = text.parse().map_err(|e| anyhow!("{}: not valid TOML: {e}", file.display()))?;
+    point::point_of_table(&table, "").map_err(|(key, e)| anyhow!("{}: `{key}`: {e}", file.display()))
 }
 
-impl Args {
-    fn spec(&self) -> RunSpec {
-        let mut fiber = FiberSpec::uniform(self.n_beads, self.k1, self.k2, self.k_bend);
-        fiber.k_twist = self.k_twist.map(PerJoint::Uniform);
-        fiber.f0 = self.f0;
-        let flow = match self.flow {
-            FlowArg::Simple => Flow::Simple,
-            FlowArg::Parabolic => Flow::Parabolic,
-        };
-        let mut spec = RunSpec::new(fiber, flow, self.c0);
-        spec.height = self.height;
-        spec.periods = self.periods;
-        spec.dt = self.dt;
-        spec.t_max = self.t_max;
-        spec.tol = self.tol;
-        spec.integrator = match self.integrator {
-            IntegratorArg::Euler => Integrator::Euler,
-            IntegratorArg::Heun => Integrator::Heun,
-            IntegratorArg::Rk4 => Integrator::Rk4,
-            IntegratorArg::Bs32 => Integrator::Bs32,
-            IntegratorArg::Ros2 => Integrator::Ros2,
-        };
-        spec
+/// A parameter value as JSON: numbers as numbers, `inf` as the string, an unset value as null.
+fn json_of(value: &Value) -> serde_json::Value {
+    match value {
+        Value::Count(n) => serde_json::json!(n),
+        Value::Number(x) if x.is_infinite() => serde_json::json!(value.to_string()),
+        Value::Number(x) => finite_or_null(*x),
+        Value::Choice(name) => serde_json::json!(name),
     }
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let run = args.spec().validate()?;
+    let (run, drift_rule, job_id) = setup(&args)?;
     let started = std::time::Instant::now();
     let outcome = simulate(&run, Recording::default());
     let wall = started.elapsed().as_secs_f64();
@@ -105,12 +75,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         _ => None,
     };
     if args.json {
-        let json = serde_json::json!({
-            "n_beads": run.fiber.n_beads, "k1": run.fiber.k1, "k2": run.fiber.k2,
-            "k_bend": args.k_bend, "k_twist": run.fiber.k_twist[0], "f0": run.fiber.f0,
-            "c0": if run.c0.is_finite() { serde_json::json!(run.c0) } else { serde_json::json!("inf") },
-            "flow": run.flow.name(), "height": run.height, "periods": run.periods,
-            "integrator": run.integrator.name(), "dt": run.dt, "tol": run.tol,
+        let drift = outcome.drift(&drift_rule);
+        let mut json = serde_json::json!({
+            "job_id": job_id,
             "period_mean": finite_or_null(outcome.period_mean()),
             "periods_each": outcome.periods,
             "lambda_xz": outcome.crossings.iter().map(|c| c.lambda_xz).collect::<Vec<_>>(),
@@ -124,7 +91,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "elastic_energy_end": outcome.final_energy,
             "status": if failure.is_some() { "failed" } else { "ok" },
             "error": failure,
+            "drift": { "arrow": drift.arrow.symbol(), "rate": finite_or_null(drift.rate), "rate_stderr": finite_or_null(drift.rate_stderr) },
         });
+        for (p, v) in PARAMS.iter().zip(values_of(&run)) {
+            json[p.key] = json_of(&v);
+        }
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         print_table(&run, &outcome, wall);
@@ -140,21 +111,9 @@ fn finite_or_null(x: f64) -> serde_json::Value {
     }
 }
 
-fn print_table(run: &fiber_core::Run, outcome: &fiber_core::Outcome, wall: f64) {
-    println!(
-        "N = {}, k1 = {}, k2 = {}, k(B)* = {}, k(T)* = {}, F0* = {}, C0 = {}, {} flow, H/σ = {}, {} dt = {}",
-        run.fiber.n_beads,
-        run.fiber.k1,
-        run.fiber.k2,
-        run.fiber.k_bend[0],
-        run.fiber.k_twist[0],
-        run.fiber.f0,
-        run.c0,
-        run.flow.name(),
-        run.height,
-        run.integrator.name(),
-        run.dt
-    );
+fn print_table(run: &Run, outcome: &fiber_core::Outcome, wall: f64) {
+    let values = PARAMS.iter().zip(values_of(run)).map(|(p, v)| format!("{} = {v}", p.key));
+    println!("{}", values.collect::<Vec<_>>().join(", "));
     println!("start: straight in the XZ plane at θ0 = {:.4}° from Z (tan θ0 = C0·ar_e, rigid ar_e = {:.5})", outcome.theta0, outcome.rigid_ar_e);
     println!("{:>9} {:>12} {:>10} {:>10} {:>10}", "crossing", "t", "λxz (°)", "C (Eq. 4)", "T γ̇");
     let apparent = outcome.apparent_orbit_constants();

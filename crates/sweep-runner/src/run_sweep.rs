@@ -70,16 +70,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
             // not end with one thread still on a long job the others could have shared.
             let order = longest_first(&sweep.jobs);
             let next = AtomicUsize::new(0);
-            pool.broadcast(|_| loop {
-                let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) else { break };
-                if abort.load(Ordering::Relaxed) {
-                    break;
+            pool.broadcast(|_| {
+                while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    if abort.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    running.fetch_add(1, Ordering::Relaxed);
+                    let result = execute(sweep, sweep.jobs[i].clone());
+                    running.fetch_sub(1, Ordering::Relaxed);
+                    // The writer only hangs up after a write error; then `abort` is set.
+                    let _ = tx.send(result);
                 }
-                running.fetch_add(1, Ordering::Relaxed);
-                let result = execute(&sweep, sweep.jobs[i].clone());
-                running.fetch_sub(1, Ordering::Relaxed);
-                // The writer only hangs up after a write error; then `abort` is set.
-                let _ = tx.send(result);
             });
         });
         // The writer: every result is on disk before the next one is taken.

@@ -4,40 +4,17 @@
 //! HDF5 enums, failure messages live in their own string dataset, aligned row for row.
 
 use crate::job::{JobResult, Status};
+use crate::point::values_of;
+use crate::row::{JobRow, RowBytes};
 use crate::sweep::Sweep;
 use anyhow::{Context, Result};
-use fiber_core::{Arrow, ExcludedVolume, Flow, Integrator};
+use fiber_core::Arrow;
 use hdf5::types::VarLenUnicode;
 use hdf5::{Dataset, Extent, File, H5Type};
 use std::path::Path;
 
 /// Version of the layout; bump on any change a reader could notice.
 pub const SCHEMA_VERSION: &str = "1.0";
-
-#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum FlowCode {
-    Simple = 0,
-    Parabolic = 1,
-    Quiescent = 2,
-}
-
-#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum IntegratorCode {
-    Euler = 0,
-    Heun = 1,
-    Rk4 = 2,
-    Bs32 = 3,
-    Ros2 = 4,
-}
-
-#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum ExcludedVolumeCode {
-    Gap = 0,
-    Centre = 1,
-}
 
 #[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(i8)]
@@ -72,28 +49,11 @@ impl DriftCode {
     }
 }
 
-/// One row of `/jobs`. Field meanings and units: `results-schema/README.md`.
+/// The outcome fields of a `/jobs` row, after `job_id` and the parameter columns ([`crate::row`]).
+/// Field meanings and units: `results-schema/README.md`.
 #[derive(H5Type, Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
-pub struct JobRow {
-    pub job_id: u64,
-    pub n_beads: u32,
-    pub k1: f64,
-    pub k2: f64,
-    pub k_bend: f64,
-    pub k_twist: f64,
-    pub theta_eq: f64,
-    pub phi_eq: f64,
-    pub f0: f64,
-    pub excluded_volume: ExcludedVolumeCode,
-    pub c0: f64,
-    pub flow: FlowCode,
-    pub height: f64,
-    pub periods: f64,
-    pub dt: f64,
-    pub integrator: IntegratorCode,
-    pub tol: f64,
-    pub t_max: f64,
+pub struct JobOutcome {
     pub status: StatusCode,
     pub drift: DriftCode,
     pub drift_rate: f64,
@@ -173,7 +133,7 @@ impl Writer {
             file.new_attr::<f64>().create("drift_min_rate")?.write_scalar(&sweep.drift.min_rate)?;
             file.new_attr::<f64>().create("drift_z")?.write_scalar(&sweep.drift.z)?;
             file.create_group("series")?;
-            let jobs = extendable::<JobRow>(&file, "jobs", 64)?;
+            let jobs = extendable::<RowBytes>(&file, "jobs", 64)?;
             let messages = extendable::<VarLenUnicode>(&file, "messages", 64)?;
             let crossing = [extendable::<f64>(&file, CROSSING_SERIES[0], 4096)?, extendable::<f64>(&file, CROSSING_SERIES[1], 4096)?];
             let rotation = [extendable::<f64>(&file, ROTATION_SERIES[0], 4096)?, extendable::<f64>(&file, ROTATION_SERIES[1], 4096)?];
@@ -196,7 +156,7 @@ impl Writer {
             append(&self.rotation[0], self.rotations, &period)?;
             append(&self.rotation[1], self.rotations, &spins)?;
             append(&self.messages, self.rows, &[text(&result.message)])?;
-            append(&self.jobs, self.rows, &[row])?;
+            append(&self.jobs, self.rows, &[row.encode()])?;
             self.file.flush()
         };
         write().with_context(|| format!("{}: cannot append job {}", self.file.filename(), result.job.id))?;
@@ -214,38 +174,7 @@ fn row_of(result: &JobResult, crossing_offset: usize, crossing_count: usize, rot
     let stats = o.map(|o| o.stats).unwrap_or_default();
     let drift = result.drift;
     let check = result.check.as_ref();
-    JobRow {
-        job_id: result.job.id,
-        n_beads: run.fiber.n_beads as u32,
-        k1: run.fiber.k1,
-        k2: run.fiber.k2,
-        k_bend: run.fiber.k_bend[0],
-        k_twist: run.fiber.k_twist[0],
-        theta_eq: run.fiber.theta_eq[0],
-        phi_eq: run.fiber.phi_eq[0],
-        f0: run.fiber.f0,
-        excluded_volume: match run.fiber.excluded_volume {
-            ExcludedVolume::Gap => ExcludedVolumeCode::Gap,
-            ExcludedVolume::Centre => ExcludedVolumeCode::Centre,
-        },
-        c0: run.c0,
-        flow: match run.flow {
-            Flow::Simple => FlowCode::Simple,
-            Flow::Parabolic => FlowCode::Parabolic,
-            Flow::Quiescent => FlowCode::Quiescent,
-        },
-        height: run.height,
-        periods: run.periods,
-        dt: run.dt,
-        integrator: match run.integrator {
-            Integrator::Euler => IntegratorCode::Euler,
-            Integrator::Heun => IntegratorCode::Heun,
-            Integrator::Rk4 => IntegratorCode::Rk4,
-            Integrator::Bs32 => IntegratorCode::Bs32,
-            Integrator::Ros2 => IntegratorCode::Ros2,
-        },
-        tol: run.tol.unwrap_or(f64::NAN),
-        t_max: run.t_max,
+    let outcome = JobOutcome {
         status: match result.status {
             Status::Ok => StatusCode::Ok,
             Status::Failed => StatusCode::Failed,
@@ -276,7 +205,8 @@ fn row_of(result: &JobResult, crossing_offset: usize, crossing_count: usize, rot
         crossing_count: crossing_count as u64,
         rotation_offset: rotation_offset as u64,
         rotation_count: rotation_count as u64,
-    }
+    };
+    JobRow { job_id: result.job.id, params: values_of(run), outcome }
 }
 
 /// A results file read back: its rows (in the order written) and messages.
@@ -291,7 +221,7 @@ impl Results {
     pub fn read(path: &Path) -> Result<Results> {
         let read = || -> hdf5::Result<Results> {
             let file = File::open(path)?;
-            let rows = file.dataset("jobs")?.read_raw::<JobRow>()?;
+            let rows = file.dataset("jobs")?.read_raw::<RowBytes>()?.iter().map(JobRow::decode).collect::<Result<Vec<_>, _>>().map_err(hdf5::Error::from)?;
             let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect();
             let lambda_xz = file.dataset(CROSSING_SERIES[1])?.read_raw::<f64>()?;
             let axes: VarLenUnicode = file.attr("axes")?.read_scalar()?;
@@ -303,6 +233,7 @@ impl Results {
 
     /// λxz at the crossings of one row.
     pub fn lambda_xz_of(&self, row: &JobRow) -> &[f64] {
-        &self.lambda_xz[row.crossing_offset as usize..(row.crossing_offset + row.crossing_count) as usize]
+        let o = &row.outcome;
+        &self.lambda_xz[o.crossing_offset as usize..(o.crossing_offset + o.crossing_count) as usize]
     }
 }

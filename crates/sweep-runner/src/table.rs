@@ -1,8 +1,11 @@
 //! `fibersweep table`: a results file as Table II (k(B)* across, C0 down, simple shear with
 //! parabolic in parentheses) beside the paper's cells, each agreement marked.
 
-use crate::store::{FlowCode, JobRow, Results, StatusCode};
+use crate::row::JobRow;
+use crate::store::{Results, StatusCode};
 use anyhow::{bail, Result};
+use fiber_core::params::Value;
+use fiber_core::Flow;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -31,46 +34,32 @@ fn paper() -> &'static PaperTable {
 }
 
 /// The paper's arrow for a cell and flow, if it gives one.
-fn paper_arrow(k_bend: f64, c0: f64, flow: FlowCode) -> Option<&'static str> {
+fn paper_arrow(k_bend: f64, c0: f64, flow: Flow) -> Option<&'static str> {
     let table = paper();
     let col = table.k_bend.iter().position(|k| *k == k_bend)?;
     let cell = table.row.iter().find(|r| r.c0 == c0)?.cells.get(col)?;
     let mut parts = cell.split(['(', ')']).filter(|s| !s.is_empty());
     let simple = parts.next().filter(|s| *s != "-");
     match flow {
-        FlowCode::Simple => simple,
-        FlowCode::Parabolic => parts.next(),
-        FlowCode::Quiescent => None,
+        Flow::Simple => simple,
+        Flow::Parabolic => parts.next(),
+        Flow::Quiescent => None,
     }
 }
 
 /// Our entry for one flow: the arrow if the job is a result, else why not.
 fn our_arrow(row: &JobRow) -> &'static str {
-    match row.status {
-        StatusCode::Ok => row.drift.symbol(),
+    match row.outcome.status {
+        StatusCode::Ok => row.outcome.drift.symbol(),
         StatusCode::Unconverged => "?",
         StatusCode::Failed => "!",
     }
 }
 
-/// Parameter values of a row by sweep key, for naming the table a row belongs to.
-fn param_text(row: &JobRow, key: &str) -> String {
-    match key {
-        "n_beads" => row.n_beads.to_string(),
-        "k1" => row.k1.to_string(),
-        "k2" => row.k2.to_string(),
-        "k_twist" => row.k_twist.to_string(),
-        "theta_eq" => row.theta_eq.to_string(),
-        "phi_eq" => row.phi_eq.to_string(),
-        "f0" => row.f0.to_string(),
-        "excluded_volume" => format!("{:?}", row.excluded_volume).to_lowercase(),
-        "height" => row.height.to_string(),
-        "periods" => row.periods.to_string(),
-        "dt" => row.dt.to_string(),
-        "integrator" => format!("{:?}", row.integrator).to_lowercase(),
-        "tol" => row.tol.to_string(),
-        "t_max" => row.t_max.to_string(),
-        _ => String::new(),
+fn flow_of(row: &JobRow) -> Option<Flow> {
+    match row.param("flow") {
+        Value::Choice(name) => Flow::from_name(name),
+        _ => None,
     }
 }
 
@@ -111,17 +100,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
 }
 
 fn group_of(row: &JobRow, others: &[&String]) -> String {
-    others.iter().map(|k| format!("{k}={}", param_text(row, k))).collect::<Vec<_>>().join(" ")
+    others.iter().map(|k| format!("{k}={}", row.param(k))).collect::<Vec<_>>().join(" ")
 }
 
 fn print_group(group: &str, rows: &[&JobRow]) {
-    let mut k_bends: Vec<f64> = rows.iter().map(|r| r.k_bend).collect();
+    let mut k_bends: Vec<f64> = rows.iter().map(|r| r.number("k_bend")).collect();
     k_bends.sort_by(f64::total_cmp);
     k_bends.dedup();
-    let mut c0s: Vec<f64> = rows.iter().map(|r| r.c0).collect();
+    let mut c0s: Vec<f64> = rows.iter().map(|r| r.number("c0")).collect();
     c0s.sort_by(|a, b| b.total_cmp(a));
     c0s.dedup();
-    let find = |k: f64, c: f64, flow: FlowCode| rows.iter().find(|r| r.k_bend == k && r.c0 == c && r.flow == flow);
+    let find = |k: f64, c: f64, flow: Flow| rows.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow));
     let mut tally = [Tally::default(), Tally::default()];
 
     println!();
@@ -145,12 +134,12 @@ fn print_group(group: &str, rows: &[&JobRow]) {
         for &k in &k_bends {
             let mut cell = String::new();
             let mut paper_cell = String::new();
-            for (i, flow) in [FlowCode::Simple, FlowCode::Parabolic].into_iter().enumerate() {
+            for (i, flow) in [Flow::Simple, Flow::Parabolic].into_iter().enumerate() {
                 let Some(row) = find(k, c, flow) else { continue };
                 let ours = our_arrow(row);
                 let theirs = paper_arrow(k, c, flow);
                 let mark = match theirs {
-                    Some(p) if row.status == StatusCode::Ok => {
+                    Some(p) if row.outcome.status == StatusCode::Ok => {
                         tally[i].paper_cells += 1;
                         tally[i].compared += 1;
                         if p == ours {
@@ -167,11 +156,11 @@ fn print_group(group: &str, rows: &[&JobRow]) {
                     }
                     None => "",
                 };
-                let (open, close) = if flow == FlowCode::Parabolic { ("(", ")") } else { ("", "") };
+                let (open, close) = if flow == Flow::Parabolic { ("(", ")") } else { ("", "") };
                 cell += &format!("{open}{ours}{mark}{close}");
                 paper_cell += &match (theirs, flow) {
                     (Some(p), _) => format!("{open}{p}{close}"),
-                    (None, FlowCode::Parabolic) => String::new(),
+                    (None, Flow::Parabolic) => String::new(),
                     (None, _) => "-".into(),
                 };
             }
@@ -184,8 +173,8 @@ fn print_group(group: &str, rows: &[&JobRow]) {
     for &c in &c0s {
         let mut line = format!("{:<10}", c0_text(c));
         for &k in &k_bends {
-            let rate = |flow| find(k, c, flow).map_or("-".to_string(), |r| format!("{:+.2}", r.drift_rate));
-            line += &pad(&format!("{}/{}", rate(FlowCode::Simple), rate(FlowCode::Parabolic)), width);
+            let rate = |flow| find(k, c, flow).map_or("-".to_string(), |r| format!("{:+.2}", r.outcome.drift_rate));
+            line += &pad(&format!("{}/{}", rate(Flow::Simple), rate(Flow::Parabolic)), width);
         }
         println!("{line}");
     }
@@ -198,12 +187,12 @@ fn print_group(group: &str, rows: &[&JobRow]) {
         }
     }
     let disagreements: usize = tally.iter().map(|t| t.compared - t.agree).sum();
-    let checked = rows.iter().all(|r| r.converged == 1);
+    let checked = rows.iter().all(|r| r.outcome.converged == 1);
     match (disagreements, checked) {
         (0, _) => {}
         (n, true) => println!(
             "{n} converged cells differ from the paper. The paper integrated with explicit Euler at a step it does \
-             not state, and its step error makes drift of its own (README, \"Table II: converged against the paper\")."
+             not state, and its step error makes drift of its own (docs/reproduction.md)."
         ),
         (n, false) => println!(
             "{n} cells differ from the paper. These runs were not all checked for convergence (set `converge = true` \
@@ -224,13 +213,13 @@ mod tests {
 
     #[test]
     fn paper_cells_read_as_model_md_gives_them() {
-        assert_eq!(paper_arrow(10.0, 0.1, FlowCode::Simple), Some("↑"));
-        assert_eq!(paper_arrow(10.0, 0.1, FlowCode::Parabolic), Some("↓"));
-        assert_eq!(paper_arrow(70.0, 0.5, FlowCode::Simple), Some("×"));
-        assert_eq!(paper_arrow(100.0, 0.5, FlowCode::Simple), Some("↓"));
-        assert_eq!(paper_arrow(100.0, 0.5, FlowCode::Parabolic), None);
-        assert_eq!(paper_arrow(10.0, 0.06, FlowCode::Simple), None);
-        assert_eq!(paper_arrow(15.0, 0.1, FlowCode::Simple), None);
+        assert_eq!(paper_arrow(10.0, 0.1, Flow::Simple), Some("↑"));
+        assert_eq!(paper_arrow(10.0, 0.1, Flow::Parabolic), Some("↓"));
+        assert_eq!(paper_arrow(70.0, 0.5, Flow::Simple), Some("×"));
+        assert_eq!(paper_arrow(100.0, 0.5, Flow::Simple), Some("↓"));
+        assert_eq!(paper_arrow(100.0, 0.5, Flow::Parabolic), None);
+        assert_eq!(paper_arrow(10.0, 0.06, Flow::Simple), None);
+        assert_eq!(paper_arrow(15.0, 0.1, Flow::Simple), None);
         // Every row is complete and every filled cell is an arrow.
         for row in &paper().row {
             assert_eq!(row.cells.len(), paper().k_bend.len());

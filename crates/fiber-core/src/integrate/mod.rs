@@ -79,12 +79,15 @@ impl InstabilityWatch {
     fn check(&mut self, rate: &[f64], n: usize, dt: f64, step: u64, t: f64) -> Result<()> {
         if self.started {
             let (mut change2, mut previous2, mut dot) = (0.0, 0.0, 0.0);
-            for i in 4..4 * n {
-                let d = rate[i] - self.previous_rate[i];
+            let joints = 4..4 * n;
+            for ((r, previous_rate), previous_change) in
+                rate[joints.clone()].iter().zip(&self.previous_rate[joints.clone()]).zip(&mut self.previous_change[joints])
+            {
+                let d = r - previous_rate;
                 change2 += d * d;
-                previous2 += self.previous_change[i] * self.previous_change[i];
-                dot += d * self.previous_change[i];
-                self.previous_change[i] = d;
+                previous2 += *previous_change * *previous_change;
+                dot += d * *previous_change;
+                *previous_change = d;
             }
             let scale = rate.iter().map(|r| r * r).sum::<f64>().sqrt();
             let floor = ROUND_OFF * scale + ROUND_OFF_ROTATION / dt;

@@ -90,8 +90,8 @@ impl Work {
         model.centre_of_mass_rate(&mut self.k1);
 
         // Stage 2 at y_n + h k1: r = f(stage) − 2 k1, p = P r, (Z + γhK) u = Z p, k2 = r + Q (u − p).
-        for i in 0..len {
-            self.stage[i] = y[i] + h * self.k1[i];
+        for ((stage, y), k1) in self.stage.iter_mut().zip(y).zip(&self.k1) {
+            *stage = y + h * k1;
         }
         model.rates(&self.stage, &mut self.k2);
         for i in 0..len {
@@ -111,8 +111,8 @@ impl Work {
             self.k2[i] += self.stage[i];
         }
 
-        for i in 0..len {
-            self.proposal[i] = y[i] + h * (1.5 * self.k1[i] + 0.5 * self.k2[i]);
+        for (((proposal, y), k1), k2) in self.proposal.iter_mut().zip(y).zip(&self.k1).zip(&self.k2) {
+            *proposal = y + h * (1.5 * k1 + 0.5 * k2);
         }
         if estimate {
             for i in 0..len {

@@ -45,7 +45,7 @@ pub fn absolute_orientations(y: &[f64], n: usize) -> Vec<Quat> {
     let mut abs = Quat::IDENTITY;
     (0..n)
         .map(|b| {
-            abs = abs.mul(Quat::from_slice(&y[4 * b..4 * b + 4]));
+            abs = abs * Quat::from_slice(&y[4 * b..4 * b + 4]);
             abs
         })
         .collect()
@@ -58,7 +58,7 @@ pub fn state_from_absolute(abs: &[Quat], y: &[f64]) -> Vec<f64> {
     out[0..4].copy_from_slice(&abs[0].to_array());
     for b in 1..n {
         let inv = Quat { w: abs[b - 1].w, v: -abs[b - 1].v };
-        out[4 * b..4 * b + 4].copy_from_slice(&inv.mul(abs[b]).to_array());
+        out[4 * b..4 * b + 4].copy_from_slice(&(inv * abs[b]).to_array());
     }
     out
 }

@@ -1,0 +1,180 @@
+//! The `/jobs` row: `job_id`, one column per parameter of [`PARAMS`] (in its order), then the
+//! outcome fields of [`JobOutcome`]. The parameter columns are made from the declaration, so a new
+//! parameter is a new column without a line here: a count is uint32, a number float64, a choice an
+//! HDF5 enum of uint8 whose members are the choice's names capitalised (`rk4` → `Rk4`), coded by
+//! position. The layout is C's (each field at a multiple of its size), the one HDF5 gives a
+//! `#[repr(C)]` struct.
+
+use crate::store::JobOutcome;
+use fiber_core::params::{Kind, Value, PARAMS};
+use hdf5::types::{CompoundField, CompoundType, EnumMember, EnumType, FloatSize, IntSize, TypeDescriptor};
+use hdf5::H5Type;
+use std::mem::{align_of, size_of, MaybeUninit};
+
+const fn column_size(kind: Kind) -> usize {
+    match kind {
+        Kind::Count => 4,
+        Kind::Number | Kind::PerJoint => 8,
+        Kind::Choice(_) => 1,
+    }
+}
+
+const fn align_up(offset: usize, align: usize) -> usize {
+    offset.div_ceil(align) * align
+}
+
+/// Byte offset of the parameter column `i` (`i = PARAMS.len()`: the end of the last one).
+const fn param_offset(i: usize) -> usize {
+    let mut offset = size_of::<u64>(); // job_id
+    let mut k = 0;
+    while k < PARAMS.len() {
+        offset = align_up(offset, column_size(PARAMS[k].kind));
+        if k == i {
+            return offset;
+        }
+        offset += column_size(PARAMS[k].kind);
+        k += 1;
+    }
+    offset
+}
+
+const OUTCOME_OFFSET: usize = align_up(param_offset(PARAMS.len()), align_of::<JobOutcome>());
+const ROW_SIZE: usize = align_up(OUTCOME_OFFSET + size_of::<JobOutcome>(), align_of::<u64>());
+
+/// One `/jobs` row as HDF5 stores it. Bytes not under a field (padding) are never read.
+#[derive(Clone, Copy)]
+#[repr(C, align(8))]
+pub struct RowBytes([MaybeUninit<u8>; ROW_SIZE]);
+
+/// The HDF5 enum member of a choice name: the name capitalised (`rk4` → `Rk4`).
+pub fn member_name(name: &str) -> String {
+    let mut chars = name.chars();
+    chars.next().map(|c| c.to_uppercase().chain(chars).collect()).unwrap_or_default()
+}
+
+fn column_type(kind: Kind) -> TypeDescriptor {
+    match kind {
+        Kind::Count => TypeDescriptor::Unsigned(IntSize::U4),
+        Kind::Number | Kind::PerJoint => TypeDescriptor::Float(FloatSize::U8),
+        Kind::Choice(names) => TypeDescriptor::Enum(EnumType {
+            size: IntSize::U1,
+            signed: false,
+            members: names.iter().enumerate().map(|(i, n)| EnumMember { name: member_name(n), value: i as u64 }).collect(),
+        }),
+    }
+}
+
+fn compound() -> CompoundType {
+    let mut fields = vec![CompoundField::typed::<u64>("job_id", 0, 0)];
+    for (i, p) in PARAMS.iter().enumerate() {
+        fields.push(CompoundField::new(p.key, column_type(p.kind), param_offset(i), fields.len()));
+    }
+    let TypeDescriptor::Compound(outcome) = JobOutcome::type_descriptor() else { unreachable!("JobOutcome derives a compound") };
+    for f in outcome.fields {
+        fields.push(CompoundField::new(&f.name, f.ty, OUTCOME_OFFSET + f.offset, fields.len()));
+    }
+    CompoundType { fields, size: ROW_SIZE }
+}
+
+// SAFETY: the descriptor's fields lie at the offsets `encode` writes and `decode` reads, within
+// ROW_SIZE bytes (the test below checks that they neither overlap nor overrun).
+unsafe impl H5Type for RowBytes {
+    fn type_descriptor() -> TypeDescriptor {
+        static COMPOUND: std::sync::OnceLock<CompoundType> = std::sync::OnceLock::new();
+        TypeDescriptor::Compound(COMPOUND.get_or_init(compound).clone())
+    }
+}
+
+/// A `/jobs` row read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobRow {
+    pub job_id: u64,
+    /// One value per parameter, in [`PARAMS`] order.
+    pub params: Vec<Value>,
+    pub outcome: JobOutcome,
+}
+
+impl JobRow {
+    /// The value of parameter `key`.
+    pub fn param(&self, key: &str) -> &Value {
+        let i = PARAMS.iter().position(|p| p.key == key).unwrap_or_else(|| panic!("`{key}` is not a parameter"));
+        &self.params[i]
+    }
+
+    /// The value of a numeric parameter (a count as a number).
+    pub fn number(&self, key: &str) -> f64 {
+        match self.param(key) {
+            Value::Number(x) => *x,
+            Value::Count(n) => *n as f64,
+            Value::Choice(c) => panic!("`{key}` is the choice {c}, not a number"),
+        }
+    }
+
+    pub fn encode(&self) -> RowBytes {
+        let mut row = RowBytes([MaybeUninit::new(0); ROW_SIZE]);
+        let mut put = |offset: usize, bytes: &[u8]| {
+            for (slot, b) in row.0[offset..offset + bytes.len()].iter_mut().zip(bytes) {
+                *slot = MaybeUninit::new(*b);
+            }
+        };
+        put(0, &self.job_id.to_ne_bytes());
+        for (i, (p, v)) in PARAMS.iter().zip(&self.params).enumerate() {
+            match (p.kind, v) {
+                (Kind::Count, Value::Count(n)) => put(param_offset(i), &(*n as u32).to_ne_bytes()),
+                (Kind::Number | Kind::PerJoint, Value::Number(x)) => put(param_offset(i), &x.to_ne_bytes()),
+                (Kind::Choice(names), Value::Choice(c)) => put(param_offset(i), &[names.iter().position(|n| n == c).expect("a declared name") as u8]),
+                _ => unreachable!("`{}` = {v:?} is not of kind {:?}", p.key, p.kind),
+            }
+        }
+        // SAFETY: OUTCOME_OFFSET is a multiple of JobOutcome's alignment within an 8-aligned
+        // buffer that has size_of::<JobOutcome>() bytes after it.
+        unsafe { row.0.as_mut_ptr().add(OUTCOME_OFFSET).cast::<JobOutcome>().write(self.outcome) };
+        row
+    }
+
+    /// A row as HDF5 read it, or why it is not one of ours.
+    pub fn decode(row: &RowBytes) -> Result<JobRow, String> {
+        // SAFETY: every byte under a field was written (by `encode` or by HDF5's read of the field).
+        let bytes = |offset: usize, n: usize| -> Vec<u8> { row.0[offset..offset + n].iter().map(|b| unsafe { b.assume_init() }).collect() };
+        let job_id = u64::from_ne_bytes(bytes(0, 8).try_into().expect("8 bytes"));
+        let mut params = Vec::with_capacity(PARAMS.len());
+        for (i, p) in PARAMS.iter().enumerate() {
+            let at = param_offset(i);
+            params.push(match p.kind {
+                Kind::Count => Value::Count(u32::from_ne_bytes(bytes(at, 4).try_into().expect("4 bytes")) as usize),
+                Kind::Number | Kind::PerJoint => Value::Number(f64::from_ne_bytes(bytes(at, 8).try_into().expect("8 bytes"))),
+                Kind::Choice(names) => {
+                    let code = bytes(at, 1)[0] as usize;
+                    Value::Choice(names.get(code).ok_or_else(|| format!("job {job_id}: `{}` has code {code}, not one of {}", p.key, names.join(", ")))?)
+                }
+            });
+        }
+        // SAFETY: as in `encode`; HDF5 converted the enum fields by name, so their codes are ours.
+        let outcome = unsafe { row.0.as_ptr().add(OUTCOME_OFFSET).cast::<JobOutcome>().read() };
+        Ok(JobRow { job_id, params, outcome })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_neither_overlap_nor_overrun_the_row() {
+        let compound = compound();
+        let mut spans: Vec<(usize, usize, String)> = compound.fields.iter().map(|f| (f.offset, f.offset + f.ty.size(), f.name.clone())).collect();
+        spans.sort();
+        for w in spans.windows(2) {
+            assert!(w[0].1 <= w[1].0, "{} overlaps {}", w[0].2, w[1].2);
+        }
+        assert!(spans.last().unwrap().1 <= ROW_SIZE);
+        let TypeDescriptor::Compound(outcome) = JobOutcome::type_descriptor() else { unreachable!() };
+        assert_eq!(compound.fields.len(), 1 + PARAMS.len() + outcome.fields.len(), "job_id, the parameters, the outcome");
+    }
+
+    #[test]
+    fn choice_members_are_the_names_capitalised() {
+        assert_eq!(member_name("rk4"), "Rk4");
+        assert_eq!(member_name("centre"), "Centre");
+    }
+}
