@@ -85,6 +85,23 @@ unsafe impl H5Type for RowBytes {
     }
 }
 
+/// The rows of a `/jobs` dataset, if its columns are this version's: HDF5 would read another
+/// layout into ours by name and leave the columns it lacks unset.
+pub fn read_rows(jobs: &hdf5::Dataset) -> hdf5::Result<Vec<JobRow>> {
+    let names = |c: CompoundType| c.fields.into_iter().map(|f| f.name).collect::<Vec<_>>();
+    let ours = names(compound());
+    let theirs = match jobs.dtype()?.to_descriptor()? {
+        TypeDescriptor::Compound(c) => names(c),
+        other => return Err(format!("/jobs is {other:?}, expected a compound").into()),
+    };
+    if theirs != ours {
+        let missing: Vec<&String> = ours.iter().filter(|n| !theirs.contains(n)).collect();
+        let extra: Vec<&String> = theirs.iter().filter(|n| !ours.contains(n)).collect();
+        return Err(format!("/jobs has the columns of another version (missing {missing:?}, extra {extra:?}, or another order)").into());
+    }
+    jobs.read_raw::<RowBytes>()?.iter().map(JobRow::decode).collect::<Result<_, _>>().map_err(hdf5::Error::from)
+}
+
 /// A `/jobs` row read back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JobRow {
@@ -170,6 +187,23 @@ mod tests {
         assert!(spans.last().unwrap().1 <= ROW_SIZE);
         let TypeDescriptor::Compound(outcome) = JobOutcome::type_descriptor() else { unreachable!() };
         assert_eq!(compound.fields.len(), 1 + PARAMS.len() + outcome.fields.len(), "job_id, the parameters, the outcome");
+    }
+
+    #[test]
+    fn a_jobs_table_of_another_layout_is_refused() {
+        #[derive(H5Type, Clone, Copy)]
+        #[repr(C)]
+        struct Older {
+            job_id: u64,
+            n_beads: u32,
+        }
+        let path = std::env::temp_dir().join(format!("fibersweep-row-{}.h5", std::process::id()));
+        let file = hdf5::File::create(&path).unwrap();
+        let jobs = file.new_dataset_builder().with_data(&[Older { job_id: 0, n_beads: 5 }]).create("jobs").unwrap();
+        let err = read_rows(&jobs).unwrap_err().to_string();
+        assert!(err.contains("another version") && err.contains("\"k1\""), "{err}");
+        drop(file);
+        let _ = std::fs::remove_file(path);
     }
 
     #[test]

@@ -5,7 +5,7 @@
 
 use crate::job::{JobResult, Status};
 use crate::point::values_of;
-use crate::row::{JobRow, RowBytes};
+use crate::row::{read_rows, JobRow, RowBytes};
 use crate::sweep::Sweep;
 use anyhow::{Context, Result};
 use fiber_core::Arrow;
@@ -221,7 +221,7 @@ impl Results {
     pub fn read(path: &Path) -> Result<Results> {
         let read = || -> hdf5::Result<Results> {
             let file = File::open(path)?;
-            let rows = file.dataset("jobs")?.read_raw::<RowBytes>()?.iter().map(JobRow::decode).collect::<Result<Vec<_>, _>>().map_err(hdf5::Error::from)?;
+            let rows = read_rows(&file.dataset("jobs")?)?;
             let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect();
             let lambda_xz = file.dataset(CROSSING_SERIES[1])?.read_raw::<f64>()?;
             let axes: VarLenUnicode = file.attr("axes")?.read_scalar()?;
