@@ -63,7 +63,9 @@ def validate(path, complete=False):
         if complete:
             need(n == job_count, f"{n} rows of {job_count} jobs")
 
-        for key, index in (("crossing", ("series/t_cross", "series/lambda_xz")), ("rotation", ("series/period", "series/spins"))):
+        series = schema["datasets"]
+        by_index = {key: [name for name, d in series.items() if d.get("index") == key] for key in ("crossing", "rotation")}
+        for key, index in by_index.items():
             off, cnt = rows[f"{key}_offset"].astype(np.int64), rows[f"{key}_count"].astype(np.int64)
             order = np.argsort(off, kind="stable")
             ends = np.cumsum(cnt[order])
@@ -78,6 +80,7 @@ def validate(path, complete=False):
         need(bool(np.all(rows["rotation_count"][has] == (rows["crossing_count"][has] - 1) // 2)), "rotations do not match crossings")
         lam = f["series/lambda_xz"][:]
         need(bool(np.all((lam >= 0) & (lam <= 90))), "lambda_xz outside [0, 90] degrees")
+        need(set(rows["pole_vault"].tolist()) <= {-1, 0, 1}, "pole_vault code outside -1, 0, 1")
         need(set(rows["converged"].tolist()) <= {-1, 0, 1}, "converged code outside -1, 0, 1")
         ok = rows["status"] == schema["enums"]["status"]["Ok"]
         need(bool(np.all(np.isfinite(rows["lambda_first"][ok]))), "an ok row without lambda_first")

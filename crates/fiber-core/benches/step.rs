@@ -1,5 +1,7 @@
 //! Cost of one explicit step, split into assembly (configuration, torques, Z and t) and the LU
 //! factor + solve, beside a bare faer LU factor + solve of a matrix of the same size.
+//! The `scene` group prices each effect at N = 15: one evaluation without bead–bead excluded
+//! volume, unbounded (the default scene), with the wall's repulsion, and with its resistance.
 //! Run: `cargo bench -p fiber-core --bench step`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -9,7 +11,7 @@ use faer::{Mat, Par};
 use fiber_core::geometry::state_len;
 use fiber_core::integrate::Stepper;
 use fiber_core::model::Model;
-use fiber_core::{FiberSpec, Flow, Integrator, RunSpec};
+use fiber_core::{FiberSpec, Flow, Integrator, RunSpec, Scene, Wall};
 use std::hint::black_box;
 
 const SIZES: [usize; 4] = [5, 15, 30, 60];
@@ -17,7 +19,7 @@ const SIZES: [usize; 4] = [5, 15, 30, 60];
 /// A bent, rotating fiber after a short run, so Z is not at a special configuration.
 fn warmed_up(n: usize) -> (Model, Vec<f64>) {
     let run = RunSpec { periods: 0.2, dt: Some(0.002), ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 10.0), Flow::Simple, 0.5) }.validate().unwrap();
-    let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
+    let mut model = Model::new(run.fiber.clone(), Scene::unbounded(run.flow, run.height));
     let mut y = fiber_core::run::initial_state(&run);
     let mut stepper = Stepper::new(Integrator::Euler, run.dt, None, state_len(n));
     let mut t = 0.0;
@@ -65,5 +67,24 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+fn scenes(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scene");
+    let n = 15;
+    let (warm, y) = warmed_up(n);
+    // The wall 0.1σ below the lowest bead: the near field, the repulsion acting.
+    let lowest = warm.config.position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    let height = 2.0 * (0.1 + 0.5 - lowest);
+    for (name, f0, wall) in
+        [("no_excluded_volume", 0.0, Wall::None), ("unbounded", 1.0, Wall::None), ("wall_repulsion", 1.0, Wall::Repulsion), ("wall_hydro", 1.0, Wall::Hydro)]
+    {
+        let mut fiber = warm.fiber.clone();
+        fiber.f0 = f0;
+        let mut model = Model::new(fiber, Scene { wall, ..Scene::unbounded(Flow::Simple, height) });
+        let mut dydt = vec![0.0; y.len()];
+        group.bench_function(name, |b| b.iter(|| model.rates(black_box(&y), &mut dydt)));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, scenes);
 criterion_main!(benches);

@@ -21,6 +21,12 @@ pub enum Error {
     #[error("step {step} at t = {t:.6}: the adaptive step shrank to {dt:e} without meeting the tolerance")]
     StepTooSmall { step: u64, t: f64, dt: f64 },
 
+    /// A fixed step put a bead's centre on or beyond the wall plane: it jumped through the wall's
+    /// repulsion, which a smaller step or an adaptive integrator resolves. (Adaptive steps that do
+    /// this are rejected and retried smaller.)
+    #[error("step {step} at t = {t:.6}: bead {bead} would have its centre {distance:.3e}σ from the wall (on or beyond it) with dt = {dt}: the step jumps through the wall's repulsion; take a smaller dt or an adaptive integrator")]
+    ThroughWall { step: u64, t: f64, bead: usize, distance: f64, dt: f64 },
+
     /// The state or the solution of the angular-velocity system is not finite.
     #[error("step {step} at t = {t:.6}: {what} is not finite")]
     NonFinite { step: u64, t: f64, what: &'static str },

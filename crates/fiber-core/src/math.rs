@@ -35,6 +35,10 @@ impl Vec3 {
     pub fn is_finite(self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
     }
+    /// Componentwise product: a diagonal tensor `d` (its diagonal) applied to `self`.
+    pub fn scaled(self, d: Vec3) -> Vec3 {
+        Vec3::new(self.x * d.x, self.y * d.y, self.z * d.z)
+    }
     pub fn to_array(self) -> [f64; 3] {
         [self.x, self.y, self.z]
     }

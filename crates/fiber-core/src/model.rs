@@ -3,20 +3,24 @@
 //! turns ω into Euler-parameter rates (Eq. 30) and the centre-of-mass velocity (Eq. 21).
 
 use crate::excluded_volume;
-use crate::flow::Flow;
 use crate::geometry::{ChainTopology, Configuration};
 use crate::joints;
 use crate::math::{Quat, Vec3};
-use crate::params::Fiber;
+use crate::params::{Fiber, Wall};
 use crate::resistance::{ZETA_R, ZETA_T};
-use crate::system::AngularVelocitySystem;
+use crate::scene::Scene;
+use crate::system::{AngularVelocitySystem, ResistanceSums};
+use crate::wall;
+
+/// Gaps (σ) below which a step's relative gap error is controlled: the near-field range of the
+/// wall's resistance (ε < 1) and of its repulsion (F0·e⁻¹⁰ at 1σ).
+const NEAR_WALL: f64 = 1.0;
 
 /// A fiber in a flow, with every buffer an evaluation needs allocated once.
 pub struct Model {
     pub fiber: Fiber,
-    pub flow: Flow,
-    /// Channel height H/σ (places the flow's reference wall at y = −H/2).
-    pub height: f64,
+    /// The effects computed besides the joints: flow, wall (see [`crate::scene`]).
+    pub scene: Scene,
     pub topology: ChainTopology,
     /// Configuration of the last evaluated state.
     pub config: Configuration,
@@ -27,6 +31,15 @@ pub struct Model {
     pub joint_torque: Vec<Vec3>,
     /// Excluded-volume forces F^p per bead at the last evaluated state.
     pub force: Vec<Vec3>,
+    /// Diagonals of each bead's resistance tensors ζt_n, ζr_n (isotropic unless the wall resists).
+    pub zeta_t: Vec<Vec3>,
+    pub zeta_r: Vec<Vec3>,
+    /// Sums of the anisotropic resistances over the chain, with wall resistance only.
+    sums: Option<ResistanceSums>,
+    /// Scratch configurations and state for checking a proposed step against the wall.
+    probe: Configuration,
+    probe_other: Configuration,
+    probe_state: Vec<f64>,
     drive: Vec<Vec3>,
     torque: Vec<Vec3>,
     /// Linear solves done so far.
@@ -34,9 +47,15 @@ pub struct Model {
 }
 
 impl Model {
-    pub fn new(fiber: Fiber, flow: Flow, height: f64) -> Self {
+    pub fn new(fiber: Fiber, scene: Scene) -> Self {
         let n = fiber.n_beads;
         Model {
+            zeta_t: vec![Vec3::new(ZETA_T, ZETA_T, ZETA_T); n],
+            zeta_r: vec![Vec3::new(ZETA_R, ZETA_R, ZETA_R); n],
+            sums: (scene.wall == Wall::Hydro).then(|| ResistanceSums::new(n)),
+            probe: Configuration::new(if scene.wall == Wall::None { 0 } else { n }),
+            probe_other: Configuration::new(if scene.wall == Wall::None { 0 } else { n }),
+            probe_state: Vec::new(),
             topology: ChainTopology::new(&fiber),
             config: Configuration::new(n),
             system: AngularVelocitySystem::new(n),
@@ -46,8 +65,7 @@ impl Model {
             drive: vec![Vec3::ZERO; n],
             torque: vec![Vec3::ZERO; n],
             fiber,
-            flow,
-            height,
+            scene,
             solves: 0,
         }
     }
@@ -59,13 +77,35 @@ impl Model {
         self.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
         joints::add_joint_torques(&self.fiber, &self.config, y, &mut self.joint_torque);
         excluded_volume::add_forces(&self.fiber, &self.config.position, &mut self.force);
+        if self.scene.wall != Wall::None {
+            wall::add_repulsion(&self.scene, self.fiber.f0, &self.config.position, &mut self.force);
+        }
+        if let Some(sums) = &mut self.sums {
+            wall::resistance(&self.scene, &self.config.position, &mut self.zeta_t, &mut self.zeta_r);
+            sums.update(&self.topology, &self.zeta_t);
+        }
+        let (flow, height) = (self.scene.flow, self.scene.height);
         for k in 0..self.fiber.n_beads {
             let r = self.config.position[k];
-            self.drive[k] = ZETA_T * self.flow.velocity(r, self.height) + self.force[k];
-            self.torque[k] = ZETA_R * self.flow.half_vorticity(r, self.height) + self.joint_torque[k];
+            self.drive[k] = flow.velocity(r, height).scaled(self.zeta_t[k]) + self.force[k];
+            self.torque[k] = flow.half_vorticity(r, height).scaled(self.zeta_r[k]) + self.joint_torque[k];
         }
-        self.system.assemble_matrix(&self.topology, &self.config.axis);
-        self.system.assemble_rhs(&self.topology, &self.config.axis, &self.drive, &self.torque);
+        match &self.sums {
+            None => self.system.assemble_matrix(&self.topology, &self.config.axis),
+            Some(sums) => self.system.assemble_matrix_anisotropic(&self.config.axis, &self.zeta_r, sums),
+        }
+        self.system.assemble_rhs(&self.topology, &self.config.axis, &self.drive, &self.torque, self.sums.as_ref());
+    }
+
+    /// The first bead whose centre a state `y` puts on or beyond the wall plane, with its signed
+    /// distance from the wall (never, without a wall).
+    pub fn beyond_wall(&mut self, y: &[f64]) -> Option<(usize, f64)> {
+        if self.scene.wall == Wall::None {
+            return None;
+        }
+        self.probe.update(&self.topology, y);
+        let scene = self.scene;
+        self.probe.position.iter().map(|p| scene.distance_from_wall(p.y)).enumerate().find(|(_, h)| *h <= 0.0 || h.is_nan())
     }
 
     /// ẏ at state `y`: assemble, solve, then Eq. 30 and Eq. 21.
@@ -77,14 +117,53 @@ impl Model {
             self.omega[b] = self.system.omega(b);
         }
         orientation_rates(&self.config.orientation, y, self.system.rhs(), dydt);
-        self.centre_of_mass_rate(dydt);
+        self.centre_of_mass_rate(self.system.rhs(), dydt);
     }
 
-    /// ṙ_cm (Eq. 21) of the configuration last assembled, into the tail of `dydt`. With equal,
-    /// isotropic beads Σ_k b_hk = 0, so it does not depend on ω.
-    pub fn centre_of_mass_rate(&self, dydt: &mut [f64]) {
+    /// The local error of a step in the beads' gaps to the wall, relative to the gaps: the largest
+    /// |g(y) − g(y − err)| / g(y) over beads within 1σ of the wall (below the resistance cap a·ε_min,
+    /// relative to the repulsion's decay length instead; 0 without a wall). The lubrication and the repulsion act on the gap, which near contact is far smaller
+    /// than anything the orientation and centre-of-mass errors are measured against, so an
+    /// adaptive step must resolve it in relative terms.
+    pub fn wall_gap_error(&mut self, y: &[f64], err: &[f64]) -> f64 {
+        if self.scene.wall == Wall::None {
+            return 0.0;
+        }
+        self.probe_state.clear();
+        self.probe_state.extend(y.iter().zip(err).map(|(y, e)| y - e));
+        self.probe.update(&self.topology, y);
+        self.probe_other.update(&self.topology, &self.probe_state);
+        let capped = 0.5 * self.scene.eps_min; // the gap a·ε_min below which the resistance is constant
+        let mut worst: f64 = 0.0;
+        for (p, q) in self.probe.position.iter().zip(&self.probe_other.position) {
+            let (g, h) = (wall::gap(&self.scene, *p), wall::gap(&self.scene, *q));
+            if g < NEAR_WALL {
+                // Above the cap the resistance varies on the scale of the gap itself; below it only
+                // the repulsion varies, on its decay length.
+                let scale = if g > capped { g } else { wall::DECAY_LENGTH };
+                worst = worst.max((g - h).abs() / scale);
+            }
+        }
+        worst
+    }
+
+    /// ṙ_cm (Eq. 21) of the configuration last assembled for bead angular velocities `omega`
+    /// (3N), into the tail of `dydt`: μ [Σ_k drive_k − Σ_h W_h (ω_h × e_h)], W_h = Σ_k β_hk ζt_k.
+    /// With equal, isotropic beads W_h = 0 (Σ_k β_hk = 0), so it does not depend on ω.
+    pub fn centre_of_mass_rate(&self, omega: &[f64], dydt: &mut [f64]) {
         let n = self.fiber.n_beads;
-        let v_cm = (1.0 / (n as f64 * ZETA_T)) * self.drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
+        let total = self.drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
+        let v_cm = match &self.sums {
+            None => (1.0 / (n as f64 * ZETA_T)) * total,
+            Some(sums) => {
+                let mut drag = Vec3::ZERO;
+                for h in 0..n {
+                    let w = Vec3::new(omega[3 * h], omega[3 * h + 1], omega[3 * h + 2]);
+                    drag += w.cross(self.config.axis[h]).scaled(sums.weight[h]);
+                }
+                (total - drag).scaled(sums.mobility)
+            }
+        };
         dydt[4 * n..4 * n + 3].copy_from_slice(&v_cm.to_array());
     }
 

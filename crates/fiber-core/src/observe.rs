@@ -18,6 +18,8 @@ pub struct Crossing {
     pub lambda_xz: f64,
     /// Accumulated spin of the middle bead about its own axis since t = 0, radians.
     pub spin: f64,
+    /// Height y of the centre of mass (linear interpolation between steps).
+    pub y_cm: f64,
 }
 
 /// A sampled instant of the trajectory.
@@ -29,6 +31,7 @@ pub struct Sample {
     pub theta: f64,
     /// Azimuth φ from Y toward X, radians.
     pub phi: f64,
+    pub centre_of_mass: [f64; 3],
 }
 
 /// Polar angle from Z and azimuth from Y of a vector.
@@ -151,6 +154,7 @@ impl Observer {
 
     /// Take in the state `y` at time `t`, with its rate ẏ if the integrator has it.
     pub fn observe(&mut self, t: f64, y: &[f64], rate: Option<&[f64]>) {
+        let y_cm = 4 * self.end_coef.len() + 1;
         let mut abs = Quat::IDENTITY;
         let mut r = Vec3::ZERO;
         let mut middle = Quat::IDENTITY;
@@ -169,7 +173,7 @@ impl Observer {
             None => {
                 self.initial_length = length;
                 if r.y.abs() <= 1e-12 * length {
-                    self.crossings.push(Crossing { t, lambda_xz: lambda_xz(r), spin: 0.0 });
+                    self.crossings.push(Crossing { t, lambda_xz: lambda_xz(r), spin: 0.0, y_cm: y[y_cm] });
                 }
             }
             Some((t0, r0, m0)) => {
@@ -180,7 +184,8 @@ impl Observer {
                 let dspin = 2.0 * d.v.dot(axis).atan2(d.w);
                 if r0.y * r.y < 0.0 {
                     let (f, rc) = self.locate_crossing(r0, r, y, rate, t - t0);
-                    self.pending = Some(Crossing { t: t0 + f * (t - t0), lambda_xz: lambda_xz(rc), spin: self.spin + f * dspin });
+                    let y_cm = (1.0 - f) * self.prev_state[y_cm] + f * y[y_cm];
+                    self.pending = Some(Crossing { t: t0 + f * (t - t0), lambda_xz: lambda_xz(rc), spin: self.spin + f * dspin, y_cm });
                 }
                 self.spin += dspin;
                 if r.y.abs() > CONFIRM * length {
@@ -195,7 +200,8 @@ impl Observer {
         }
         if self.sample_every > 0 && self.seen.is_multiple_of(self.sample_every) {
             let (theta, phi) = polar_angles(r);
-            self.samples.push(Sample { t, end_to_end: r.to_array(), theta, phi });
+            let centre_of_mass = [y[y_cm - 1], y[y_cm], y[y_cm + 1]];
+            self.samples.push(Sample { t, end_to_end: r.to_array(), theta, phi, centre_of_mass });
         }
         self.seen += 1;
         self.prev = Some((t, r, middle));

@@ -74,6 +74,18 @@ choice! {
 }
 
 choice! {
+    /// What the wall at y = −H/2 does (Sec. II D); physics in [`crate::wall`].
+    pub enum Wall {
+        /// No wall acts on the fiber (the flow profile still refers to it).
+        None = "none",
+        /// The short-range repulsion of Eq. 20 only.
+        Repulsion = "repulsion",
+        /// The repulsion plus the wall's hydrodynamic resistance on each bead (Eqs. 34–36).
+        Hydro = "hydro",
+    }
+}
+
+choice! {
     /// How the excluded-volume force of Eq. 19, F0·exp(−10·x), measures the separation x.
     pub enum ExcludedVolume {
         /// x = |r_n − r_m| − σ, the surface gap: a real repulsion at contact (F0 at touching beads).
@@ -210,7 +222,14 @@ pub const PARAMS: &[Param] = &[
     param("k_twist", Kind::PerJoint, Derived("2/3 of k_bend, as in the paper"), Range::NonNegative, "", "Twisting stiffness k(T)* of each joint."),
     param("theta_eq", Kind::PerJoint, is(Value::Number(0.0)), Range::BendAngle, "rad", "Equilibrium bend angle θ_eq of each joint (permanent deformation)."),
     param("phi_eq", Kind::PerJoint, is(Value::Number(0.0)), Range::TwistAngle, "rad", "Equilibrium twist angle φ_eq of each joint."),
-    param("f0", Number, is(Value::Number(1.0)), Range::NonNegative, "", "Excluded-volume strength F0* (0 switches the force off)."),
+    param(
+        "f0",
+        Number,
+        is(Value::Number(1.0)),
+        Range::NonNegative,
+        "",
+        "Strength F0* of the bead–bead excluded volume (Eq. 19) and of the wall repulsion (Eq. 20); 0 switches both off.",
+    ),
     param(
         "excluded_volume",
         Kind::Choice(ExcludedVolume::NAMES),
@@ -222,7 +241,14 @@ pub const PARAMS: &[Param] = &[
     // The flow and the start.
     param("c0", Number, Required, Range::NonNegativeOrInfinite, "", "Orbit constant C0 of the straight start in the XZ plane (inf: along the flow)."),
     param("flow", Kind::Choice(Flow::NAMES), is(Value::Choice("simple")), Range::Named, "", "Imposed flow."),
-    param("height", Number, is(Value::Number(25.0)), Range::Positive, "σ", "Channel height H: the wall is at y = −H/2, the fiber starts at y = 0."),
+    param(
+        "height",
+        Number,
+        is(Value::Number(25.0)),
+        Range::Positive,
+        "σ",
+        "Channel height H: the wall (the flow profiles' reference, and the one that acts) is at y = −H/2.",
+    ),
     // The numerics.
     param("periods", Number, is(Value::Number(10.0)), Range::Positive, "rotation", "Run length in rotations (two XZ-plane crossings each)."),
     param(
@@ -249,6 +275,32 @@ pub const PARAMS: &[Param] = &[
         Range::Positive,
         "1/γ̇",
         "Upper bound on simulated time; ends runs that stop crossing the XZ plane.",
+    ),
+    // The wall at y = −H/2 (Sec. II D).
+    param(
+        "wall",
+        Kind::Choice(Wall::NAMES),
+        is(Value::Choice("none")),
+        Range::Named,
+        "",
+        "What the wall does: nothing, repulsion (Eq. 20), or hydro (repulsion plus wall resistance, Eqs. 34–36).",
+    ),
+    param("d_shift", Number, is(Value::Number(0.0)), Range::NonNegative, "σ", "Shift of the wall repulsion, Eq. 20: F0·exp(−10(gap − d_shift))."),
+    param(
+        "eps_min",
+        Number,
+        is(Value::Number(1e-6)),
+        Range::Positive,
+        "",
+        "Smallest gap ε = gap/a at which the wall resistance is evaluated (the lubrication terms diverge as ε → 0).",
+    ),
+    param(
+        "d_cm0",
+        Number,
+        Derived("H/2: the start at y = 0"),
+        Range::Positive,
+        "σ",
+        "Distance of the starting centre of mass from the wall (every bead of the straight start is at it).",
     ),
 ];
 
@@ -413,6 +465,11 @@ pub struct RunSpec {
     pub integrator: Integrator,
     pub tol: Option<f64>,
     pub t_max: Option<f64>,
+    pub wall: Wall,
+    pub d_shift: f64,
+    pub eps_min: f64,
+    /// None: H/2.
+    pub d_cm0: Option<f64>,
 }
 
 impl RunSpec {
@@ -428,6 +485,10 @@ impl RunSpec {
             integrator: default_choice("integrator", Integrator::from_name),
             tol: None,
             t_max: None,
+            wall: default_choice("wall", Wall::from_name),
+            d_shift: default_number("d_shift"),
+            eps_min: default_number("eps_min"),
+            d_cm0: None,
         }
     }
 }

@@ -7,8 +7,11 @@ use crate::integrate::{StepStats, Stepper};
 use crate::joints;
 use crate::math::Vec3;
 use crate::model::Model;
+use crate::near_wall::{orbit_reach, pole_vaulted};
 use crate::observe::{Crossing, Observer, Sample};
+use crate::params::Wall;
 use crate::rigid::{start_angle, RigidChain};
+use crate::scene::Scene;
 use crate::setup::Run;
 use serde::Serialize;
 
@@ -50,7 +53,11 @@ pub struct Outcome {
     pub final_energy: f64,
     /// Centre of mass at the end.
     pub final_centre_of_mass: [f64; 3],
+    /// Distance of the centre of mass from the wall at each crossing, σ.
+    pub d_cm: Vec<f64>,
     pub samples: Vec<Sample>,
+    /// Bead centres every `Recording::snapshot_every` steps (the start included).
+    pub snapshots: Vec<Snapshot>,
     /// The state at the end (Euler parameters, then r_cm).
     #[serde(skip)]
     pub final_state: Vec<f64>,
@@ -82,6 +89,14 @@ impl Outcome {
     pub fn apparent_orbit_constants(&self) -> Vec<f64> {
         self.crossings.iter().map(|c| c.lambda_xz.to_radians().tan() / self.rigid_ar_e).collect()
     }
+    /// Distance of the centre of mass from the wall at the last crossing (NaN if none).
+    pub fn d_cm_final(&self) -> f64 {
+        self.d_cm.last().copied().unwrap_or(f64::NAN)
+    }
+    /// Whether the fiber pole-vaulted ([`crate::near_wall::pole_vaulted`]); `None` without a wall.
+    pub fn pole_vault(&self, run: &Run) -> Option<bool> {
+        (run.wall != Wall::None).then(|| pole_vaulted(run.d_cm0, self.d_cm_final(), orbit_reach(&run.fiber, run.c0)))
+    }
     /// The run's error, if it failed.
     pub fn into_result(self) -> Result<Outcome> {
         match self.stop {
@@ -91,10 +106,10 @@ impl Outcome {
     }
 }
 
-/// The straight start in the XZ plane at orbit constant C0, centre of mass at the origin.
+/// The straight start in the XZ plane at orbit constant C0, centre of mass at x = z = 0, `d_cm0` from the wall.
 pub fn initial_state(run: &Run) -> Vec<f64> {
     let theta0 = start_angle(run.c0, RigidChain::of(&run.fiber).equivalent_aspect_ratio());
-    straight_state(run.fiber.n_beads, Vec3::new(theta0.sin(), 0.0, theta0.cos()), Vec3::ZERO)
+    straight_state(run.fiber.n_beads, Vec3::new(theta0.sin(), 0.0, theta0.cos()), Vec3::new(0.0, run.start_height(), 0.0))
 }
 
 /// Options that do not change the physics.
@@ -102,6 +117,29 @@ pub fn initial_state(run: &Run) -> Vec<f64> {
 pub struct Recording {
     /// Keep a trajectory sample every this many steps (0: none).
     pub sample_every: u64,
+    /// Keep every bead's centre every this many steps (0: none).
+    pub snapshot_every: u64,
+}
+
+/// The fiber's shape at one instant.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Snapshot {
+    pub t: f64,
+    pub beads: Vec<[f64; 3]>,
+}
+
+/// The same run with no wall acting: the reference of the period ratio near a wall.
+pub fn unbounded_twin(run: &Run) -> Run {
+    Run { wall: Wall::None, ..run.clone() }
+}
+
+/// Near a wall, the mean period over the last half of the rotations against the same fiber's with
+/// no wall ([`unbounded_twin`], a second run); NaN without a wall or without rotations.
+pub fn period_ratio(run: &Run, outcome: &Outcome) -> f64 {
+    if run.wall == Wall::None || outcome.periods.is_empty() {
+        return f64::NAN;
+    }
+    outcome.period_mean_last() / simulate(&unbounded_twin(run), Recording::default()).period_mean_last()
 }
 
 /// Run from the straight start until `periods` rotations are seen or `t_max` is reached.
@@ -113,11 +151,20 @@ pub fn simulate(run: &Run, recording: Recording) -> Outcome {
 pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcome {
     let n = run.fiber.n_beads;
     assert_eq!(y.len(), state_len(n), "state vector of the wrong length");
-    let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
+    let mut model = Model::new(run.fiber.clone(), Scene::of(run));
     let mut stepper = Stepper::new(run.integrator, run.dt, run.tol, y.len());
     let mut observer = Observer::new(&model.topology, recording.sample_every);
     let wanted_crossings = 1 + (2.0 * run.periods).ceil() as usize;
     let mut t = 0.0;
+    let mut snapshots = Vec::new();
+    let mut snapshot = |model: &mut Model, t: f64, y: &[f64]| {
+        // The configuration is rebuilt at every evaluation, so borrowing it here changes nothing.
+        model.config.update(&model.topology, y);
+        snapshots.push(Snapshot { t, beads: model.config.position.iter().map(|p| p.to_array()).collect() });
+    };
+    if recording.snapshot_every > 0 {
+        snapshot(&mut model, t, &y);
+    }
     observer.observe(t, &y, stepper.rate_at_state(&mut model, &y));
     let stop = loop {
         if observer.crossings.len() >= wanted_crossings {
@@ -129,11 +176,15 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         if let Err(e) = stepper.step(&mut model, &mut t, &mut y) {
             break Stop::Failed(e);
         }
+        if recording.snapshot_every > 0 && stepper.stats.steps.is_multiple_of(recording.snapshot_every) {
+            snapshot(&mut model, t, &y);
+        }
         observer.observe(t, &y, stepper.rate_at_state(&mut model, &y));
     };
     model.config.update(&model.topology, &y);
     let shear_rate = run.flow.shear_rate(model.config.centre_of_mass.y, run.height);
     let ar_e = RigidChain::of(&run.fiber).equivalent_aspect_ratio();
+    let d_cm = observer.crossings.iter().map(|c| c.y_cm + 0.5 * run.height).collect();
     Outcome {
         stop,
         periods: observer.rotation_times().map(|p| p * shear_rate).collect(),
@@ -149,7 +200,9 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         max_length: observer.max_length,
         final_energy: joints::elastic_energy(&run.fiber, &model.config, &y),
         final_centre_of_mass: model.config.centre_of_mass.to_array(),
+        d_cm,
         samples: observer.samples,
+        snapshots,
         final_state: y,
     }
 }

@@ -3,7 +3,7 @@
 //! the defaults that need the physics (the step from the stiffness, `t_max` from the rigid period).
 
 use crate::error::{invalid, Result};
-use crate::params::{check, Fiber, Flow, Integrator, RunSpec};
+use crate::params::{check, Fiber, Flow, Integrator, RunSpec, Wall};
 use crate::rigid::RigidChain;
 use serde::Serialize;
 
@@ -20,6 +20,17 @@ pub struct Run {
     pub integrator: Integrator,
     pub tol: Option<f64>,
     pub t_max: f64,
+    pub wall: Wall,
+    pub d_shift: f64,
+    pub eps_min: f64,
+    pub d_cm0: f64,
+}
+
+impl Run {
+    /// Height y of the starting centre of mass (0 unless `d_cm0` moves it).
+    pub fn start_height(&self) -> f64 {
+        self.d_cm0 - 0.5 * self.height
+    }
 }
 
 impl RunSpec {
@@ -28,6 +39,12 @@ impl RunSpec {
         let height = check("height", self.height)?;
         let c0 = check("c0", self.c0)?;
         let periods = check("periods", self.periods)?;
+        let d_shift = check("d_shift", self.d_shift)?;
+        let eps_min = check("eps_min", self.eps_min)?;
+        let d_cm0 = check("d_cm0", self.d_cm0.unwrap_or(0.5 * height))?;
+        if self.wall != Wall::None && d_cm0 <= 0.5 {
+            return Err(invalid("d_cm0", d_cm0, "more than a bead radius (0.5) from the wall: the straight start puts every bead at d_cm0"));
+        }
         let tol = match self.tol {
             Some(tol) => {
                 check("tol", tol)?;
@@ -42,12 +59,12 @@ impl RunSpec {
         let dt = check("dt", self.dt.unwrap_or_else(|| default_dt(&fiber, self.integrator, tol)))?;
         let t_max = match self.t_max {
             Some(t) => t,
-            None => 2.0 * periods * RigidChain::of(&fiber).period() / self.flow.shear_rate(0.0, height),
+            None => 2.0 * periods * RigidChain::of(&fiber).period() / self.flow.shear_rate(d_cm0 - 0.5 * height, height),
         };
         if !(t_max.is_finite() && t_max > 0.0) {
             return Err(invalid("t_max", t_max, "a finite number > 0 (required in a quiescent fluid)"));
         }
-        Ok(Run { fiber, c0, flow: self.flow, height, periods, dt, integrator: self.integrator, tol, t_max })
+        Ok(Run { fiber, c0, flow: self.flow, height, periods, dt, integrator: self.integrator, tol, t_max, wall: self.wall, d_shift, eps_min, d_cm0 })
     }
 }
 

@@ -10,6 +10,17 @@
 //! positive definite. The right-hand side (Eq. 29) is
 //!
 //!   t_h = ζr Ω^∞(r_h) + M_h^p + e_h × Σ_k β_hk (ζt U^∞_k + F^p_k).
+//!
+//! Near a resisting wall each bead has its own diagonal tensors ζt_k = diag(a_k, b_k, a_k) and
+//! ζr_k, and the centre-of-mass coupling of Eq. 28 no longer vanishes. With [e]× the cross-product
+//! matrix, the blocks are
+//!
+//!   Z_hj = δ_hj ζr_h + [e_h]×ᵀ D_hj [e_j]×,
+//!   D_hj = diag(A_hj − wa_h wa_j / Σa, B_hj − wb_h wb_j / Σb, A_hj − wa_h wa_j / Σa),
+//!
+//! with A = β diag(a) βᵀ, B = β diag(b) βᵀ (O(N³) to form) and wa_h = Σ_k β_hk a_k (wb likewise):
+//! still a Gram matrix (of the dissipation with the centre of mass eliminated) plus ζr, so SPD.
+//! The right-hand side gains −e_h × (W_h μ Σ_k drive_k), W_h = diag(wa_h, wb_h, wa_h), μ = (Σ ζt)⁻¹.
 
 use crate::geometry::ChainTopology;
 use crate::math::Vec3;
@@ -57,6 +68,57 @@ impl DenseLu {
     }
 }
 
+/// Sums over the chain of anisotropic bead resistances (see the module notes), for Z, t and ṙ_cm.
+pub struct ResistanceSums {
+    n: usize,
+    /// A_hj and B_hj, row-major N×N.
+    parallel: Vec<f64>,
+    normal: Vec<f64>,
+    /// W_h's diagonal (wa_h, wb_h, wa_h).
+    pub weight: Vec<Vec3>,
+    /// μ's diagonal (1/Σa, 1/Σb, 1/Σa).
+    pub mobility: Vec3,
+}
+
+impl ResistanceSums {
+    pub fn new(n: usize) -> Self {
+        ResistanceSums { n, parallel: vec![0.0; n * n], normal: vec![0.0; n * n], weight: vec![Vec3::ZERO; n], mobility: Vec3::ZERO }
+    }
+
+    /// Recompute from the beads' translational resistances (diagonals; x and z parallel to the wall).
+    pub fn update(&mut self, topology: &ChainTopology, zeta_t: &[Vec3]) {
+        let n = self.n;
+        let total = zeta_t.iter().fold(Vec3::ZERO, |a, &z| a + z);
+        self.mobility = Vec3::new(1.0 / total.x, 1.0 / total.y, 1.0 / total.z);
+        for h in 0..n {
+            self.weight[h] = (0..n).fold(Vec3::ZERO, |w, k| w + topology.beta(h, k) * zeta_t[k]);
+            for j in h..n {
+                let (mut a, mut b) = (0.0, 0.0);
+                for (k, z) in zeta_t.iter().enumerate() {
+                    let bb = topology.beta(h, k) * topology.beta(j, k);
+                    a += bb * z.x;
+                    b += bb * z.y;
+                }
+                (self.parallel[h * n + j], self.parallel[j * n + h]) = (a, a);
+                (self.normal[h * n + j], self.normal[j * n + h]) = (b, b);
+            }
+        }
+    }
+
+    /// D_hj's diagonal.
+    fn coupling(&self, h: usize, j: usize) -> [f64; 3] {
+        let (wh, wj, m) = (self.weight[h], self.weight[j], self.mobility);
+        let a = self.parallel[h * self.n + j] - wh.x * wj.x * m.x;
+        let b = self.normal[h * self.n + j] - wh.y * wj.y * m.y;
+        [a, b, a]
+    }
+}
+
+/// The cross-product matrix [e]×, rows: [e]× v = e × v.
+fn cross_matrix(e: Vec3) -> [[f64; 3]; 3] {
+    [[0.0, -e.z, e.y], [e.z, 0.0, -e.x], [-e.y, e.x, 0.0]]
+}
+
 /// Dense 3N×3N system with its LU workspace.
 pub struct AngularVelocitySystem {
     n: usize,
@@ -97,14 +159,45 @@ impl AngularVelocitySystem {
         }
     }
 
-    /// Fill t: `drive[k]` = ζt U^∞_k + F^p_k, `torque[h]` = ζr Ω^∞_h + M^p_h.
+    /// Fill Z near a resisting wall: per-bead rotational resistances `zeta_r` (diagonals) and the
+    /// translational ones summed in `sums`. Each block below the diagonal once, mirrored above it.
+    pub fn assemble_matrix_anisotropic(&mut self, axis: &[Vec3], zeta_r: &[Vec3], sums: &ResistanceSums) {
+        let n = self.n;
+        let dim = 3 * n;
+        let z = &mut self.lu.a[..];
+        for j in 0..n {
+            let cj = cross_matrix(axis[j]);
+            for h in j..n {
+                let ch = cross_matrix(axis[h]);
+                let d = sums.coupling(h, j);
+                for s in 0..3 {
+                    for r in 0..3 {
+                        // Z_hj[r][s] = Σ_m [e_h]×[m][r] d_m [e_j]×[m][s]; Z_jh = Z_hjᵀ.
+                        let v = (0..3).map(|m| ch[m][r] * d[m] * cj[m][s]).sum::<f64>();
+                        z[(3 * j + s) * dim + 3 * h + r] = v;
+                        z[(3 * h + r) * dim + 3 * j + s] = v;
+                    }
+                }
+            }
+            let r = zeta_r[j].to_array();
+            for (m, zr) in r.iter().enumerate() {
+                z[(3 * j + m) * dim + 3 * j + m] += zr;
+            }
+        }
+    }
+
+    /// Fill t: `drive[k]` = ζt_k U^∞_k + F^p_k, `torque[h]` = ζr_h Ω^∞_h + M^p_h (and, with `sums`,
+    /// the centre-of-mass coupling of anisotropic beads).
     /// Σ_k β_hk drive_k = ℓ Σ_{k>h} drive_k + (½ + k2) drive_h − ᾱ_h Σ_k drive_k: O(N) with a suffix sum.
-    pub fn assemble_rhs(&mut self, topology: &ChainTopology, axis: &[Vec3], drive: &[Vec3], torque: &[Vec3]) {
+    pub fn assemble_rhs(&mut self, topology: &ChainTopology, axis: &[Vec3], drive: &[Vec3], torque: &[Vec3], sums: Option<&ResistanceSums>) {
         let total = drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
         let mut outboard = Vec3::ZERO; // Σ_{k>h} drive_k
         let col = &mut self.rhs[..];
         for h in (0..self.n).rev() {
-            let lever = topology.bond * outboard + topology.half_socket * drive[h] - topology.alpha_mean[h] * total;
+            let mut lever = topology.bond * outboard + topology.half_socket * drive[h] - topology.alpha_mean[h] * total;
+            if let Some(sums) = sums {
+                lever -= total.scaled(sums.mobility).scaled(sums.weight[h]);
+            }
             let t = torque[h] + axis[h].cross(lever);
             col[3 * h..3 * h + 3].copy_from_slice(&t.to_array());
             outboard += drive[h];

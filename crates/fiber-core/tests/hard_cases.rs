@@ -64,7 +64,7 @@ fn euler_parameters_stay_unit_over_a_million_steps() {
     let fiber = FiberSpec::uniform(4, 0.1, 0.1, 20.0).validate().unwrap();
     let run = RunSpec { dt: Some(0.004), ..RunSpec::new(FiberSpec::uniform(4, 0.1, 0.1, 20.0), Flow::Simple, 0.3) }.validate().unwrap();
     let mut y = fiber_core::run::initial_state(&run);
-    let mut model = Model::new(fiber, Flow::Simple, 25.0);
+    let mut model = Model::new(fiber, fiber_core::Scene::unbounded(Flow::Simple, 25.0));
     let mut stepper = Stepper::new(Integrator::Euler, 0.004, None, state_len(4));
     let mut t = 0.0;
     let mut worst: f64 = 0.0;

@@ -12,7 +12,7 @@ use fiber_core::{simulate, FiberSpec, Flow, Integrator, Recording, RunSpec, Stop
 fn smooth_end_state(integrator: Integrator, dt: f64) -> Vec<f64> {
     let run = RunSpec { dt: Some(dt), ..RunSpec::new(FiberSpec::uniform(8, 0.1, 0.1, 10.0), Flow::Simple, 0.3) }.validate().unwrap();
     let mut y = fiber_core::run::initial_state(&run);
-    let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
+    let mut model = Model::new(run.fiber.clone(), fiber_core::Scene::unbounded(run.flow, run.height));
     let mut stepper = Stepper::new(integrator, dt, None, state_len(8));
     let mut t = 0.0;
     for _ in 0..(4.0 / dt).round() as usize {

@@ -21,7 +21,7 @@ fn joint_torques_are_minus_the_energy_gradient() {
     spec.theta_eq = PerJoint::List(vec![0.0, 0.3, 0.0, 0.1, 0.5, 0.0]);
     spec.phi_eq = PerJoint::List(vec![0.0, -0.2, 0.4, 0.0, 0.0, 1.0]);
     let fiber = spec.validate().unwrap();
-    let mut model = Model::new(fiber.clone(), Flow::Quiescent, 25.0);
+    let mut model = Model::new(fiber.clone(), fiber_core::Scene::unbounded(Flow::Quiescent, 25.0));
     for _ in 0..5 {
         let y = random_bent_state(&mut rng, n, 1.2);
         model.assemble(&y);
@@ -50,7 +50,7 @@ fn joint_torques_are_minus_the_energy_gradient() {
 #[test]
 fn straight_fiber_has_zero_finite_torque() {
     let fiber = FiberSpec::uniform(5, 0.1, 0.1, 100.0).validate().unwrap();
-    let mut model = Model::new(fiber, Flow::Quiescent, 25.0);
+    let mut model = Model::new(fiber, fiber_core::Scene::unbounded(Flow::Quiescent, 25.0));
     let y = fiber_core::geometry::straight_state(5, Vec3::new(0.0, 0.6, 0.8), Vec3::ZERO);
     model.assemble(&y);
     for t in &model.joint_torque {
@@ -75,7 +75,7 @@ fn relax(f0: f64) -> (Vec<f64>, Vec<joints::JointAngles>) {
     let mut spec = FiberSpec::uniform(n, 0.1, 0.1, 20.0);
     spec.f0 = f0;
     let fiber = spec.validate().unwrap();
-    let mut model = Model::new(fiber.clone(), Flow::Quiescent, 25.0);
+    let mut model = Model::new(fiber.clone(), fiber_core::Scene::unbounded(Flow::Quiescent, 25.0));
     let mut y = random_bent_state(&mut rng(5), n, 0.8);
     let dt = 0.2 / (3.9 * 20.0);
     let mut stepper = fiber_core::integrate::Stepper::new(fiber_core::Integrator::Euler, dt, None, y.len());

@@ -17,7 +17,7 @@ fn stiff(n: usize, c0: f64, flow: Flow, periods: f64, sample_every: u64) -> (Out
     let spec = RunSpec { periods, dt: Some(DT), ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), flow, c0) };
     let run = spec.validate().unwrap();
     let analytic = RigidChain::of(&run.fiber).period();
-    let out = simulate(&run, Recording { sample_every });
+    let out = simulate(&run, Recording { sample_every, ..Recording::default() });
     assert_eq!(out.stop, Stop::Rotations, "N = {n}, C0 = {c0}, {flow:?}: {:?}", out.stop);
     (out, analytic)
 }

@@ -8,8 +8,8 @@ use faer::linalg::solvers::Solve;
 use faer::Mat;
 use fiber_core::math::Vec3;
 use fiber_core::model::Model;
-use fiber_core::resistance::{ZETA_R, ZETA_T};
-use fiber_core::{FiberSpec, Flow};
+use fiber_core::resistance::ZETA_R;
+use fiber_core::{FiberSpec, Flow, Scene, Wall};
 
 const FLOWS: [Flow; 2] = [Flow::Simple, Flow::Parabolic];
 
@@ -18,7 +18,7 @@ fn z_is_symmetric_positive_definite_on_bent_configurations() {
     let mut rng = rng(2);
     for n in [2, 5, 15, 31] {
         let fiber = FiberSpec::uniform(n, 0.1, 0.1, 10.0).validate().unwrap();
-        let mut model = Model::new(fiber, Flow::Simple, 25.0);
+        let mut model = Model::new(fiber, Scene::unbounded(Flow::Simple, 25.0));
         for _ in 0..4 {
             model.assemble(&random_bent_state(&mut rng, n, 1.0));
             let z = model.system.matrix().to_owned();
@@ -53,14 +53,16 @@ fn maximal_coordinates(model: &Model) -> (Vec<Vec3>, Vec<Vec3>) {
     };
     for k in 0..n {
         let r = c.position[k];
-        let u = model.flow.velocity(r, model.height);
-        let omega_flow = model.flow.half_vorticity(r, model.height);
+        let u = model.scene.flow.velocity(r, model.scene.height);
+        let omega_flow = model.scene.flow.half_vorticity(r, model.scene.height);
+        // The bead's resistance tensors (diagonal in the lab frame; isotropic without a wall).
+        let (zt, zr) = (model.zeta_t[k], model.zeta_r[k]);
         // Force balance: ζt (U − v) + F^p + Σ constraint forces = 0.
-        put(&mut a, vi(k), vi(k), &|x| ZETA_T * x);
-        let rhs_f = ZETA_T * u + model.force[k];
+        put(&mut a, vi(k), vi(k), &|x| x.scaled(zt));
+        let rhs_f = u.scaled(zt) + model.force[k];
         // Torque balance: ζr (Ω^∞ − ω) + M^p + Σ lever × constraint force = 0.
-        put(&mut a, wi(k), wi(k), &|x| ZETA_R * x);
-        let rhs_t = ZETA_R * omega_flow + model.joint_torque[k];
+        put(&mut a, wi(k), wi(k), &|x| x.scaled(zr));
+        let rhs_t = omega_flow.scaled(zr) + model.joint_torque[k];
         for (i, v) in rhs_f.to_array().into_iter().chain(rhs_t.to_array()).enumerate() {
             let row = if i < 3 { vi(k) + i } else { wi(k) + i - 3 };
             b[(row, 0)] = v;
@@ -86,32 +88,87 @@ fn maximal_coordinates(model: &Model) -> (Vec<Vec3>, Vec<Vec3>) {
     ((0..n).map(|k| get(vi(k))).collect(), (0..n).map(|k| get(wi(k))).collect())
 }
 
+/// ω and the bead velocities of the model's evaluation at `y` equal the maximal-coordinate solve.
+fn assert_matches_maximal_coordinates(model: &mut Model, y: &[f64], what: &str) {
+    let n = model.fiber.n_beads;
+    let mut dydt = vec![0.0; y.len()];
+    model.rates(y, &mut dydt);
+    let (v, w) = maximal_coordinates(model);
+    let scale = w.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    for (k, (wk, omega)) in w.iter().zip(&model.omega).enumerate() {
+        let err = (*wk - *omega).norm() / scale;
+        assert!(err < 1e-10, "{what}, N = {n}, bead {k}: ω differs by {err:e} (relative)");
+    }
+    let v_cm = Vec3::new(dydt[4 * n], dydt[4 * n + 1], dydt[4 * n + 2]);
+    let vscale = v.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    for (k, vk) in v.iter().enumerate() {
+        let err = (*vk - model.bead_velocity(k, v_cm)).norm() / vscale;
+        assert!(err < 1e-10, "{what}, N = {n}, bead {k}: velocity differs by {err:e}");
+    }
+}
+
 #[test]
 fn angular_velocities_match_a_maximal_coordinate_solve() {
     let mut rng = rng(3);
     for flow in FLOWS {
         for n in [2, 6, 15] {
             let fiber = FiberSpec::uniform(n, 0.1, 0.15, 30.0).validate().unwrap();
-            let mut model = Model::new(fiber, flow, 25.0);
+            let mut model = Model::new(fiber, Scene::unbounded(flow, 25.0));
             for _ in 0..3 {
                 let y = random_bent_state(&mut rng, n, 0.9);
-                let mut dydt = vec![0.0; y.len()];
-                model.rates(&y, &mut dydt);
-                let (v, w) = maximal_coordinates(&model);
-                let scale = w.iter().map(|x| x.norm()).fold(0.0, f64::max);
-                for (k, (wk, omega)) in w.iter().zip(&model.omega).enumerate() {
-                    let err = (*wk - *omega).norm() / scale;
-                    assert!(err < 1e-10, "{flow:?}, N = {n}, bead {k}: ω differs by {err:e} (relative)");
-                }
-                let v_cm = Vec3::new(dydt[4 * n], dydt[4 * n + 1], dydt[4 * n + 2]);
-                let vscale = v.iter().map(|x| x.norm()).fold(0.0, f64::max);
-                for (k, vk) in v.iter().enumerate() {
-                    let err = (*vk - model.bead_velocity(k, v_cm)).norm() / vscale;
-                    assert!(err < 1e-10, "{flow:?}, N = {n}, bead {k}: velocity differs by {err:e}");
-                }
+                assert_matches_maximal_coordinates(&mut model, &y, &format!("{flow:?}"));
             }
         }
     }
+}
+
+/// A bent state with the wall placed `gap` below its lowest bead's surface: the channel height
+/// that puts the wall (at y = −H/2) there.
+fn near_the_wall(model: &mut Model, y: &[f64], gap: f64) {
+    model.assemble(y);
+    let lowest = model.config.position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    model.scene.height = 2.0 * (gap + 0.5 - lowest);
+}
+
+#[test]
+fn with_wall_resistance_z_stays_spd_and_matches_the_maximal_coordinate_solve() {
+    let mut rng = rng(5);
+    for flow in FLOWS {
+        for n in [2, 6, 15] {
+            let fiber = FiberSpec::uniform(n, 0.1, 0.15, 30.0).validate().unwrap();
+            let mut model = Model::new(fiber, Scene { wall: Wall::Hydro, d_shift: 0.05, ..Scene::unbounded(flow, 25.0) });
+            for gap in [1e-4, 0.01, 0.2, 2.0] {
+                let y = random_bent_state(&mut rng, n, 0.9);
+                near_the_wall(&mut model, &y, gap);
+                model.assemble(&y);
+                let z = model.system.matrix().to_owned();
+                let asym = (&z - z.transpose()).norm_max() / z.norm_max();
+                assert!(asym < 1e-14, "N = {n}, gap {gap}: asymmetry {asym}");
+                let eig = z.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+                let min = eig.iter().cloned().fold(f64::INFINITY, f64::min);
+                // The wall only adds resistance: no eigenvalue below the isolated ζr.
+                assert!(min >= ZETA_R * (1.0 - 1e-12), "N = {n}, gap {gap}: smallest eigenvalue {min}");
+                let anisotropy = model.zeta_t.iter().map(|z| z.y / z.x).fold(0.0, f64::max);
+                assert!(anisotropy > 1.0, "the wall makes the beads anisotropic");
+                assert_matches_maximal_coordinates(&mut model, &y, &format!("{flow:?}, wall gap {gap}"));
+            }
+        }
+    }
+}
+
+#[test]
+fn a_distant_resisting_wall_gives_the_isotropic_system() {
+    let mut rng = rng(6);
+    let fiber = FiberSpec::uniform(15, 0.1, 0.1, 10.0).validate().unwrap();
+    // A bent fiber relaxing in a quiescent fluid (a shear flow's velocity would grow with H).
+    let mut free = Model::new(fiber.clone(), Scene::unbounded(Flow::Quiescent, 1e9));
+    let mut walled = Model::new(fiber, Scene { wall: Wall::Hydro, ..Scene::unbounded(Flow::Quiescent, 1e9) });
+    let y = random_bent_state(&mut rng, 15, 1.0);
+    let (mut a, mut b) = (vec![0.0; y.len()], vec![0.0; y.len()]);
+    free.rates(&y, &mut a);
+    walled.rates(&y, &mut b);
+    let worst = a.iter().zip(&b).map(|(p, q)| (p - q).abs() / (1.0 + p.abs())).fold(0.0, f64::max);
+    assert!(worst < 1e-8, "rates differ by {worst:e} with the wall 5e8 σ away");
 }
 
 #[test]
@@ -121,7 +178,7 @@ fn centre_of_mass_never_moves_across_streamlines() {
     let mut rng = rng(4);
     for flow in FLOWS {
         let fiber = FiberSpec::uniform(15, 0.1, 0.1, 10.0).validate().unwrap();
-        let mut model = Model::new(fiber, flow, 25.0);
+        let mut model = Model::new(fiber, Scene::unbounded(flow, 25.0));
         for _ in 0..10 {
             let y = random_bent_state(&mut rng, 15, 1.0);
             let mut dydt = vec![0.0; y.len()];

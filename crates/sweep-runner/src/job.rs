@@ -28,6 +28,8 @@ pub struct JobResult {
     pub wall_time: f64,
     /// The finer run's verdict and cost, when the sweep checks convergence and the job completed.
     pub check: Option<(Verdict, Outcome, f64)>,
+    /// Near a wall: the period against the same fiber's unbounded ([`fiber_core::run::period_ratio`]).
+    pub period_ratio: f64,
 }
 
 fn timed(run: &fiber_core::Run) -> Result<(Outcome, f64), String> {
@@ -49,14 +51,18 @@ fn failure(outcome: &Outcome) -> Option<String> {
 pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
     let (outcome, wall_time) = match timed(&job.run) {
         Ok(done) => done,
-        Err(message) => return JobResult { job, status: Status::Failed, message, outcome: None, drift: None, wall_time: 0.0, check: None },
+        Err(message) => {
+            return JobResult { job, status: Status::Failed, message, outcome: None, drift: None, wall_time: 0.0, check: None, period_ratio: f64::NAN }
+        }
     };
     let drift = Some(outcome.drift(&sweep.drift));
     if let Some(message) = failure(&outcome) {
-        return JobResult { job, status: Status::Failed, message, outcome: Some(outcome), drift, wall_time, check: None };
+        return JobResult { job, status: Status::Failed, message, outcome: Some(outcome), drift, wall_time, check: None, period_ratio: f64::NAN };
     }
+    // Near a wall, the same fiber unbounded is the period's reference (a second, cheaper run).
+    let period_ratio = catch_unwind(AssertUnwindSafe(|| fiber_core::run::period_ratio(&job.run, &outcome))).unwrap_or(f64::NAN);
     if !sweep.converge {
-        return JobResult { job, status: Status::Ok, message: String::new(), outcome: Some(outcome), drift, wall_time, check: None };
+        return JobResult { job, status: Status::Ok, message: String::new(), outcome: Some(outcome), drift, wall_time, check: None, period_ratio };
     }
     let finer = converge::refined(&job.run);
     let (status, message, check) = match timed(&finer) {
@@ -80,5 +86,5 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
             }
         },
     };
-    JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check }
+    JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check, period_ratio }
 }

@@ -24,6 +24,12 @@ pub struct Args {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// With --json: keep a sample (time, end-to-end vector, θ, φ, centre of mass) every this many steps.
+    #[arg(long, default_value_t = 0)]
+    samples: u64,
+    /// With --json: keep every bead's centre every this many steps (the start included).
+    #[arg(long, default_value_t = 0)]
+    snapshots: u64,
 }
 
 /// The run the arguments name, the drift rule to judge it by, and the job id it reruns.
@@ -68,7 +74,7 @@ fn json_of(value: &Value) -> serde_json::Value {
 pub fn run(args: Args) -> Result<ExitCode> {
     let (run, drift_rule, job_id) = setup(&args)?;
     let started = std::time::Instant::now();
-    let outcome = simulate(&run, Recording::default());
+    let outcome = simulate(&run, Recording { sample_every: args.samples, snapshot_every: args.snapshots });
     let wall = started.elapsed().as_secs_f64();
     let failure = match &outcome.stop {
         Stop::Failed(e) => Some(e.to_string()),
@@ -89,6 +95,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "wall_time_s": wall,
             "end_to_end_length": { "initial": outcome.initial_length, "min": outcome.min_length, "max": outcome.max_length },
             "elastic_energy_end": outcome.final_energy,
+            "d_cm": outcome.d_cm,
+            "d_cm_final": finite_or_null(outcome.d_cm_final()),
+            "pole_vault": outcome.pole_vault(&run),
+            "period_ratio": finite_or_null(fiber_core::run::period_ratio(&run, &outcome)),
+            "samples": outcome.samples,
+            "snapshots": outcome.snapshots,
             "status": if failure.is_some() { "failed" } else { "ok" },
             "error": failure,
             "drift": { "arrow": drift.arrow.symbol(), "rate": finite_or_null(drift.rate), "rate_stderr": finite_or_null(drift.rate_stderr) },

@@ -184,7 +184,7 @@ fn refinement_cost(run: &Run) -> f64 {
 /// Wall time of one solve at this fiber size, measured here.
 fn seconds_per_solve(job: &Job) -> f64 {
     let run = &job.run;
-    let mut model = Model::new(run.fiber.clone(), run.flow, run.height);
+    let mut model = Model::new(run.fiber.clone(), fiber_core::Scene::of(run));
     let y = fiber_core::run::initial_state(run);
     let mut rate = vec![0.0; state_len(run.fiber.n_beads)];
     let repeats = 20;

@@ -14,7 +14,7 @@ use hdf5::{Dataset, Extent, File, H5Type};
 use std::path::Path;
 
 /// Version of the layout; bump on any change a reader could notice.
-pub const SCHEMA_VERSION: &str = "1.0";
+pub const SCHEMA_VERSION: &str = "1.1";
 
 #[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(i8)]
@@ -76,17 +76,20 @@ pub struct JobOutcome {
     pub crossing_count: u64,
     pub rotation_offset: u64,
     pub rotation_count: u64,
+    pub d_cm_final: f64,
+    pub pole_vault: i8,
+    pub period_ratio: f64,
 }
 
 /// The per-job series, concatenated; a row's offsets and counts select its part.
-const CROSSING_SERIES: [&str; 2] = ["series/t_cross", "series/lambda_xz"];
+const CROSSING_SERIES: [&str; 3] = ["series/t_cross", "series/lambda_xz", "series/d_cm"];
 const ROTATION_SERIES: [&str; 2] = ["series/period", "series/spins"];
 
 pub struct Writer {
     file: File,
     jobs: Dataset,
     messages: Dataset,
-    crossing: [Dataset; 2],
+    crossing: [Dataset; 3],
     rotation: [Dataset; 2],
     rows: usize,
     crossings: usize,
@@ -135,7 +138,9 @@ impl Writer {
             file.create_group("series")?;
             let jobs = extendable::<RowBytes>(&file, "jobs", 64)?;
             let messages = extendable::<VarLenUnicode>(&file, "messages", 64)?;
-            let crossing = [extendable::<f64>(&file, CROSSING_SERIES[0], 4096)?, extendable::<f64>(&file, CROSSING_SERIES[1], 4096)?];
+            let crossing = CROSSING_SERIES.map(|name| extendable::<f64>(&file, name, 4096));
+            let [t_cross, lambda, d_cm] = crossing;
+            let crossing = [t_cross?, lambda?, d_cm?];
             let rotation = [extendable::<f64>(&file, ROTATION_SERIES[0], 4096)?, extendable::<f64>(&file, ROTATION_SERIES[1], 4096)?];
             file.flush()?;
             Ok(Writer { file, jobs, messages, crossing, rotation, rows: 0, crossings: 0, rotations: 0 })
@@ -145,14 +150,21 @@ impl Writer {
 
     /// Append one finished job and flush.
     pub fn append(&mut self, result: &JobResult) -> Result<()> {
-        let (t_cross, lambda, period, spins) = match &result.outcome {
-            Some(o) => (o.crossings.iter().map(|c| c.t).collect(), o.crossings.iter().map(|c| c.lambda_xz).collect(), o.periods.clone(), o.spins.clone()),
-            None => (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+        let (t_cross, lambda, d_cm, period, spins) = match &result.outcome {
+            Some(o) => (
+                o.crossings.iter().map(|c| c.t).collect(),
+                o.crossings.iter().map(|c| c.lambda_xz).collect(),
+                o.d_cm.clone(),
+                o.periods.clone(),
+                o.spins.clone(),
+            ),
+            None => (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
         };
         let row = row_of(result, self.crossings, t_cross.len(), self.rotations, period.len());
         let write = || -> hdf5::Result<()> {
             append(&self.crossing[0], self.crossings, &t_cross)?;
             append(&self.crossing[1], self.crossings, &lambda)?;
+            append(&self.crossing[2], self.crossings, &d_cm)?;
             append(&self.rotation[0], self.rotations, &period)?;
             append(&self.rotation[1], self.rotations, &spins)?;
             append(&self.messages, self.rows, &[text(&result.message)])?;
@@ -205,6 +217,9 @@ fn row_of(result: &JobResult, crossing_offset: usize, crossing_count: usize, rot
         crossing_count: crossing_count as u64,
         rotation_offset: rotation_offset as u64,
         rotation_count: rotation_count as u64,
+        d_cm_final: of(|o| o.d_cm_final()),
+        pole_vault: o.and_then(|o| o.pole_vault(run)).map_or(-1, |v| v as i8),
+        period_ratio: result.period_ratio,
     };
     JobRow { job_id: result.job.id, params: values_of(run), outcome }
 }

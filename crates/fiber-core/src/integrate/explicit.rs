@@ -72,6 +72,11 @@ impl Work {
         &self.error
     }
 
+    /// The state the last step proposed.
+    pub fn proposal(&self) -> &[f64] {
+        &self.proposal
+    }
+
     /// Propose y + h Σ b_i k_i (and the error estimate h Σ e_i k_i); k[0] must be valid.
     pub fn step(&mut self, model: &mut Model, y: &[f64], h: f64, tableau: &Tableau, estimate: bool) {
         for (i, row) in tableau.a.iter().enumerate().skip(1) {

@@ -208,6 +208,34 @@ impl Stepper {
                 }
             };
             self.stats.solves = model.solves;
+            let proposal = match self.integrator {
+                Integrator::Ros2 => self.rosenbrock.as_ref().expect("allocated").proposal(),
+                _ => self.explicit.proposal(),
+            };
+            if let Some((bead, distance)) = model.beyond_wall(proposal) {
+                // Not a state of the model: an adaptive step retries smaller, a fixed one cannot.
+                if self.tol.is_none() {
+                    return Err(Error::ThroughWall { step, t: *t, bead, distance, dt: h });
+                }
+                self.dt = 0.25 * h;
+                self.stats.rejected += 1;
+                if self.dt < MIN_STEP * (1.0 + t.abs()) {
+                    return Err(Error::StepTooSmall { step, t: *t, dt: self.dt });
+                }
+                continue;
+            }
+            // Near a wall, the gaps are part of the error: relative to themselves.
+            let norm = norm.map(|norm| {
+                let err = match self.integrator {
+                    Integrator::Ros2 => self.rosenbrock.as_ref().expect("allocated").error(),
+                    _ => self.explicit.error(),
+                };
+                let proposal = match self.integrator {
+                    Integrator::Ros2 => self.rosenbrock.as_ref().expect("allocated").proposal(),
+                    _ => self.explicit.proposal(),
+                };
+                norm.max(model.wall_gap_error(proposal, err) / self.tol.expect("an adaptive step has a tolerance"))
+            });
             let Some(norm) = norm else {
                 self.accept(y, n);
                 *t += h;

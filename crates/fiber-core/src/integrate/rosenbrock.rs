@@ -87,7 +87,7 @@ impl Work {
         w.solve(&mut self.omega);
         self.orientation.copy_from_slice(&model.config.orientation);
         orientation_rates(&self.orientation, y, &self.omega, &mut self.k1);
-        model.centre_of_mass_rate(&mut self.k1);
+        model.centre_of_mass_rate(&self.omega, &mut self.k1);
 
         // Stage 2 at y_n + h k1: r = f(stage) − 2 k1, p = P r, (Z + γhK) u = Z p, k2 = r + Q (u − p).
         for ((stage, y), k1) in self.stage.iter_mut().zip(y).zip(&self.k1) {

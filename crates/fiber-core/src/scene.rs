@@ -1,0 +1,44 @@
+//! The scene: the effects a run computes, and nothing else. Each effect lives in one module and is
+//! visited only when the scene names it:
+//!
+//! | effect | keys | module | when off |
+//! |---|---|---|---|
+//! | joints (bending, twisting) | `k_bend`, `k_twist`, `theta_eq`, `phi_eq` | [`crate::joints`] | always on |
+//! | bead–bead excluded volume | `f0`, `excluded_volume` | [`crate::excluded_volume`] | `f0 = 0`: no pair loop |
+//! | imposed flow | `flow`, `height` | [`crate::flow`] | `quiescent`: zero velocities |
+//! | wall repulsion (Eq. 20) | `wall` ≠ `none`, `d_shift`, `f0` | [`crate::wall`] | `wall = none`: no wall term |
+//! | wall resistance (Eqs. 34–36) | `wall = hydro`, `eps_min` | [`crate::wall`], [`crate::system`] | isotropic beads: the O(N²) Gram assembly of Z, no μ coupling |
+//!
+//! A new effect is a module, a variant or key in [`crate::params`], and a row here.
+
+use crate::params::{Flow, Wall};
+use crate::setup::Run;
+
+/// What acts on the fiber besides its joints (bead–bead excluded volume is the fiber's, `f0`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scene {
+    pub flow: Flow,
+    /// Channel height H/σ: the wall (the flow profiles' reference, and the one that acts) is at y = −H/2.
+    pub height: f64,
+    pub wall: Wall,
+    /// Shift of the wall repulsion, σ (Eq. 20).
+    pub d_shift: f64,
+    /// The wall resistance is evaluated at max(ε, eps_min).
+    pub eps_min: f64,
+}
+
+impl Scene {
+    /// A flow with no wall acting.
+    pub fn unbounded(flow: Flow, height: f64) -> Self {
+        Scene { flow, height, wall: Wall::None, d_shift: 0.0, eps_min: 1e-6 }
+    }
+
+    pub fn of(run: &Run) -> Self {
+        Scene { flow: run.flow, height: run.height, wall: run.wall, d_shift: run.d_shift, eps_min: run.eps_min }
+    }
+
+    /// Distance of height `y` from the wall, s = y + H/2.
+    pub fn distance_from_wall(&self, y: f64) -> f64 {
+        y + 0.5 * self.height
+    }
+}
