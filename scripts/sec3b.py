@@ -80,19 +80,23 @@ def table(path):
 
 
 def fig7(out):
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), sharey=True)
+    """Snapshots of the first rotation, evenly in time, side by side (each about its own centre)."""
+    fig, axes = plt.subplots(3, 1, figsize=(12, 5.2), sharex=True)
     for ax, (name, args) in zip(axes, TREATMENTS.items()):
-        d = one("--k-bend", "2500", "--c0", "inf", "--d-cm0", "4", "--periods", "1", "--t-max", "1500", "--snapshots", "400", *args)
+        d = one("--k-bend", "2500", "--c0", "inf", "--d-cm0", "4", "--periods", "1", "--t-max", "1500", "--snapshots", "50", *args)
         snaps = d["snapshots"]
-        for k, s in enumerate(snaps[:: max(1, len(snaps) // 14)]):
-            b = np.array(s["beads"])
-            ax.plot(b[:, 0], b[:, 1] + 25, "-o", ms=2.5, lw=1, color=plt.cm.viridis(k / 14))
+        times = np.array([s["t"] for s in snaps])
+        count = 13
+        for k, when in enumerate(np.linspace(0, d["t_cross"][-1], count)):
+            b = np.array(snaps[int(np.argmin(np.abs(times - when)))]["beads"])
+            ax.plot(b[:, 0] - b[:, 0].mean() + 20 * k, b[:, 1] + 25, "-o", ms=2.5, lw=1, color=plt.cm.viridis(k / count))
         ax.axhline(0, color="k", lw=2)
-        ax.set_title(f"{name}\nd_cm: {d['d_cm'][0]:.1f} → {d['d_cm'][-1]:.2f}σ", fontsize=9)
-        ax.set_xlabel("x/σ")
+        ax.set_ylim(-1, 17)
         ax.set_aspect("equal")
-    axes[0].set_ylabel("distance from the wall, y/σ + H/2")
-    fig.suptitle("Fig. 7: a stiff fiber (k(B)* = 2500, C0 = ∞) turning next to a wall in simple shear, one rotation (dark → light)")
+        ax.set_title(f"{name}: d_cm {d['d_cm'][0]:.1f} → {d['d_cm'][-1]:.2f}σ in one rotation", fontsize=9)
+        ax.set_ylabel("y/σ + H/2")
+    axes[-1].set_xlabel("snapshots every T/12 (each about its centre, spaced 20σ apart)")
+    fig.suptitle("Fig. 7: a stiff fiber (k(B)* = 2500, C0 = ∞) turning next to a wall in simple shear")
     fig.tight_layout()
     fig.savefig(out, dpi=120)
 

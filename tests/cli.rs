@@ -382,3 +382,36 @@ fn one_names_what_is_wrong_with_a_job_or_a_point() {
         assert!(stderr.contains(expect), "{args:?}: expected {expect:?} in {stderr}");
     }
 }
+
+/// A sweep near a wall stores the centre of mass's path, the pole-vault flag and the period ratio,
+/// and `fibersweep one` reports the same for the same job.
+#[test]
+fn a_wall_sweep_stores_the_pole_vault() {
+    let dir = scratch("wall");
+    let sweep = dir.join("wall.toml");
+    std::fs::write(
+        &sweep,
+        "[fixed]\nn_beads = 15\nk1 = 0.0\nk2 = 0.1\nk_bend = 2500\nc0 = inf\nheight = 50\nd_cm0 = 4\nperiods = 2\nt_max = 1500\nintegrator = \"ros2\"\ntol = 1e-5\n[grid]\nwall = [\"none\", \"repulsion\"]\n",
+    )
+    .unwrap();
+    let out = dir.join("wall.h5");
+    let done = run_sweep(&sweep.display().to_string(), &out, &[]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let rows = sorted_rows(&out);
+    let (free, walled) = (&rows[0].outcome, &rows[1].outcome);
+    assert_eq!((free.pole_vault, walled.pole_vault), (-1, 1), "no wall: −1; repulsion only: pole-vaults");
+    assert!(free.period_ratio.is_nan() && (walled.period_ratio - 1.0).abs() < 1e-3, "{}", walled.period_ratio);
+    assert!((free.d_cm_final - 4.0).abs() < 1e-9, "unbounded, the centre of mass keeps its height");
+    assert!(walled.d_cm_final > 7.5, "{}", walled.d_cm_final);
+    let file = hdf5::File::open(&out).unwrap();
+    let d_cm = file.dataset("series/d_cm").unwrap().read_raw::<f64>().unwrap();
+    assert_eq!(d_cm.len() as u64, free.crossing_count + walled.crossing_count);
+    assert_eq!(d_cm[walled.crossing_offset as usize + walled.crossing_count as usize - 1], walled.d_cm_final);
+    let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).arg("--complete").output().unwrap();
+    assert!(valid.status.success(), "{}{}", String::from_utf8_lossy(&valid.stdout), String::from_utf8_lossy(&valid.stderr));
+    let one = fibersweep(&["one", "--job", &sweep.display().to_string(), "1", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+    assert_eq!(v["pole_vault"], true);
+    assert_eq!(v["d_cm_final"].as_f64().unwrap().to_bits(), walled.d_cm_final.to_bits());
+    assert_eq!(v["d_cm"].as_array().unwrap().len() as u64, walled.crossing_count);
+}
