@@ -21,15 +21,20 @@ fn z_is_symmetric_positive_definite_on_bent_configurations() {
         let mut model = Model::new(fiber, Scene::unbounded(Flow::Simple, 25.0));
         for _ in 0..4 {
             model.assemble(&random_bent_state(&mut rng, n, 1.0));
-            let z = model.system.matrix().to_owned();
-            let asym = (&z - z.transpose()).norm_max() / z.norm_max();
-            assert!(asym < 1e-14, "N = {n}: asymmetry {asym}");
-            let eig = z.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
-            let min = eig.iter().cloned().fold(f64::INFINITY, f64::min);
-            // ζr I plus a Gram matrix: no eigenvalue below ζr.
-            assert!(min >= ZETA_R * (1.0 - 1e-12), "N = {n}: smallest eigenvalue {min}");
+            assert_spd(&model, &format!("N = {n}"));
         }
     }
+}
+
+/// The assembled Z is symmetric and has no eigenvalue below the isolated bead's ζr: ζr I (or the
+/// wall's larger ζr_n) plus a Gram matrix.
+fn assert_spd(model: &Model, what: &str) {
+    let z = model.system.matrix().to_owned();
+    let asym = (&z - z.transpose()).norm_max() / z.norm_max();
+    assert!(asym < 1e-14, "{what}: asymmetry {asym}");
+    let eig = z.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+    let min = eig.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(min >= ZETA_R * (1.0 - 1e-12), "{what}: smallest eigenvalue {min}");
 }
 
 /// Bead velocities v, angular velocities ω and hinge constraint forces f solved together:
@@ -141,13 +146,7 @@ fn with_wall_resistance_z_stays_spd_and_matches_the_maximal_coordinate_solve() {
                 let y = random_bent_state(&mut rng, n, 0.9);
                 near_the_wall(&mut model, &y, gap);
                 model.assemble(&y);
-                let z = model.system.matrix().to_owned();
-                let asym = (&z - z.transpose()).norm_max() / z.norm_max();
-                assert!(asym < 1e-14, "N = {n}, gap {gap}: asymmetry {asym}");
-                let eig = z.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
-                let min = eig.iter().cloned().fold(f64::INFINITY, f64::min);
-                // The wall only adds resistance: no eigenvalue below the isolated ζr.
-                assert!(min >= ZETA_R * (1.0 - 1e-12), "N = {n}, gap {gap}: smallest eigenvalue {min}");
+                assert_spd(&model, &format!("N = {n}, gap {gap}"));
                 let anisotropy = model.zeta_t.iter().map(|z| z.y / z.x).fold(0.0, f64::max);
                 assert!(anisotropy > 1.0, "the wall makes the beads anisotropic");
                 assert_matches_maximal_coordinates(&mut model, &y, &format!("{flow:?}, wall gap {gap}"));
