@@ -127,12 +127,14 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, wall: f64) {
     let values = PARAMS.iter().zip(values_of(run)).map(|(p, v)| format!("{} = {v}", p.key));
     println!("{}", values.collect::<Vec<_>>().join(", "));
     println!("start: straight in the XZ plane at θ0 = {:.4}° from Z (tan θ0 = C0·ar_e, rigid ar_e = {:.5})", outcome.theta0, outcome.rigid_ar_e);
-    println!("{:>9} {:>12} {:>10} {:>10} {:>10}", "crossing", "t", "λxz (°)", "C (Eq. 4)", "T γ̇");
+    println!("{:>9} {:>12} {:>10} {:>10} {:>10} {:>10}", "crossing", "t", "λxz (°)", "C (Eq. 4)", "T γ̇", "d_cm (σ)");
     let apparent = outcome.apparent_orbit_constants();
     for (i, c) in outcome.crossings.iter().enumerate() {
         // The rotation ending at crossing i (i even, ≥ 2) is rotation i/2.
         let period = if i >= 2 && i % 2 == 0 { format!("{:.4}", outcome.periods[i / 2 - 1]) } else { String::new() };
-        println!("{:>9} {:>12.4} {:>10.4} {:>10.4} {:>10}", i, c.t, c.lambda_xz, apparent[i], period);
+        // At λxz = 90° (to round-off) the apparent orbit constant is infinite.
+        let orbit = if apparent[i] > 1e12 { "inf".to_string() } else { format!("{:.4}", apparent[i]) };
+        println!("{:>9} {:>12.4} {:>10.4} {:>10} {:>10} {:>10.4}", i, c.t, c.lambda_xz, orbit, period, outcome.d_cm[i]);
     }
     println!(
         "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {}, wall time = {:.2} s",
@@ -144,6 +146,15 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, wall: f64) {
         outcome.stats.solves,
         wall
     );
+    if let Some(vaulted) = outcome.pole_vault(run) {
+        let ratio = fiber_core::run::period_ratio(run, outcome);
+        println!(
+            "near the wall: pole-vault {}, d_cm {:.4} → {:.4}σ, period / unbounded = {ratio:.5}",
+            if vaulted { "yes" } else { "no" },
+            run.d_cm0,
+            outcome.d_cm_final()
+        );
+    }
     match &outcome.stop {
         Stop::Rotations => {}
         Stop::TimeLimit => println!("stopped at t_max = {} before all rotations were seen", run.t_max),
