@@ -54,6 +54,8 @@ fn bad_parameters_are_named_before_any_step() {
         (vec!["one", "--k-bend", "-3", "--c0", "0.2"], "k_bend"),
         (vec!["one", "--k-bend", "10", "--c0", "-0.5"], "c0"),
         (vec!["one", "--k-bend", "10", "--c0", "0.2", "--dt", "0"], "dt"),
+        // The dense system would need 880 GB: refused before anything is allocated.
+        (vec!["one", "--n-beads", "100000", "--k-bend", "10", "--c0", "0.2"], "n_beads"),
     ] {
         let out = fibersweep(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
@@ -414,4 +416,18 @@ fn a_wall_sweep_stores_the_pole_vault() {
     assert_eq!(v["pole_vault"], true);
     assert_eq!(v["d_cm_final"].as_f64().unwrap().to_bits(), walled.d_cm_final.to_bits());
     assert_eq!(v["d_cm"].as_array().unwrap().len() as u64, walled.crossing_count);
+}
+
+#[test]
+fn a_dry_run_flags_absurd_estimates() {
+    let dir = scratch("absurd");
+    let sweep = dir.join("absurd.toml");
+    std::fs::write(&sweep, "[fixed]\nk_bend = 10\nc0 = 0.5\nn_beads = 5\n[grid]\ndt = [0.01, 1e-300]\nperiods = [1, 1e12]\n").unwrap();
+    let done = fibersweep(&["run", &sweep.display().to_string(), "--dry-run"]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let text = String::from_utf8(done.stdout).unwrap();
+    let flagged: Vec<&str> = text.lines().filter(|l| l.contains("absurd")).collect();
+    // Jobs 1–3 (dt = 1e-300, or periods = 1e12, or both); job 0 is an ordinary job.
+    assert_eq!(flagged.len(), 3, "{text}");
+    assert!(!text.lines().any(|l| l.starts_with("job 0 ")), "{text}");
 }

@@ -27,6 +27,16 @@ pub struct Run {
 }
 
 impl Run {
+    /// Memory the run's model and stepper hold, bytes: the dense 3N×3N system (ROS2 keeps two more
+    /// of that size: Z and its own LU), the N×N chain constants, and with wall resistance two more
+    /// N×N sums. The O(N) state and scratch vectors are left out.
+    pub fn memory_bytes(&self) -> f64 {
+        let n = self.fiber.n_beads as f64;
+        let dense = if self.integrator == Integrator::Ros2 { 3.0 } else { 1.0 };
+        let square = 2.0 + if self.wall == Wall::Hydro { 2.0 } else { 0.0 };
+        8.0 * (dense * 9.0 * n * n + square * n * n)
+    }
+
     /// Height y of the starting centre of mass (0 unless `d_cm0` moves it).
     pub fn start_height(&self) -> f64 {
         self.d_cm0 - 0.5 * self.height

@@ -6,6 +6,7 @@ pub mod job;
 pub mod one;
 pub mod options;
 pub mod point;
+pub mod resources;
 pub mod row;
 pub mod run_sweep;
 pub mod store;

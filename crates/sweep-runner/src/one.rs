@@ -73,6 +73,7 @@ fn json_of(value: &Value) -> serde_json::Value {
 
 pub fn run(args: Args) -> Result<ExitCode> {
     let (run, drift_rule, job_id) = setup(&args)?;
+    crate::resources::check_memory(&run, "")?;
     let started = std::time::Instant::now();
     let outcome = simulate(&run, Recording { sample_every: args.samples, snapshot_every: args.snapshots });
     let wall = started.elapsed().as_secs_f64();

@@ -6,6 +6,7 @@ use crate::sweep::{Job, Sweep};
 use anyhow::{bail, Context, Result};
 use fiber_core::geometry::state_len;
 use fiber_core::model::Model;
+use fiber_core::params::Value;
 use fiber_core::{Integrator, Run};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -39,6 +40,10 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
+    if let Some(job) = sweep.jobs.iter().max_by(|a, b| a.run.memory_bytes().total_cmp(&b.run.memory_bytes())) {
+        let label = if job.label.is_empty() { String::new() } else { format!(" ({})", job.label) };
+        crate::resources::check_memory(&job.run, &format!("{}: job {}{label}: ", args.sweep.display(), job.id))?;
+    }
     if args.dry_run {
         print_plan(&sweep, args.threads.unwrap_or_else(rayon::current_num_threads));
         return Ok(ExitCode::SUCCESS);
@@ -195,6 +200,9 @@ fn seconds_per_solve(job: &Job) -> f64 {
     started.elapsed().as_secs_f64() / repeats as f64
 }
 
+/// Steps beyond which a job's estimate is flagged: 10¹² steps are months of one core at N = 5.
+const ABSURD_STEPS: f64 = 1e12;
+
 fn print_plan(sweep: &Sweep, threads: usize) {
     println!("axes (job ids run over them in this order, the last fastest):");
     for axis in &sweep.axes {
@@ -217,10 +225,34 @@ fn print_plan(sweep: &Sweep, threads: usize) {
         let refine = if sweep.converge { 1.0 + refinement_cost(&job.run) } else { 1.0 };
         cpu += refine * estimated_steps(&job.run) * solves_per_step(job.run.integrator) * cost;
     }
+    // A step or a run length far off the scale of any study makes an estimate no sweep can meet.
+    let absurd: Vec<&Job> = sweep.jobs.iter().filter(|j| estimated_steps(&j.run) > ABSURD_STEPS).collect();
+    for job in absurd.iter().take(5) {
+        println!(
+            "job {} ({}): about {:.1e} steps (dt = {}, periods = {}): absurd, check `dt` and `periods`",
+            job.id,
+            job.label,
+            estimated_steps(&job.run),
+            Value::Number(job.run.dt),
+            Value::Number(job.run.periods)
+        );
+    }
+    if absurd.len() > 5 {
+        println!("... and {} more jobs like these", absurd.len() - 5);
+    }
     println!(
-        "estimated cost (rough{}): {:.0} CPU-s, about {:.1} min on {threads} threads",
+        "estimated cost (rough{}): {} CPU-s, about {} min on {threads} threads",
         if sweep.converge { ", converged outcomes: each job also runs one refinement finer" } else { "" },
-        cpu,
-        cpu / threads as f64 / 60.0
+        figure(cpu, 0),
+        figure(cpu / threads as f64 / 60.0, 1)
     );
+}
+
+/// A figure with `decimals`, in e-notation once it is too large to read in full.
+fn figure(x: f64, decimals: usize) -> String {
+    if x.abs() < 1e9 {
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.2e}")
+    }
 }
