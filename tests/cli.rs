@@ -431,3 +431,147 @@ fn a_dry_run_flags_absurd_estimates() {
     assert_eq!(flagged.len(), 3, "{text}");
     assert!(!text.lines().any(|l| l.starts_with("job 0 ")), "{text}");
 }
+
+// ---- crash safety and resume ----
+
+const SLOW_SWEEP: &str = "[fixed]\nn_beads = 15\nk1 = 0.1\nk2 = 0.1\nc0 = 0.5\nperiods = 2\nintegrator = \"bs32\"\n[grid]\nk_bend = [10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]\n";
+
+/// Rows and series of a results file, by job id, with what legitimately differs between runs
+/// (wall times, where a job's series sit in the file) taken out.
+fn comparable(path: &Path) -> Vec<(JobRow, Vec<u64>)> {
+    let results = Results::read(path).unwrap();
+    let mut rows: Vec<(JobRow, Vec<u64>)> = results
+        .rows
+        .iter()
+        .map(|r| {
+            let series = results.lambda_xz_of(r).iter().map(|x| x.to_bits()).collect();
+            let outcome = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, crossing_offset: 0, rotation_offset: 0, ..r.outcome };
+            (JobRow { outcome, ..r.clone() }, series)
+        })
+        .collect();
+    rows.sort_by_key(|(r, _)| r.job_id);
+    rows
+}
+
+/// A sweep killed outright (SIGKILL) at ten seeded random moments, resumed after each, ends with
+/// the file an uninterrupted run writes: no job lost, none twice, the same values bit for bit.
+#[test]
+fn a_sweep_killed_ten_times_and_resumed_equals_an_uninterrupted_one() {
+    let dir = scratch("kill-resume");
+    let sweep = dir.join("slow.toml");
+    std::fs::write(&sweep, SLOW_SWEEP).unwrap();
+    let (reference, out) = (dir.join("reference.h5"), dir.join("killed.h5"));
+    assert!(run_sweep(&sweep.display().to_string(), &reference, &["--threads", "2"]).status.success());
+    let mut seed: u64 = 0x5eed;
+    let mut killed_with_jobs_left = 0;
+    for _ in 0..10 {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let delay = 20 + (seed >> 33) % 400;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
+            .args(["run", &sweep.display().to_string(), "-o", &out.display().to_string(), "--threads", "2", "--quiet"])
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay));
+        if child.try_wait().unwrap().is_none() {
+            killed_with_jobs_left += 1;
+        }
+        let _ = child.kill();
+        child.wait().unwrap();
+    }
+    assert!(killed_with_jobs_left >= 3, "the kills came too late to interrupt anything");
+    let done = run_sweep(&sweep.display().to_string(), &out, &["--threads", "1"]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let (a, b) = (comparable(&reference), comparable(&out));
+    assert_eq!(b.len(), 12, "every job once");
+    assert_eq!(format!("{a:?}"), format!("{b:?}"), "the resumed file differs from the uninterrupted one");
+    let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).arg("--complete").output().unwrap();
+    assert!(valid.status.success(), "{}", String::from_utf8_lossy(&valid.stderr));
+    let status = String::from_utf8(fibersweep(&["status", &out.display().to_string()]).stdout).unwrap();
+    assert!(status.contains("jobs: 12; done 12 (ok 12, failed 0, unconverged 0); missing 0") && status.contains("complete"), "{status}");
+}
+
+#[test]
+fn resume_is_refused_for_a_changed_sweep_and_shrugs_at_a_comment() {
+    let dir = scratch("changed");
+    let sweep = dir.join("s.toml");
+    let out = dir.join("s.h5");
+    std::fs::write(&sweep, "[fixed]\nn_beads = 4\nk_bend = 10\nperiods = 1\n[grid]\nc0 = [inf, 0.5]\n").unwrap();
+    assert!(run_sweep(&sweep.display().to_string(), &out, &[]).status.success());
+    std::fs::write(&sweep, "# a comment, keys reordered\n[grid]\nc0 = [inf, 0.5]\n[fixed]\nperiods = 1\nk_bend = 10\nn_beads = 4\n").unwrap();
+    let same = run_sweep(&sweep.display().to_string(), &out, &[]);
+    assert!(same.status.success(), "{}", String::from_utf8_lossy(&same.stderr));
+    std::fs::write(&sweep, "[fixed]\nn_beads = 4\nk_bend = 20\nperiods = 1\n[grid]\nc0 = [inf, 0.5]\n").unwrap();
+    let changed = run_sweep(&sweep.display().to_string(), &out, &[]);
+    let stderr = String::from_utf8_lossy(&changed.stderr);
+    assert_eq!(changed.status.code(), Some(2));
+    assert!(
+        stderr.contains("holds another sweep") && stderr.contains("was fixed.k_bend = 10, now fixed.k_bend = 20") && stderr.contains("--force"),
+        "{stderr}"
+    );
+    assert_eq!(Results::read(&out).unwrap().rows.len(), 2, "the refused run wrote nothing");
+}
+
+#[test]
+fn failed_jobs_are_kept_on_resume_unless_retried() {
+    let dir = scratch("retry");
+    let out = dir.join("fails.h5");
+    let sweep = fixture("good/one_job_fails.toml");
+    assert!(run_sweep(&sweep, &out, &[]).status.success());
+    for extra in [&[][..], &["--retry-failed"][..]] {
+        let again = run_sweep(&sweep, &out, extra);
+        assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+        let rows = sorted_rows(&out);
+        assert_eq!(rows.len(), 3, "{extra:?}: no job twice");
+        assert_eq!(rows.iter().filter(|r| r.outcome.status == StatusCode::Failed).count(), 1);
+    }
+}
+
+#[test]
+fn a_corrupt_results_file_is_rebuilt_from_its_journal_and_a_corrupt_journal_is_named() {
+    let dir = scratch("corrupt");
+    let sweep = fixture("good/tiny.toml");
+    let out = dir.join("tiny.h5");
+    assert!(run_sweep(&sweep, &out, &[]).status.success());
+    let before = comparable(&out);
+    std::fs::write(&out, b"\x89HDF\r\n\x1a\n truncated by a crash").unwrap();
+    for cmd in ["table", "status"] {
+        let done = fibersweep(&[cmd, &out.display().to_string()]);
+        let text = format!("{}{}", String::from_utf8_lossy(&done.stdout), String::from_utf8_lossy(&done.stderr));
+        assert!(!text.contains("panicked") && text.contains("cannot read"), "{cmd}: {text}");
+    }
+    assert!(run_sweep(&sweep, &out, &[]).status.success());
+    assert_eq!(format!("{:?}", comparable(&out)), format!("{before:?}"), "rebuilt from the journal");
+    std::fs::write(fiber_journal(&out), b"random bytes").unwrap();
+    let done = run_sweep(&sweep, &out, &[]);
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(2));
+    assert!(stderr.contains("not a fibersweep journal") && !stderr.contains("panicked"), "{stderr}");
+}
+
+fn fiber_journal(results: &Path) -> PathBuf {
+    sweep_runner::journal::path_for(results)
+}
+
+#[test]
+fn sigint_stops_after_the_write_in_progress_and_says_how_to_resume() {
+    let dir = scratch("sigint");
+    let sweep = dir.join("slow.toml");
+    std::fs::write(&sweep, SLOW_SWEEP).unwrap();
+    let out = dir.join("slow.h5");
+    let child = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
+        .args(["run", &sweep.display().to_string(), "-o", &out.display().to_string(), "--threads", "1", "--quiet"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(600));
+    // SAFETY: signalling a child process of ours.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    let done = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted: ") && stderr.contains("of 12 jobs are done") && stderr.contains("resumes"), "{stderr}");
+    let kept = Results::read(&out).unwrap().rows.len();
+    assert!(kept < 12, "interrupted before the end");
+    assert!(run_sweep(&sweep.display().to_string(), &out, &[]).status.success());
+    assert_eq!(sorted_rows(&out).len(), 12);
+}

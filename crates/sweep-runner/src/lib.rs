@@ -3,12 +3,15 @@
 //! [`one`] runs a single fiber. The binary `fibersweep` is the command line over these.
 
 pub mod job;
+pub mod journal;
 pub mod one;
 pub mod options;
 pub mod point;
 pub mod resources;
+pub mod resume;
 pub mod row;
 pub mod run_sweep;
+pub mod status;
 pub mod store;
 pub mod sweep;
 pub mod table;

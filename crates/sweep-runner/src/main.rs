@@ -1,6 +1,6 @@
 //! `fibersweep`: the command-line front end. The physics lives in `fiber-core`; this is glue.
 
-use sweep_runner::{one, run_sweep, table, vocabulary};
+use sweep_runner::{one, run_sweep, status, table, vocabulary};
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +20,8 @@ enum Command {
     Run(run_sweep::Args),
     /// Print a results file as Table II beside the paper's cells.
     Table(table::Args),
+    /// Say how far a sweep has got: jobs done, failed, unconverged, missing (readable while it runs).
+    Status(status::Args),
     /// List every run parameter: its key, values, default, unit and meaning.
     Params(vocabulary::Args),
 }
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
         Command::One(args) => one::run(args),
         Command::Run(args) => run_sweep::run(args),
         Command::Table(args) => table::run(args),
+        Command::Status(args) => status::run(args),
         Command::Params(args) => vocabulary::run(args),
     };
     match result {

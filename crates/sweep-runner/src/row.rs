@@ -80,9 +80,13 @@ fn compound() -> CompoundType {
 // ROW_SIZE bytes (the test below checks that they neither overlap nor overrun).
 unsafe impl H5Type for RowBytes {
     fn type_descriptor() -> TypeDescriptor {
-        static COMPOUND: std::sync::OnceLock<CompoundType> = std::sync::OnceLock::new();
-        TypeDescriptor::Compound(COMPOUND.get_or_init(compound).clone())
+        TypeDescriptor::Compound(layout().clone())
     }
+}
+
+fn layout() -> &'static CompoundType {
+    static COMPOUND: std::sync::OnceLock<CompoundType> = std::sync::OnceLock::new();
+    COMPOUND.get_or_init(compound)
 }
 
 /// The rows of a `/jobs` dataset, if its columns are this version's: HDF5 would read another
@@ -147,6 +151,35 @@ impl JobRow {
         // buffer that has size_of::<JobOutcome>() bytes after it.
         unsafe { row.0.as_mut_ptr().add(OUTCOME_OFFSET).cast::<JobOutcome>().write(self.outcome) };
         row
+    }
+
+    /// The row's fields in order, without padding (native byte order): an exact copy for the journal.
+    pub fn pack(&self) -> Vec<u8> {
+        let row = self.encode();
+        let mut out = Vec::with_capacity(ROW_SIZE);
+        for f in &layout().fields {
+            // SAFETY: every byte under a field was written by `encode`.
+            out.extend(row.0[f.offset..f.offset + f.ty.size()].iter().map(|b| unsafe { b.assume_init() }));
+        }
+        out
+    }
+
+    /// The inverse of [`Self::pack`].
+    pub fn unpack(bytes: &[u8]) -> Result<JobRow, String> {
+        let mut row = RowBytes([MaybeUninit::new(0); ROW_SIZE]);
+        let mut at = 0;
+        for f in &layout().fields {
+            let n = f.ty.size();
+            let src = bytes.get(at..at + n).ok_or_else(|| format!("a packed row of {} bytes ends inside `{}`", bytes.len(), f.name))?;
+            for (slot, b) in row.0[f.offset..f.offset + n].iter_mut().zip(src) {
+                *slot = MaybeUninit::new(*b);
+            }
+            at += n;
+        }
+        if at != bytes.len() {
+            return Err(format!("a packed row of {} bytes, expected {at}", bytes.len()));
+        }
+        JobRow::decode(&row)
     }
 
     /// A row as HDF5 read it, or why it is not one of ours.

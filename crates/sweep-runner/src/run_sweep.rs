@@ -1,9 +1,10 @@
 //! `fibersweep run`: jobs on a rayon pool, one writer (this thread) owning the HDF5 file.
 
 use crate::job::{execute, JobResult, Status};
-use crate::store::Writer;
+use crate::resume;
+use crate::store::Record;
 use crate::sweep::{Job, Sweep};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use fiber_core::geometry::state_len;
 use fiber_core::model::Model;
 use fiber_core::params::Value;
@@ -32,10 +33,13 @@ pub struct Args {
     /// No progress bar and no per-job lines.
     #[arg(long)]
     quiet: bool,
-    /// Overwrite the results file if it exists (without it, an existing file is an error: it may
-    /// hold the finished jobs of a killed sweep).
+    /// Start over: overwrite the results file and its journal (OUT.h5.journal). Without it, an existing output of
+    /// the same sweep is resumed (only the missing jobs run), and one of another sweep is refused.
     #[arg(long)]
     force: bool,
+    /// When resuming, run the jobs that failed again (by default they stay as recorded).
+    #[arg(long)]
+    retry_failed: bool,
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
@@ -52,15 +56,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
         let stem = args.sweep.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
         Path::new("results").join(format!("{stem}.h5"))
     });
-    if output.exists() && !args.force {
-        bail!("{}: the results file exists (it may hold finished jobs): choose another -o, or pass --force to overwrite it", output.display());
-    }
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
     }
-    let mut writer = Writer::create(&output, &sweep, &args.sweep.display().to_string())?;
+    let resume::Output { mut writer, mut journal, done } = resume::open(&output, &sweep, &args.sweep.display().to_string(), args.force, args.retry_failed)?;
+    let pending: Vec<Job> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).cloned().collect();
+    if !done.is_empty() && !args.quiet {
+        eprintln!("{}: resuming: {} of {} jobs already done, {} to run", output.display(), done.len(), sweep.jobs.len(), pending.len());
+    }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0)).build()?;
-    let total = sweep.jobs.len();
+    watch_signals();
+    let total = pending.len();
     let bar = progress_bar(total as u64, args.quiet);
     let log_lines = !args.quiet && bar.is_hidden();
     let running = AtomicUsize::new(0);
@@ -69,11 +75,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let started = Instant::now();
     let (tx, rx) = mpsc::channel::<JobResult>();
     let write_error = std::thread::scope(|scope| {
-        let (abort, running, sweep) = (&abort, &running, &sweep);
+        let (abort, running, sweep, pending) = (&abort, &running, &sweep, &pending);
         scope.spawn(move || {
             // Longest jobs first, each worker taking the next one when it is free: the sweep does
             // not end with one thread still on a long job the others could have shared.
-            let order = longest_first(&sweep.jobs);
+            let order = longest_first(pending);
             let next = AtomicUsize::new(0);
             pool.broadcast(|_| {
                 while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
@@ -81,19 +87,37 @@ pub fn run(args: Args) -> Result<ExitCode> {
                         break;
                     }
                     running.fetch_add(1, Ordering::Relaxed);
-                    let result = execute(sweep, sweep.jobs[i].clone());
+                    let result = execute(sweep, pending[i].clone());
                     running.fetch_sub(1, Ordering::Relaxed);
                     // The writer only hangs up after a write error; then `abort` is set.
                     let _ = tx.send(result);
                 }
             });
         });
-        // The writer: every result is on disk before the next one is taken.
-        for result in rx {
-            if let Err(e) = writer.append(&result) {
+        // The writer: every result is on disk before the next one is taken. It looks for SIGINT or
+        // SIGTERM between results: then the pool stops taking jobs and, the last write done, the
+        // process ends (jobs still running are lost; the journal holds every one reported).
+        let mut written = 0;
+        loop {
+            if interrupted() {
+                abort.store(true, Ordering::Relaxed);
+                bar.finish_and_clear();
+                let done = done.len() + written;
+                eprintln!("interrupted: {done} of {} jobs are done and in {}; running the same command again resumes", sweep.jobs.len(), output.display());
+                std::process::exit(130);
+            }
+            let result = match rx.recv_timeout(std::time::Duration::from_millis(100)) {
+                Ok(result) => result,
+                Err(mpsc::RecvTimeoutError::Timeout) => continue,
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            };
+            // On disk in the journal before anything else: then the job counts as done.
+            let record = Record::of(&result);
+            if let Err(e) = journal.append(&record).and_then(|_| writer.append(&record)) {
                 abort.store(true, Ordering::Relaxed);
                 return Some(e);
             }
+            written += 1;
             match result.status {
                 Status::Failed => failed += 1,
                 Status::Unconverged => unconverged += 1,
@@ -109,7 +133,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     });
     bar.finish_and_clear();
     if let Some(e) = write_error {
-        return Err(e.context("the sweep stopped; every job written before this error is in the file"));
+        return Err(e.context("the sweep stopped; every job finished before this error is in the journal, and running the same command again resumes"));
     }
     if !args.quiet {
         eprintln!(
@@ -120,6 +144,26 @@ pub fn run(args: Args) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Set by SIGINT and SIGTERM (see [`watch_signals`]).
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::Relaxed)
+}
+
+/// From now on, SIGINT and SIGTERM ask the sweep to stop after the write in progress.
+fn watch_signals() {
+    extern "C" fn note(_: libc::c_int) {
+        INTERRUPTED.store(true, Ordering::Relaxed);
+    }
+    #[cfg(unix)]
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, note as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, note as *const () as libc::sighandler_t);
+    }
 }
 
 fn progress_bar(total: u64, quiet: bool) -> ProgressBar {

@@ -128,6 +128,7 @@ impl Writer {
             attr_text(&file, "fibersweep_version", env!("CARGO_PKG_VERSION"))?;
             attr_text(&file, "sweep_file", sweep_file)?;
             attr_text(&file, "sweep_toml", &sweep.text)?;
+            attr_text(&file, "sweep_id", &sweep.identity())?;
             attr_text(&file, "created", &humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string())?;
             attr_text(&file, "axes", &sweep.axes.iter().map(|a| a.key).collect::<Vec<_>>().join(","))?;
             file.new_attr::<u64>().create("job_count")?.write_scalar(&(sweep.jobs.len() as u64))?;
@@ -148,34 +149,52 @@ impl Writer {
         open().with_context(|| format!("{}: cannot create the results file", path.display()))
     }
 
-    /// Append one finished job and flush.
-    pub fn append(&mut self, result: &JobResult) -> Result<()> {
-        let (t_cross, lambda, d_cm, period, spins) = match &result.outcome {
-            Some(o) => (
+    /// Append one finished job and flush; its row's offsets are set to where its series land.
+    pub fn append(&mut self, record: &Record) -> Result<()> {
+        let mut row = record.row.clone();
+        row.outcome.crossing_offset = self.crossings as u64;
+        row.outcome.rotation_offset = self.rotations as u64;
+        let [t_cross, lambda, d_cm, period, spins] = &record.series;
+        let write = || -> hdf5::Result<()> {
+            append(&self.crossing[0], self.crossings, t_cross)?;
+            append(&self.crossing[1], self.crossings, lambda)?;
+            append(&self.crossing[2], self.crossings, d_cm)?;
+            append(&self.rotation[0], self.rotations, period)?;
+            append(&self.rotation[1], self.rotations, spins)?;
+            append(&self.messages, self.rows, &[text(&record.message)])?;
+            append(&self.jobs, self.rows, &[row.encode()])?;
+            self.file.flush()
+        };
+        write().with_context(|| format!("{}: cannot append job {}", self.file.filename(), row.job_id))?;
+        self.rows += 1;
+        self.crossings += t_cross.len();
+        self.rotations += period.len();
+        Ok(())
+    }
+}
+
+/// What the results file keeps of one finished job: its row, its message and its series
+/// (t_cross, lambda_xz, d_cm per crossing; period, spins per rotation). The journal keeps the same.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    pub row: JobRow,
+    pub message: String,
+    pub series: [Vec<f64>; 5],
+}
+
+impl Record {
+    pub fn of(result: &JobResult) -> Record {
+        let series = match &result.outcome {
+            Some(o) => [
                 o.crossings.iter().map(|c| c.t).collect(),
                 o.crossings.iter().map(|c| c.lambda_xz).collect(),
                 o.d_cm.clone(),
                 o.periods.clone(),
                 o.spins.clone(),
-            ),
-            None => (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+            ],
+            None => Default::default(),
         };
-        let row = row_of(result, self.crossings, t_cross.len(), self.rotations, period.len());
-        let write = || -> hdf5::Result<()> {
-            append(&self.crossing[0], self.crossings, &t_cross)?;
-            append(&self.crossing[1], self.crossings, &lambda)?;
-            append(&self.crossing[2], self.crossings, &d_cm)?;
-            append(&self.rotation[0], self.rotations, &period)?;
-            append(&self.rotation[1], self.rotations, &spins)?;
-            append(&self.messages, self.rows, &[text(&result.message)])?;
-            append(&self.jobs, self.rows, &[row.encode()])?;
-            self.file.flush()
-        };
-        write().with_context(|| format!("{}: cannot append job {}", self.file.filename(), result.job.id))?;
-        self.rows += 1;
-        self.crossings += t_cross.len();
-        self.rotations += period.len();
-        Ok(())
+        Record { row: row_of(result, 0, series[0].len(), 0, series[3].len()), message: result.message.clone(), series }
     }
 }
 

@@ -44,6 +44,8 @@ pub struct Job {
 #[derive(Debug)]
 pub struct Sweep {
     pub text: String,
+    /// The `[fixed]` values, in the file's order.
+    pub fixed: Point,
     pub axes: Vec<Axis>,
     pub jobs: Vec<Job>,
     pub converge: bool,
@@ -129,7 +131,42 @@ impl Sweep {
             })?;
             jobs.push(Job { id: id as u64, label, run });
         }
-        Ok(Sweep { text: text.to_string(), axes, jobs, converge, convergence, drift })
+        Ok(Sweep { text: text.to_string(), fixed, axes, jobs, converge, convergence, drift })
+    }
+}
+
+impl Sweep {
+    /// The sweep as canonical lines (sorted keys, no comments): what a changed sweep is diffed by.
+    pub fn description(&self) -> Vec<String> {
+        let mut lines = vec![
+            format!("jobs = {}", self.jobs.len()),
+            format!("sweep.converge = {}", self.converge),
+            format!("sweep.lambda_tol = {}", self.convergence.lambda_tol),
+            format!("drift.min_rate = {}", self.drift.min_rate),
+            format!("drift.z = {}", self.drift.z),
+        ];
+        let mut fixed: Vec<String> = self.fixed.iter().map(|(k, v)| format!("fixed.{k} = {v}")).collect();
+        fixed.sort();
+        lines.extend(fixed);
+        lines.extend(self.axes.iter().map(|a| format!("grid.{} = [{}]", a.key, a.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "))));
+        lines
+    }
+
+    /// The sweep's identity: a hash of its description and of every job's resolved parameters
+    /// (exact bits), so a comment or the order of keys is not a new sweep, but a changed value or
+    /// default is.
+    pub fn identity(&self) -> String {
+        let mut text = self.description().join("\n");
+        for job in &self.jobs {
+            text += &format!("\n{}", job.id);
+            for v in point::values_of(&job.run) {
+                match v {
+                    Value::Number(x) => text += &format!(" {:016x}", x.to_bits()),
+                    other => text += &format!(" {other}"),
+                }
+            }
+        }
+        format!("{:016x}", crate::journal::fnv1a64(text.as_bytes()))
     }
 }
 
