@@ -457,14 +457,28 @@ fn comparable(path: &Path) -> Vec<(JobRow, Vec<u64>)> {
 /// the file an uninterrupted run writes: no job lost, none twice, the same values bit for bit.
 #[test]
 fn a_sweep_killed_ten_times_and_resumed_equals_an_uninterrupted_one() {
-    let dir = scratch("kill-resume");
+    kill_and_resume("kill-resume", 10, 0x5eed, 40);
+}
+
+/// The same, 200 times (about 2 minutes):
+/// `cargo test --release -p sweep-runner --test cli -- --ignored kill`.
+#[test]
+#[ignore]
+fn a_sweep_killed_two_hundred_times_and_resumed_equals_an_uninterrupted_one() {
+    kill_and_resume("kill-resume-long", 200, 0xfeed, 600);
+}
+
+/// `cycles` kills of a sweep of `jobs` flexible-fiber jobs (about 0.15 s each), then a resume to
+/// the end, compared with an uninterrupted run.
+fn kill_and_resume(name: &str, cycles: usize, mut seed: u64, jobs: usize) {
+    let dir = scratch(name);
     let sweep = dir.join("slow.toml");
-    std::fs::write(&sweep, SLOW_SWEEP).unwrap();
+    let c0s: Vec<String> = (0..jobs).map(|i| format!("{}", 0.1 + i as f64 / jobs as f64)).collect();
+    std::fs::write(&sweep, format!("[fixed]\nn_beads = 15\nk_bend = 10\nperiods = 2\nintegrator = \"bs32\"\n[grid]\nc0 = [{}]\n", c0s.join(", "))).unwrap();
     let (reference, out) = (dir.join("reference.h5"), dir.join("killed.h5"));
     assert!(run_sweep(&sweep.display().to_string(), &reference, &["--threads", "2"]).status.success());
-    let mut seed: u64 = 0x5eed;
     let mut killed_with_jobs_left = 0;
-    for _ in 0..10 {
+    for _ in 0..cycles {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         let delay = 20 + (seed >> 33) % 400;
         let mut child = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
@@ -478,16 +492,17 @@ fn a_sweep_killed_ten_times_and_resumed_equals_an_uninterrupted_one() {
         let _ = child.kill();
         child.wait().unwrap();
     }
-    assert!(killed_with_jobs_left >= 3, "the kills came too late to interrupt anything");
+    assert!(killed_with_jobs_left >= cycles * 3 / 4, "the kills came too late to interrupt the sweep: {killed_with_jobs_left} of {cycles}");
+    eprintln!("{cycles} kills, {killed_with_jobs_left} of them while the sweep was running");
     let done = run_sweep(&sweep.display().to_string(), &out, &["--threads", "1"]);
     assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
     let (a, b) = (comparable(&reference), comparable(&out));
-    assert_eq!(b.len(), 12, "every job once");
+    assert_eq!(b.len(), jobs, "every job once");
     assert_eq!(format!("{a:?}"), format!("{b:?}"), "the resumed file differs from the uninterrupted one");
     let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).arg("--complete").output().unwrap();
     assert!(valid.status.success(), "{}", String::from_utf8_lossy(&valid.stderr));
     let status = String::from_utf8(fibersweep(&["status", &out.display().to_string()]).stdout).unwrap();
-    assert!(status.contains("jobs: 12; done 12 (ok 12, failed 0, unconverged 0); missing 0") && status.contains("complete"), "{status}");
+    assert!(status.contains(&format!("jobs: {jobs}; done {jobs} (ok {jobs}, failed 0, unconverged 0); missing 0")) && status.contains("complete"), "{status}");
 }
 
 #[test]
@@ -513,16 +528,24 @@ fn resume_is_refused_for_a_changed_sweep_and_shrugs_at_a_comment() {
 
 #[test]
 fn failed_jobs_are_kept_on_resume_unless_retried() {
-    let dir = scratch("retry");
-    let out = dir.join("fails.h5");
-    let sweep = fixture("good/one_job_fails.toml");
-    assert!(run_sweep(&sweep, &out, &[]).status.success());
-    for extra in [&[][..], &["--retry-failed"][..]] {
-        let again = run_sweep(&sweep, &out, extra);
-        assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
-        let rows = sorted_rows(&out);
-        assert_eq!(rows.len(), 3, "{extra:?}: no job twice");
-        assert_eq!(rows.iter().filter(|r| r.outcome.status == StatusCode::Failed).count(), 1);
+    for (name, jobs) in [("one_job_fails", 3), ("faults", 2)] {
+        let dir = scratch(&format!("retry-{name}"));
+        let out = dir.join("fails.h5");
+        let sweep = fixture(&format!("good/{name}.toml"));
+        assert!(run_sweep(&sweep, &out, &[]).status.success());
+        let failed_steps = |out: &Path| sorted_rows(out).iter().filter(|r| r.outcome.status == StatusCode::Failed).map(|r| r.outcome.steps).collect::<Vec<_>>();
+        assert_eq!(failed_steps(&out).len(), 1, "{name}: one job fails, the others finish");
+        let message = Results::read(&out).unwrap().messages.into_iter().find(|m| !m.is_empty()).unwrap();
+        assert!(message.contains("step ") && message.contains("t = "), "{name}: the reason names step and time: {message}");
+        for (extra, to_run) in [(&[][..], 0), (&["--retry-failed"][..], 1)] {
+            let out_arg = out.display().to_string();
+            let again = fibersweep(&[&["run", sweep.as_str(), "-o", out_arg.as_str()][..], extra].concat());
+            let stderr = String::from_utf8_lossy(&again.stderr);
+            assert!(again.status.success(), "{stderr}");
+            assert!(stderr.contains(&format!("already done, {to_run} to run")), "{name} {extra:?}: {stderr}");
+            assert_eq!(sorted_rows(&out).len(), jobs, "{name} {extra:?}: no job twice");
+            assert_eq!(failed_steps(&out).len(), 1);
+        }
     }
 }
 
@@ -533,6 +556,10 @@ fn a_corrupt_results_file_is_rebuilt_from_its_journal_and_a_corrupt_journal_is_n
     let out = dir.join("tiny.h5");
     assert!(run_sweep(&sweep, &out, &[]).status.success());
     let before = comparable(&out);
+    let whole = std::fs::read(&out).unwrap();
+    std::fs::write(&out, &whole[..whole.len() / 2]).unwrap();
+    let table = fibersweep(&["table", &out.display().to_string()]);
+    assert!(table.status.code() == Some(2) && String::from_utf8_lossy(&table.stderr).contains("cannot read"), "a truncated file");
     std::fs::write(&out, b"\x89HDF\r\n\x1a\n truncated by a crash").unwrap();
     for cmd in ["table", "status"] {
         let done = fibersweep(&[cmd, &out.display().to_string()]);
@@ -541,6 +568,19 @@ fn a_corrupt_results_file_is_rebuilt_from_its_journal_and_a_corrupt_journal_is_n
     }
     assert!(run_sweep(&sweep, &out, &[]).status.success());
     assert_eq!(format!("{:?}", comparable(&out)), format!("{before:?}"), "rebuilt from the journal");
+    // Another schema version: named, not misread.
+    {
+        let file = hdf5::File::open_rw(&out).unwrap();
+        file.attr("schema_version").unwrap().write_scalar(&"0.9".parse::<hdf5::types::VarLenUnicode>().unwrap()).unwrap();
+    }
+    let table = fibersweep(&["table", &out.display().to_string()]);
+    let stderr = String::from_utf8_lossy(&table.stderr);
+    assert!(table.status.code() == Some(2) && stderr.contains("results schema 0.9, this fibersweep reads"), "{stderr}");
+    // A truncated journal keeps the records before the cut; the resume reruns the rest.
+    let journal = std::fs::read(fiber_journal(&out)).unwrap();
+    std::fs::write(fiber_journal(&out), &journal[..journal.len() * 2 / 3]).unwrap();
+    assert!(run_sweep(&sweep, &out, &[]).status.success());
+    assert_eq!(format!("{:?}", comparable(&out)), format!("{before:?}"), "resumed from a truncated journal");
     std::fs::write(fiber_journal(&out), b"random bytes").unwrap();
     let done = run_sweep(&sweep, &out, &[]);
     let stderr = String::from_utf8_lossy(&done.stderr);
@@ -564,6 +604,9 @@ fn sigint_stops_after_the_write_in_progress_and_says_how_to_resume() {
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(600));
+    // `status` reads the journal while the sweep appends to it.
+    let status = String::from_utf8_lossy(&fibersweep(&["status", &out.display().to_string()]).stdout).to_string();
+    assert!(status.contains("jobs: 12; done ") && status.contains("incomplete"), "{status}");
     // SAFETY: signalling a child process of ours.
     unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     let done = child.wait_with_output().unwrap();
@@ -574,4 +617,62 @@ fn sigint_stops_after_the_write_in_progress_and_says_how_to_resume() {
     assert!(kept < 12, "interrupted before the end");
     assert!(run_sweep(&sweep.display().to_string(), &out, &[]).status.success());
     assert_eq!(sorted_rows(&out).len(), 12);
+}
+
+/// A disk that fills up mid-sweep (a 192 KiB tmpfs mounted by the test) stops the sweep with a
+/// message; what was written stays readable; with room again, the same command completes the
+/// sweep, equal to an uninterrupted run. Needs root for the mount: where it is refused, the test
+/// says so and checks nothing.
+#[test]
+fn a_full_disk_stops_the_sweep_and_a_resume_with_room_completes_it() {
+    let dir = scratch("full");
+    let mount = dir.join("disk");
+    std::fs::create_dir_all(&mount).unwrap();
+    let mounted = Command::new("mount").args(["-t", "tmpfs", "-o", "size=192k", "tmpfs"]).arg(&mount).output();
+    if !mounted.as_ref().is_ok_and(|m| m.status.success()) {
+        eprintln!("NOT RUN: mounting a small tmpfs was refused here ({mounted:?})");
+        return;
+    }
+    let unmount = || Command::new("umount").arg(&mount).status();
+    let sweep = dir.join("many.toml");
+    let c0s: Vec<String> = (0..400).map(|i| format!("{}", 0.1 + i as f64 / 400.0)).collect();
+    std::fs::write(&sweep, format!("[fixed]\nn_beads = 3\nk_bend = 10\nperiods = 0.5\nintegrator = \"rk4\"\ndt = 0.05\n[grid]\nc0 = [{}]\n", c0s.join(", ")))
+        .unwrap();
+    let (out, reference) = (mount.join("many.h5"), dir.join("reference.h5"));
+    let full = run_sweep(&sweep.display().to_string(), &out, &["--threads", "1"]);
+    let stderr = String::from_utf8_lossy(&full.stderr).to_string();
+    let status = String::from_utf8_lossy(&fibersweep(&["status", &out.display().to_string()]).stdout).to_string();
+    // Room again: the tmpfs grows; the same command resumes.
+    let grown = Command::new("mount").args(["-o", "remount,size=64m"]).arg(&mount).status();
+    let resumed = run_sweep(&sweep.display().to_string(), &out, &["--threads", "1"]);
+    let resumed_stderr = String::from_utf8_lossy(&resumed.stderr).to_string();
+    let compared = resumed.status.success().then(|| {
+        (comparable(&out), {
+            assert!(run_sweep(&sweep.display().to_string(), &reference, &["--threads", "1"]).status.success());
+            comparable(&reference)
+        })
+    });
+    let _ = unmount();
+    assert_eq!(full.status.code(), Some(2), "the full disk must stop the sweep: {stderr}");
+    assert!(stderr.contains("No space left") && stderr.contains("running the same command again resumes"), "{stderr}");
+    assert!(status.contains("done ") && status.contains("missing "), "readable after the failure: {status}");
+    assert!(grown.is_ok_and(|g| g.success()));
+    let (got, want) = compared.unwrap_or_else(|| panic!("the resume failed: {resumed_stderr}"));
+    assert_eq!(got.len(), 400);
+    assert_eq!(format!("{got:?}"), format!("{want:?}"));
+}
+
+#[test]
+fn output_that_cannot_be_written_is_refused_before_any_job() {
+    let dir = scratch("unwritable");
+    let not_a_dir = dir.join("a-file");
+    std::fs::write(&not_a_dir, b"").unwrap();
+    for out in [not_a_dir.join("out.h5"), PathBuf::from("/proc/fibersweep/out.h5")] {
+        let started = std::time::Instant::now();
+        let done = run_sweep(&fixture("good/tiny.toml"), &out, &[]);
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(2), "{}: {stderr}", out.display());
+        assert!(stderr.contains("cannot create"), "{stderr}");
+        assert!(started.elapsed().as_secs_f64() < 1.0, "no job ran first");
+    }
 }

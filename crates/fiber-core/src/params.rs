@@ -142,8 +142,9 @@ pub enum ParamDefault {
 /// The values a parameter accepts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Range {
-    /// An integer ≥ this.
-    CountFrom(usize),
+    /// An integer from `min` to `max` (the bound keeps a typo like 10¹² from allocating before
+    /// the memory check can refuse it).
+    Count { min: usize, max: usize },
     /// A finite number ≥ 0.
     NonNegative,
     /// A finite number > 0.
@@ -161,7 +162,7 @@ pub enum Range {
 impl Range {
     pub fn contains(self, x: f64) -> bool {
         match self {
-            Range::CountFrom(min) => x >= min as f64,
+            Range::Count { min, max } => x >= min as f64 && x <= max as f64,
             Range::NonNegative => x.is_finite() && x >= 0.0,
             Range::Positive => x.is_finite() && x > 0.0,
             Range::NonNegativeOrInfinite => x >= 0.0,
@@ -174,7 +175,7 @@ impl Range {
     /// What is expected, for one value or (`per_joint`) for each of a list.
     pub fn expected(self, per_joint: bool) -> String {
         let (one, each) = match self {
-            Range::CountFrom(min) => return format!("an integer ≥ {min}"),
+            Range::Count { min, max } => return format!("an integer ≥ {min} (and at most {max})"),
             Range::NonNegative => ("a finite number ≥ 0", "finite numbers ≥ 0"),
             Range::Positive => ("a finite number > 0", "finite numbers > 0"),
             Range::NonNegativeOrInfinite => ("a number ≥ 0, or inf", "numbers ≥ 0, or inf"),
@@ -215,7 +216,7 @@ const fn is(value: Value) -> ParamDefault {
 /// Every run parameter, in the order of the `/jobs` columns (append new ones at the end of their group).
 pub const PARAMS: &[Param] = &[
     // The fiber.
-    param("n_beads", Count, is(Value::Count(15)), Range::CountFrom(2), "", "Number of beads N."),
+    param("n_beads", Count, is(Value::Count(15)), Range::Count { min: 2, max: 10_000_000 }, "", "Number of beads N."),
     param("k1", Number, is(Value::Number(0.1)), Range::NonNegative, "σ", "Ball length beyond the sphere surface."),
     param("k2", Number, is(Value::Number(0.1)), Range::NonNegative, "σ", "Socket length beyond the sphere surface."),
     param("k_bend", Kind::PerJoint, Required, Range::NonNegative, "", "Bending stiffness k(B)* of each joint; k(B) = EI/(2a) for small deflections."),

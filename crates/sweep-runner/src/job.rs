@@ -32,12 +32,17 @@ pub struct JobResult {
     pub period_ratio: f64,
 }
 
-fn timed(run: &fiber_core::Run) -> Result<(Outcome, f64), String> {
-    let started = Instant::now();
-    let outcome = catch_unwind(AssertUnwindSafe(|| simulate(run, Recording::default()))).map_err(|panic| {
+/// Run `work`, turning a panic into the failure message a job records.
+fn guarded<T>(work: impl FnOnce() -> T) -> Result<T, String> {
+    catch_unwind(AssertUnwindSafe(work)).map_err(|panic| {
         let text = panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned());
         format!("panicked: {}", text.unwrap_or_else(|| "(no message)".into()))
-    })?;
+    })
+}
+
+fn timed(run: &fiber_core::Run) -> Result<(Outcome, f64), String> {
+    let started = Instant::now();
+    let outcome = guarded(|| simulate(run, Recording::default()))?;
     Ok((outcome, started.elapsed().as_secs_f64()))
 }
 
@@ -60,7 +65,7 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
         return JobResult { job, status: Status::Failed, message, outcome: Some(outcome), drift, wall_time, check: None, period_ratio: f64::NAN };
     }
     // Near a wall, the same fiber unbounded is the period's reference (a second, cheaper run).
-    let period_ratio = catch_unwind(AssertUnwindSafe(|| fiber_core::run::period_ratio(&job.run, &outcome))).unwrap_or(f64::NAN);
+    let period_ratio = guarded(|| fiber_core::run::period_ratio(&job.run, &outcome)).unwrap_or(f64::NAN);
     if !sweep.converge {
         return JobResult { job, status: Status::Ok, message: String::new(), outcome: Some(outcome), drift, wall_time, check: None, period_ratio };
     }
@@ -87,4 +92,17 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
         },
     };
     JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check, period_ratio }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_the_job_s_failure_message() {
+        assert_eq!(guarded(|| -> u32 { panic!("boom in job 7") }), Err("panicked: boom in job 7".to_string()));
+        let id = 7;
+        assert_eq!(guarded(|| -> u32 { panic!("formatted {id}") }), Err("panicked: formatted 7".to_string()));
+        assert_eq!(guarded(|| 3), Ok(3));
+    }
 }

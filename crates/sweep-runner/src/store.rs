@@ -255,6 +255,10 @@ impl Results {
     pub fn read(path: &Path) -> Result<Results> {
         let read = || -> hdf5::Result<Results> {
             let file = File::open(path)?;
+            let version: VarLenUnicode = file.attr("schema_version")?.read_scalar()?;
+            if version.as_str() != SCHEMA_VERSION {
+                return Err(format!("written with results schema {version}, this fibersweep reads {SCHEMA_VERSION}").into());
+            }
             let rows = read_rows(&file.dataset("jobs")?)?;
             let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect();
             let lambda_xz = file.dataset(CROSSING_SERIES[1])?.read_raw::<f64>()?;

@@ -152,11 +152,12 @@ impl Sweep {
         lines
     }
 
-    /// The sweep's identity: a hash of its description and of every job's resolved parameters
-    /// (exact bits), so a comment or the order of keys is not a new sweep, but a changed value or
-    /// default is.
+    /// The sweep's identity: a hash of the results layout's version, the description and every
+    /// job's resolved parameters (exact bits), so a comment or the order of keys is not a new
+    /// sweep, but a changed value or default is.
     pub fn identity(&self) -> String {
-        let mut text = self.description().join("\n");
+        // The layout the journal's records are packed in belongs to the identity too.
+        let mut text = format!("schema {}\n{}", crate::store::SCHEMA_VERSION, self.description().join("\n"));
         for job in &self.jobs {
             text += &format!("\n{}", job.id);
             for v in point::values_of(&job.run) {
