@@ -101,6 +101,15 @@ def fig7(out):
     fig.savefig(out, dpi=120)
 
 
+def finish(fig, ax, out, xlabel, ylabel, title):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+
+
 def fig8(out):
     n, bond = 15, 1.1
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
@@ -120,12 +129,7 @@ def fig8(out):
         ax.plot(xs, ys, marker, label=f"{flow} shear, k(B)* = {k}", mfc="none")
     unbounded = one("--k-bend", "2500", "--c0", "inf", "--periods", "2")
     ax.axhline(ar_e_from_period(unbounded["periods_each"][-1]) / AR, color="gray", ls="--", lw=1, label="unbounded, k(B)* = 2500")
-    ax.set_xlabel("d_cm / (ar/2)")
-    ax.set_ylabel("ar_e / ar (from the last rotation's period)")
-    ax.set_title("Fig. 8: apparent ar_e/ar near a wall, treatment (c)", fontsize=10)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
+    finish(fig, ax, out, "d_cm / (ar/2)", "ar_e / ar (from the last rotation's period)", "Fig. 8: apparent ar_e/ar near a wall, treatment (c)")
 
 
 def rotation_rate(d):
@@ -148,12 +152,7 @@ def fig9(out):
         ref = np.interp(phi[keep], phi0[order], rate0[order])
         ax.plot(np.degrees(phi[keep]), (rate[keep] - ref) / np.abs(ref), ".", ms=2, label=name)
     ax.axhline(0, color="k", lw=0.8)
-    ax.set_xlabel("φ (degrees, from Y toward X)")
-    ax.set_ylabel("(φ̇ − φ̇ unbounded) / |φ̇ unbounded|")
-    ax.set_title("Fig. 9: rotation-rate deviation near the wall, C0 = ∞, rotations 2–3", fontsize=10)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
+    finish(fig, ax, out, "φ (degrees, from Y toward X)", "(φ̇ − φ̇ unbounded) / |φ̇ unbounded|", "Fig. 9: rotation-rate deviation near the wall, C0 = ∞, rotations 2–3")
 
 
 def main():
