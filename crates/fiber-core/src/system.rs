@@ -18,7 +18,7 @@
 //!   Z_hj = δ_hj ζr_h + [e_h]×ᵀ D_hj [e_j]×,
 //!   D_hj = diag(A_hj − wa_h wa_j / Σa, B_hj − wb_h wb_j / Σb, A_hj − wa_h wa_j / Σa),
 //!
-//! with A = β diag(a) βᵀ, B = β diag(b) βᵀ (O(N³) to form) and wa_h = Σ_k β_hk a_k (wb likewise):
+//! with A = β diag(a) βᵀ, B = β diag(b) βᵀ (O(N²) by suffix sums) and wa_h = Σ_k β_hk a_k (wb likewise):
 //! still a Gram matrix (of the dissipation with the centre of mass eliminated) plus ζr, so SPD.
 //! The right-hand side gains −e_h × (W_h μ Σ_k drive_k), W_h = diag(wa_h, wb_h, wa_h), μ = (Σ ζt)⁻¹.
 
@@ -78,29 +78,50 @@ pub struct ResistanceSums {
     pub weight: Vec<Vec3>,
     /// μ's diagonal (1/Σa, 1/Σb, 1/Σa).
     pub mobility: Vec3,
+    /// Scratch: T_h = Σ_{k>h} ζ_k and P_h = Σ_k α_hk ζ_k.
+    outboard: Vec<Vec3>,
+    lever: Vec<Vec3>,
 }
 
 impl ResistanceSums {
     pub fn new(n: usize) -> Self {
-        ResistanceSums { n, parallel: vec![0.0; n * n], normal: vec![0.0; n * n], weight: vec![Vec3::ZERO; n], mobility: Vec3::ZERO }
+        ResistanceSums {
+            n,
+            parallel: vec![0.0; n * n],
+            normal: vec![0.0; n * n],
+            weight: vec![Vec3::ZERO; n],
+            mobility: Vec3::ZERO,
+            outboard: vec![Vec3::ZERO; n],
+            lever: vec![Vec3::ZERO; n],
+        }
     }
 
     /// Recompute from the beads' translational resistances (diagonals; x and z parallel to the wall).
+    ///
+    /// With β_hk = α_hk − ᾱ_h, α_hk = ℓ (k > h), ½ + k2 (k = h), 0 (k < h), and the suffix sums
+    /// T_h = Σ_{k>h} ζ_k, each sum over k is O(1): P_h = Σ_k α_hk ζ_k = ℓ T_h + (½ + k2) ζ_h,
+    /// Σ_k α_hk α_jk ζ_k = ℓ (½ + k2) ζ_j + ℓ² T_j (h < j) or (½ + k2)² ζ_h + ℓ² T_h (h = j), and
+    /// A_hj = Σ_k α_hk α_jk ζ_k − ᾱ_j P_h − ᾱ_h P_j + ᾱ_h ᾱ_j Σ_k ζ_k: O(N²) in all.
     pub fn update(&mut self, topology: &ChainTopology, zeta_t: &[Vec3]) {
         let n = self.n;
-        let total = zeta_t.iter().fold(Vec3::ZERO, |a, &z| a + z);
+        let (l, c, mean) = (topology.bond, topology.half_socket, &topology.alpha_mean);
+        let mut outboard = Vec3::ZERO;
+        for h in (0..n).rev() {
+            self.outboard[h] = outboard;
+            outboard += zeta_t[h];
+        }
+        let total = outboard;
         self.mobility = Vec3::new(1.0 / total.x, 1.0 / total.y, 1.0 / total.z);
         for h in 0..n {
-            self.weight[h] = (0..n).fold(Vec3::ZERO, |w, k| w + topology.beta(h, k) * zeta_t[k]);
+            self.lever[h] = l * self.outboard[h] + c * zeta_t[h];
+            self.weight[h] = self.lever[h] - mean[h] * total;
+        }
+        for h in 0..n {
             for j in h..n {
-                let (mut a, mut b) = (0.0, 0.0);
-                for (k, z) in zeta_t.iter().enumerate() {
-                    let bb = topology.beta(h, k) * topology.beta(j, k);
-                    a += bb * z.x;
-                    b += bb * z.y;
-                }
-                (self.parallel[h * n + j], self.parallel[j * n + h]) = (a, a);
-                (self.normal[h * n + j], self.normal[j * n + h]) = (b, b);
+                let both = if h == j { c * c * zeta_t[h] + l * l * self.outboard[h] } else { l * c * zeta_t[j] + l * l * self.outboard[j] };
+                let sum = both - mean[j] * self.lever[h] - mean[h] * self.lever[j] + (mean[h] * mean[j]) * total;
+                (self.parallel[h * n + j], self.parallel[j * n + h]) = (sum.x, sum.x);
+                (self.normal[h * n + j], self.normal[j * n + h]) = (sum.y, sum.y);
             }
         }
     }
@@ -228,5 +249,34 @@ impl AngularVelocitySystem {
     /// Angular velocity of bead h after [`Self::solve`].
     pub fn omega(&self, h: usize) -> Vec3 {
         Vec3::new(self.rhs[3 * h], self.rhs[3 * h + 1], self.rhs[3 * h + 2])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::FiberSpec;
+
+    /// The O(N²) sums equal the definitions A_hj = Σ_k β_hk β_jk a_k, wa_h = Σ_k β_hk a_k.
+    #[test]
+    fn resistance_sums_equal_their_definitions() {
+        for (n, k2) in [(2, 0.1), (7, 0.0), (15, 0.1), (40, 0.3)] {
+            let topology = ChainTopology::new(&FiberSpec::uniform(n, 0.1, k2, 10.0).validate().unwrap());
+            let zeta: Vec<Vec3> = (0..n).map(|k| Vec3::new(3.0 + (k as f64 * 0.7).sin().abs() * 5.0, 3.0 + (k as f64 * 1.3).cos().abs() * 40.0, 0.0)).collect();
+            let zeta: Vec<Vec3> = zeta.iter().map(|z| Vec3::new(z.x, z.y, z.x)).collect();
+            let mut sums = ResistanceSums::new(n);
+            sums.update(&topology, &zeta);
+            let scale = sums.parallel.iter().chain(&sums.normal).fold(0.0f64, |m, x| m.max(x.abs()));
+            for h in 0..n {
+                let w = (0..n).fold(Vec3::ZERO, |w, k| w + topology.beta(h, k) * zeta[k]);
+                assert!((w - sums.weight[h]).norm() < 1e-12 * (1.0 + w.norm()), "N = {n}, W_{h}");
+                for j in 0..n {
+                    let a: f64 = (0..n).map(|k| topology.beta(h, k) * topology.beta(j, k) * zeta[k].x).sum();
+                    let b: f64 = (0..n).map(|k| topology.beta(h, k) * topology.beta(j, k) * zeta[k].y).sum();
+                    assert!((a - sums.parallel[h * n + j]).abs() < 1e-12 * scale, "N = {n}, A_{h}{j}: {a} against {}", sums.parallel[h * n + j]);
+                    assert!((b - sums.normal[h * n + j]).abs() < 1e-12 * scale, "N = {n}, B_{h}{j}");
+                }
+            }
+        }
     }
 }
