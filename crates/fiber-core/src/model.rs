@@ -97,17 +97,6 @@ impl Model {
         self.system.assemble_rhs(&self.topology, &self.config.axis, &self.drive, &self.torque, self.sums.as_ref());
     }
 
-    /// The first bead whose centre a state `y` puts on or beyond the wall plane, with its signed
-    /// distance from the wall (never, without a wall).
-    pub fn beyond_wall(&mut self, y: &[f64]) -> Option<(usize, f64)> {
-        if self.scene.wall == Wall::None {
-            return None;
-        }
-        self.probe.update(&self.topology, y);
-        let scene = self.scene;
-        self.probe.position.iter().map(|p| scene.distance_from_wall(p.y)).enumerate().find(|(_, h)| *h <= 0.0 || h.is_nan())
-    }
-
     /// ẏ at state `y`: assemble, solve, then Eq. 30 and Eq. 21.
     pub fn rates(&mut self, y: &[f64], dydt: &mut [f64]) {
         self.assemble(y);
@@ -120,23 +109,31 @@ impl Model {
         self.centre_of_mass_rate(self.system.rhs(), dydt);
     }
 
-    /// The local error of a step in the beads' gaps to the wall, relative to the gaps: the largest
-    /// |g(y) − g(y − err)| / g(y) over beads within 1σ of the wall (below the resistance cap a·ε_min,
-    /// relative to the repulsion's decay length instead; 0 without a wall). The lubrication and the repulsion act on the gap, which near contact is far smaller
-    /// than anything the orientation and centre-of-mass errors are measured against, so an
-    /// adaptive step must resolve it in relative terms.
-    pub fn wall_gap_error(&mut self, y: &[f64], err: &[f64]) -> f64 {
+    /// A proposed state `y` against the wall (nothing to check without one): the first bead whose
+    /// centre it puts on or beyond the wall plane, with its signed distance, as the error; else,
+    /// given the step's local error estimate `err`, the error in the beads' gaps relative to the
+    /// gaps, the largest |g(y) − g(y − err)| / g(y) over beads within 1σ of the wall (below the
+    /// resistance cap a·ε_min, relative to the repulsion's decay length instead). The lubrication
+    /// and the repulsion act on the gap, which near contact is far smaller than anything the
+    /// orientation and centre-of-mass errors are measured against, so an adaptive step must
+    /// resolve it in relative terms.
+    pub fn wall_check(&mut self, y: &[f64], err: Option<&[f64]>) -> Result<f64, (usize, f64)> {
         if self.scene.wall == Wall::None {
-            return 0.0;
+            return Ok(0.0);
         }
+        self.probe.update(&self.topology, y);
+        let scene = self.scene;
+        if let Some(beyond) = self.probe.position.iter().map(|p| scene.distance_from_wall(p.y)).enumerate().find(|(_, h)| *h <= 0.0 || h.is_nan()) {
+            return Err(beyond);
+        }
+        let Some(err) = err else { return Ok(0.0) };
         self.probe_state.clear();
         self.probe_state.extend(y.iter().zip(err).map(|(y, e)| y - e));
-        self.probe.update(&self.topology, y);
         self.probe_other.update(&self.topology, &self.probe_state);
-        let capped = 0.5 * self.scene.eps_min; // the gap a·ε_min below which the resistance is constant
+        let capped = 0.5 * scene.eps_min; // the gap a·ε_min below which the resistance is constant
         let mut worst: f64 = 0.0;
         for (p, q) in self.probe.position.iter().zip(&self.probe_other.position) {
-            let (g, h) = (wall::gap(&self.scene, *p), wall::gap(&self.scene, *q));
+            let (g, h) = (wall::gap(&scene, *p), wall::gap(&scene, *q));
             if g < NEAR_WALL {
                 // Above the cap the resistance varies on the scale of the gap itself; below it only
                 // the repulsion varies, on its decay length.
@@ -144,7 +141,7 @@ impl Model {
                 worst = worst.max((g - h).abs() / scale);
             }
         }
-        worst
+        Ok(worst)
     }
 
     /// ṙ_cm (Eq. 21) of the configuration last assembled for bead angular velocities `omega`

@@ -1,15 +1,7 @@
 //! The scene: the effects a run computes, and nothing else. Each effect lives in one module and is
-//! visited only when the scene names it:
-//!
-//! | effect | keys | module | when off |
-//! |---|---|---|---|
-//! | joints (bending, twisting) | `k_bend`, `k_twist`, `theta_eq`, `phi_eq` | [`crate::joints`] | always on |
-//! | bead–bead excluded volume | `f0`, `excluded_volume` | [`crate::excluded_volume`] | `f0 = 0`: no pair loop |
-//! | imposed flow | `flow`, `height` | [`crate::flow`] | `quiescent`: zero velocities |
-//! | wall repulsion (Eq. 20) | `wall` ≠ `none`, `d_shift`, `f0` | [`crate::wall`] | `wall = none`: no wall term |
-//! | wall resistance (Eqs. 34–36) | `wall = hydro`, `eps_min` | [`crate::wall`], [`crate::system`] | isotropic beads: the O(N²) Gram assembly of Z, no μ coupling |
-//!
-//! A new effect is a module, a variant or key in [`crate::params`], and a row here.
+//! visited only when the scene names it; the README's "Scenes" table lists each with its keys, its
+//! module and what it costs when off. A new effect is a module, a variant or key in
+//! [`crate::params`], and a row of that table.
 
 use crate::params::{Flow, Wall};
 use crate::setup::Run;

@@ -208,34 +208,23 @@ impl Stepper {
                 }
             };
             self.stats.solves = model.solves;
-            let proposal = match self.integrator {
-                Integrator::Ros2 => self.rosenbrock.as_ref().expect("allocated").proposal(),
-                _ => self.explicit.proposal(),
+            let (proposal, err) = self.proposal();
+            // Near a wall a proposal must keep every bead centre on the fluid's side, and for an
+            // adaptive step the beads' gaps are part of the error, relative to themselves.
+            let gap_error = match model.wall_check(proposal, norm.map(|_| err)) {
+                Ok(gap_error) => gap_error,
+                Err((bead, distance)) if self.tol.is_none() => return Err(Error::ThroughWall { step, t: *t, bead, distance, dt: h }),
+                Err(_) => {
+                    // Not a state of the model: retry smaller.
+                    self.dt = 0.25 * h;
+                    self.stats.rejected += 1;
+                    if self.dt < MIN_STEP * (1.0 + t.abs()) {
+                        return Err(Error::StepTooSmall { step, t: *t, dt: self.dt });
+                    }
+                    continue;
+                }
             };
-            if let Some((bead, distance)) = model.beyond_wall(proposal) {
-                // Not a state of the model: an adaptive step retries smaller, a fixed one cannot.
-                if self.tol.is_none() {
-                    return Err(Error::ThroughWall { step, t: *t, bead, distance, dt: h });
-                }
-                self.dt = 0.25 * h;
-                self.stats.rejected += 1;
-                if self.dt < MIN_STEP * (1.0 + t.abs()) {
-                    return Err(Error::StepTooSmall { step, t: *t, dt: self.dt });
-                }
-                continue;
-            }
-            // Near a wall, the gaps are part of the error: relative to themselves.
-            let norm = norm.map(|norm| {
-                let err = match self.integrator {
-                    Integrator::Ros2 => self.rosenbrock.as_ref().expect("allocated").error(),
-                    _ => self.explicit.error(),
-                };
-                let proposal = match self.integrator {
-                    Integrator::Ros2 => self.rosenbrock.as_ref().expect("allocated").proposal(),
-                    _ => self.explicit.proposal(),
-                };
-                norm.max(model.wall_gap_error(proposal, err) / self.tol.expect("an adaptive step has a tolerance"))
-            });
+            let norm = norm.zip(self.tol).map(|(norm, tol)| norm.max(gap_error / tol));
             let Some(norm) = norm else {
                 self.accept(y, n);
                 *t += h;
@@ -258,10 +247,21 @@ impl Stepper {
         }
     }
 
+    /// The state the last step proposed, and its local error estimate (valid when adaptive).
+    fn proposal(&self) -> (&[f64], &[f64]) {
+        match self.integrator {
+            Integrator::Ros2 => {
+                let work = self.rosenbrock.as_ref().expect("allocated");
+                (work.proposal(), work.error())
+            }
+            _ => (self.explicit.proposal(), self.explicit.error()),
+        }
+    }
+
     /// Take the proposed state as the new one.
     fn accept(&mut self, y: &mut [f64], n: usize) {
         match self.integrator {
-            Integrator::Ros2 => y.copy_from_slice(self.rosenbrock.as_ref().expect("allocated").proposal()),
+            Integrator::Ros2 => y.copy_from_slice(self.proposal().0),
             _ => self.explicit.accept(y),
         }
         renormalize(y, n);
