@@ -99,23 +99,45 @@ pub fn add_joint_torques(fiber: &Fiber, config: &Configuration, y: &[f64], torqu
     }
 }
 
-/// Add `scale`·K to the column-major `dim`×`dim` matrix `a`, where K ≈ ∂(−M^p)/∂(bead rotations)
-/// is the joints' stiffness linearised about the straight joint: per joint a, with axis e (mean of
-/// the two bead axes), K_a = k(B)(I − e eᵀ) + k(T) e eᵀ acts on the relative rotation
-/// φ_{a+1} − φ_a. Exact at θ = 0; it omits the O(k θ) geometric terms of bent joints, which a
-/// W-method tolerates (its order does not depend on the Jacobian it is given).
-pub fn add_stiffness(fiber: &Fiber, config: &Configuration, scale: f64, a: &mut [f64], dim: usize) {
-    for j in 0..fiber.n_beads - 1 {
-        let e = (config.axis[j] + config.axis[j + 1]).normalized().to_array();
-        let (kb, kt) = (scale * fiber.k_bend[j], scale * fiber.k_twist[j]);
-        for s in 0..3 {
-            for r in 0..3 {
-                let delta = if r == s { 1.0 } else { 0.0 };
-                let k = kb * (delta - e[r] * e[s]) + kt * e[r] * e[s];
-                for (row, col, sign) in [(j, j, 1.0), (j + 1, j + 1, 1.0), (j, j + 1, -1.0), (j + 1, j, -1.0)] {
-                    a[(3 * col + s) * dim + 3 * row + r] += sign * k;
+/// `scale`·K_j, the stiffness of joint j linearised about the straight joint,
+/// K ≈ ∂(−M^p)/∂(bead rotations): with e the mean of the two bead axes,
+/// K_j = k(B)(I − e eᵀ) + k(T) e eᵀ acting on the relative rotation φ_{j+1} − φ_j. Exact at θ = 0;
+/// it omits the O(k θ) geometric terms of bent joints, which a W-method tolerates (its order does
+/// not depend on the Jacobian it is given).
+pub fn stiffness_block(fiber: &Fiber, axis: &[Vec3], j: usize, scale: f64) -> [[f64; 3]; 3] {
+    let e = (axis[j] + axis[j + 1]).normalized().to_array();
+    let (kb, kt) = (scale * fiber.k_bend[j], scale * fiber.k_twist[j]);
+    let mut k = [[0.0; 3]; 3];
+    for (r, row) in k.iter_mut().enumerate() {
+        for (s, x) in row.iter_mut().enumerate() {
+            let delta = if r == s { 1.0 } else { 0.0 };
+            *x = kb * (delta - e[r] * e[s]) + kt * e[r] * e[s];
+        }
+    }
+    k
+}
+
+/// Add the joints' blocks `stiffness` (K_j, see [`stiffness_block`]) to the column-major
+/// `dim`×`dim` matrix `a`: +K_j on beads j and j+1, −K_j between them.
+pub fn add_stiffness(stiffness: &[[[f64; 3]; 3]], a: &mut [f64], dim: usize) {
+    for (j, k) in stiffness.iter().enumerate() {
+        for (r, row) in k.iter().enumerate() {
+            for (s, x) in row.iter().enumerate() {
+                for (bead_r, bead_s, sign) in [(j, j, 1.0), (j + 1, j + 1, 1.0), (j, j + 1, -1.0), (j + 1, j, -1.0)] {
+                    a[(3 * bead_s + s) * dim + 3 * bead_r + r] += sign * x;
                 }
             }
         }
+    }
+}
+
+/// `out` = K p for bead rotations `p` (3N), given the joints' blocks `stiffness` (K_j).
+pub fn apply_stiffness(stiffness: &[[[f64; 3]; 3]], p: &[f64], out: &mut [Vec3]) {
+    out.iter_mut().for_each(|o| *o = Vec3::ZERO);
+    for (j, k) in stiffness.iter().enumerate() {
+        let rel = [p[3 * j + 3] - p[3 * j], p[3 * j + 4] - p[3 * j + 1], p[3 * j + 5] - p[3 * j + 2]];
+        let t = Vec3::new((0..3).map(|s| k[0][s] * rel[s]).sum(), (0..3).map(|s| k[1][s] * rel[s]).sum(), (0..3).map(|s| k[2][s] * rel[s]).sum());
+        out[j + 1] += t;
+        out[j] -= t;
     }
 }

@@ -14,6 +14,7 @@
 //! [`run`] (one fiber from its start to its outcome); [`rigid`] holds the analytic references,
 //! [`drift`] the Table II drift rule and [`converge`] the check of an outcome against a finer run.
 
+pub mod chain;
 pub mod converge;
 pub mod drift;
 pub mod error;
@@ -39,7 +40,7 @@ pub use converge::{ConvergenceRule, Verdict};
 pub use drift::{Arrow, Drift, DriftRule};
 pub use error::{Error, Result};
 pub use integrate::StepStats;
-pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Integrator, PerJoint, RunSpec, Wall};
+pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Integrator, PerJoint, RunSpec, Solver, Wall};
 pub use run::{simulate, simulate_from, unbounded_twin, Outcome, Recording, Snapshot, Stop};
 pub use scene::Scene;
 pub use setup::Run;

@@ -1,12 +1,14 @@
 //! The fiber's equations of motion: state y → rates ẏ. One evaluation rebuilds the configuration,
-//! gathers the joint torques, excluded-volume forces and flow, assembles and solves Z ω = t, and
-//! turns ω into Euler-parameter rates (Eq. 30) and the centre-of-mass velocity (Eq. 21).
+//! gathers the joint torques, excluded-volume forces and flow, solves Z ω = t (densely, or through
+//! the hinge forces: [`Solver`]), and turns ω into Euler-parameter rates (Eq. 30) and the
+//! centre-of-mass velocity (Eq. 21).
 
+use crate::chain::ChainSystem;
 use crate::excluded_volume;
 use crate::geometry::{ChainTopology, Configuration};
 use crate::joints;
 use crate::math::{Quat, Vec3};
-use crate::params::{Fiber, Wall};
+use crate::params::{Fiber, Solver, Wall};
 use crate::resistance::{ZETA_R, ZETA_T};
 use crate::scene::Scene;
 use crate::system::{AngularVelocitySystem, ResistanceSums};
@@ -24,13 +26,18 @@ pub struct Model {
     pub topology: ChainTopology,
     /// Configuration of the last evaluated state.
     pub config: Configuration,
-    pub system: AngularVelocitySystem,
+    /// How Z ω = t is solved, with its storage.
+    pub linear: Linear,
     /// ω of every bead at the last evaluated state.
     pub omega: Vec<Vec3>,
     /// Joint torques M^p per bead at the last evaluated state.
     pub joint_torque: Vec<Vec3>,
     /// Excluded-volume forces F^p per bead at the last evaluated state.
     pub force: Vec<Vec3>,
+    /// Each bead's drive ζt U^∞ + F^p and torque ζr Ω^∞ + M^p at the last evaluated state: the
+    /// right-hand side of the instant in maximal coordinates.
+    pub drive: Vec<Vec3>,
+    pub torque: Vec<Vec3>,
     /// Diagonals of each bead's resistance tensors ζt_n, ζr_n (isotropic unless the wall resists).
     pub zeta_t: Vec<Vec3>,
     pub zeta_r: Vec<Vec3>,
@@ -40,25 +47,42 @@ pub struct Model {
     probe: Configuration,
     probe_other: Configuration,
     probe_state: Vec<f64>,
-    drive: Vec<Vec3>,
-    torque: Vec<Vec3>,
     /// Linear solves done so far.
     pub solves: u64,
 }
 
+/// The storage of one way of solving Z ω = t.
+pub enum Linear {
+    /// Z assembled (3N×3N) and factored by faer's LU.
+    Lu(AngularVelocitySystem),
+    /// The hinge forces' block-tridiagonal system.
+    Chain(ChainSystem),
+}
+
 impl Model {
+    /// A model solving Z ω = t by the default, dense LU.
     pub fn new(fiber: Fiber, scene: Scene) -> Self {
+        Model::with_solver(fiber, scene, Solver::Lu)
+    }
+
+    pub fn with_solver(fiber: Fiber, scene: Scene, solver: Solver) -> Self {
         let n = fiber.n_beads;
+        let topology = ChainTopology::new(&fiber);
+        let (zeta_t, zeta_r) = (vec![Vec3::new(ZETA_T, ZETA_T, ZETA_T); n], vec![Vec3::new(ZETA_R, ZETA_R, ZETA_R); n]);
+        let linear = match solver {
+            Solver::Lu => Linear::Lu(AngularVelocitySystem::new(n)),
+            Solver::Chain => Linear::Chain(ChainSystem::new(topology.half_ball, topology.half_socket, &zeta_t, &zeta_r)),
+        };
         Model {
-            zeta_t: vec![Vec3::new(ZETA_T, ZETA_T, ZETA_T); n],
-            zeta_r: vec![Vec3::new(ZETA_R, ZETA_R, ZETA_R); n],
-            sums: (scene.wall == Wall::Hydro).then(|| ResistanceSums::new(n)),
+            zeta_t,
+            zeta_r,
+            sums: (scene.wall == Wall::Hydro).then(|| ResistanceSums::new(n, solver == Solver::Lu)),
             probe: Configuration::new(if scene.wall == Wall::None { 0 } else { n }),
             probe_other: Configuration::new(if scene.wall == Wall::None { 0 } else { n }),
             probe_state: Vec::new(),
-            topology: ChainTopology::new(&fiber),
+            topology,
             config: Configuration::new(n),
-            system: AngularVelocitySystem::new(n),
+            linear,
             omega: vec![Vec3::ZERO; n],
             joint_torque: vec![Vec3::ZERO; n],
             force: vec![Vec3::ZERO; n],
@@ -70,7 +94,24 @@ impl Model {
         }
     }
 
-    /// Rebuild the configuration of `y` and assemble Z and t for it.
+    /// The solver used.
+    pub fn solver(&self) -> Solver {
+        match self.linear {
+            Linear::Lu(_) => Solver::Lu,
+            Linear::Chain(_) => Solver::Chain,
+        }
+    }
+
+    /// The dense system, when Z is solved densely.
+    pub fn dense(&self) -> Option<&AngularVelocitySystem> {
+        match &self.linear {
+            Linear::Lu(system) => Some(system),
+            Linear::Chain(_) => None,
+        }
+    }
+
+    /// Rebuild the configuration of `y` and everything Z ω = t needs for it (with the dense
+    /// solver, Z and t themselves).
     pub fn assemble(&mut self, y: &[f64]) {
         self.config.update(&self.topology, y);
         self.joint_torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
@@ -80,9 +121,13 @@ impl Model {
         if self.scene.wall != Wall::None {
             wall::add_repulsion(&self.scene, self.fiber.f0, &self.config.position, &mut self.force);
         }
+        let dense = self.dense().is_some();
         if let Some(sums) = &mut self.sums {
             wall::resistance(&self.scene, &self.config.position, &mut self.zeta_t, &mut self.zeta_r);
-            sums.update(&self.topology, &self.zeta_t);
+            sums.update(&self.topology, &self.zeta_t, dense);
+            if let Linear::Chain(chain) = &mut self.linear {
+                chain.set_resistances(&self.zeta_t, &self.zeta_r);
+            }
         }
         let (flow, height) = (self.scene.flow, self.scene.height);
         for k in 0..self.fiber.n_beads {
@@ -90,23 +135,50 @@ impl Model {
             self.drive[k] = flow.velocity(r, height).scaled(self.zeta_t[k]) + self.force[k];
             self.torque[k] = flow.half_vorticity(r, height).scaled(self.zeta_r[k]) + self.joint_torque[k];
         }
-        match &self.sums {
-            None => self.system.assemble_matrix(&self.topology, &self.config.axis),
-            Some(sums) => self.system.assemble_matrix_anisotropic(&self.config.axis, &self.zeta_r, sums),
+        if let Linear::Lu(system) = &mut self.linear {
+            match &self.sums {
+                None => system.assemble_matrix(&self.topology, &self.config.axis),
+                Some(sums) => system.assemble_matrix_anisotropic(&self.config.axis, &self.zeta_r, sums),
+            }
+            system.assemble_rhs(&self.topology, &self.config.axis, &self.drive, &self.torque, self.sums.as_ref());
         }
-        self.system.assemble_rhs(&self.topology, &self.config.axis, &self.drive, &self.torque, self.sums.as_ref());
+    }
+
+    /// Solve Z ω = t for the state last assembled; ω is then [`Self::solution`] (and in `omega`).
+    pub fn solve(&mut self) {
+        self.solves += 1;
+        match &mut self.linear {
+            Linear::Lu(system) => system.solve(),
+            Linear::Chain(chain) => {
+                chain.factor(&self.config.axis);
+                chain.solve(&self.config.axis, Some(&self.drive), &self.torque);
+            }
+        }
+        let Model { linear, omega, .. } = self;
+        let solution = match linear {
+            Linear::Lu(system) => system.rhs(),
+            Linear::Chain(chain) => chain.omega(),
+        };
+        for (w, x) in omega.iter_mut().zip(solution.chunks_exact(3)) {
+            *w = Vec3::new(x[0], x[1], x[2]);
+        }
+    }
+
+    /// ω of every bead (3N) after [`Self::solve`].
+    pub fn solution(&self) -> &[f64] {
+        match &self.linear {
+            Linear::Lu(system) => system.rhs(),
+            Linear::Chain(chain) => chain.omega(),
+        }
     }
 
     /// ẏ at state `y`: assemble, solve, then Eq. 30 and Eq. 21.
     pub fn rates(&mut self, y: &[f64], dydt: &mut [f64]) {
         self.assemble(y);
-        self.system.solve();
-        self.solves += 1;
-        for b in 0..self.fiber.n_beads {
-            self.omega[b] = self.system.omega(b);
-        }
-        orientation_rates(&self.config.orientation, y, self.system.rhs(), dydt);
-        self.centre_of_mass_rate(self.system.rhs(), dydt);
+        self.solve();
+        let omega = self.solution();
+        orientation_rates(&self.config.orientation, y, omega, dydt);
+        self.centre_of_mass_rate(omega, dydt);
     }
 
     /// A proposed state `y` against the wall (nothing to check without one): the first bead whose

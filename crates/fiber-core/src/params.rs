@@ -74,6 +74,17 @@ choice! {
 }
 
 choice! {
+    /// How each evaluation solves Z ω = t (the same instant either way, to round-off).
+    pub enum Solver {
+        /// faer's dense LU of the 3N×3N Z, O(N³): the reference, and the only choice once bead–bead
+        /// hydrodynamic interactions make the beads' resistance dense.
+        Lu = "lu",
+        /// The chain's hinge forces by block-tridiagonal elimination, O(N) ([`crate::chain`]).
+        Chain = "chain",
+    }
+}
+
+choice! {
     /// What the wall at y = −H/2 does (Sec. II D); physics in [`crate::wall`].
     pub enum Wall {
         /// No wall acts on the fiber (the flow profile still refers to it).
@@ -303,6 +314,14 @@ pub const PARAMS: &[Param] = &[
         "σ",
         "Distance of the starting centre of mass from the wall (every bead of the straight start is at it).",
     ),
+    param(
+        "solver",
+        Kind::Choice(Solver::NAMES),
+        is(Value::Choice("lu")),
+        Range::Named,
+        "",
+        "How Z ω = t is solved: lu (dense, O(N³), the reference) or chain (hinge forces, O(N), the same ω to round-off).",
+    ),
 ];
 
 /// The declaration of `key`.
@@ -471,6 +490,7 @@ pub struct RunSpec {
     pub eps_min: f64,
     /// None: H/2.
     pub d_cm0: Option<f64>,
+    pub solver: Solver,
 }
 
 impl RunSpec {
@@ -490,6 +510,7 @@ impl RunSpec {
             d_shift: default_number("d_shift"),
             eps_min: default_number("eps_min"),
             d_cm0: None,
+            solver: default_choice("solver", Solver::from_name),
         }
     }
 }

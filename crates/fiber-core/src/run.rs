@@ -151,7 +151,7 @@ pub fn simulate(run: &Run, recording: Recording) -> Outcome {
 pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcome {
     let n = run.fiber.n_beads;
     assert_eq!(y.len(), state_len(n), "state vector of the wrong length");
-    let mut model = Model::new(run.fiber.clone(), Scene::of(run));
+    let mut model = Model::with_solver(run.fiber.clone(), Scene::of(run), run.solver);
     let mut stepper = Stepper::new(run.integrator, run.dt, run.tol, y.len());
     let mut observer = Observer::new(&model.topology, recording.sample_every);
     let wanted_crossings = 1 + (2.0 * run.periods).ceil() as usize;

@@ -3,7 +3,7 @@
 //! the defaults that need the physics (the step from the stiffness, `t_max` from the rigid period).
 
 use crate::error::{invalid, Result};
-use crate::params::{check, Fiber, Flow, Integrator, RunSpec, Wall};
+use crate::params::{check, Fiber, Flow, Integrator, RunSpec, Solver, Wall};
 use crate::rigid::RigidChain;
 use serde::Serialize;
 
@@ -24,6 +24,7 @@ pub struct Run {
     pub d_shift: f64,
     pub eps_min: f64,
     pub d_cm0: f64,
+    pub solver: Solver,
 }
 
 impl Run {
@@ -74,7 +75,22 @@ impl RunSpec {
         if !(t_max.is_finite() && t_max > 0.0) {
             return Err(invalid("t_max", t_max, "a finite number > 0 (required in a quiescent fluid)"));
         }
-        Ok(Run { fiber, c0, flow: self.flow, height, periods, dt, integrator: self.integrator, tol, t_max, wall: self.wall, d_shift, eps_min, d_cm0 })
+        Ok(Run {
+            fiber,
+            c0,
+            flow: self.flow,
+            height,
+            periods,
+            dt,
+            integrator: self.integrator,
+            tol,
+            t_max,
+            wall: self.wall,
+            d_shift,
+            eps_min,
+            d_cm0,
+            solver: self.solver,
+        })
     }
 }
 

@@ -84,11 +84,13 @@ pub struct ResistanceSums {
 }
 
 impl ResistanceSums {
-    pub fn new(n: usize) -> Self {
+    /// Sums for N beads; the pair sums only if `pairs` (the dense Z needs them).
+    pub fn new(n: usize, pairs: bool) -> Self {
+        let square = if pairs { n * n } else { 0 };
         ResistanceSums {
             n,
-            parallel: vec![0.0; n * n],
-            normal: vec![0.0; n * n],
+            parallel: vec![0.0; square],
+            normal: vec![0.0; square],
             weight: vec![Vec3::ZERO; n],
             mobility: Vec3::ZERO,
             outboard: vec![Vec3::ZERO; n],
@@ -96,13 +98,14 @@ impl ResistanceSums {
         }
     }
 
-    /// Recompute from the beads' translational resistances (diagonals; x and z parallel to the wall).
+    /// Recompute from the beads' translational resistances (diagonals; x and z parallel to the wall):
+    /// W and μ always (O(N), for ṙ_cm), the pair sums A and B for the dense Z only (`pairs`).
     ///
     /// With β_hk = α_hk − ᾱ_h, α_hk = ℓ (k > h), ½ + k2 (k = h), 0 (k < h), and the suffix sums
     /// T_h = Σ_{k>h} ζ_k, each sum over k is O(1): P_h = Σ_k α_hk ζ_k = ℓ T_h + (½ + k2) ζ_h,
     /// Σ_k α_hk α_jk ζ_k = ℓ (½ + k2) ζ_j + ℓ² T_j (h < j) or (½ + k2)² ζ_h + ℓ² T_h (h = j), and
     /// A_hj = Σ_k α_hk α_jk ζ_k − ᾱ_j P_h − ᾱ_h P_j + ᾱ_h ᾱ_j Σ_k ζ_k: O(N²) in all.
-    pub fn update(&mut self, topology: &ChainTopology, zeta_t: &[Vec3]) {
+    pub fn update(&mut self, topology: &ChainTopology, zeta_t: &[Vec3], pairs: bool) {
         let n = self.n;
         let (l, c, mean) = (topology.bond, topology.half_socket, &topology.alpha_mean);
         let mut outboard = Vec3::ZERO;
@@ -115,6 +118,9 @@ impl ResistanceSums {
         for h in 0..n {
             self.lever[h] = l * self.outboard[h] + c * zeta_t[h];
             self.weight[h] = self.lever[h] - mean[h] * total;
+        }
+        if !pairs {
+            return;
         }
         for h in 0..n {
             for j in h..n {
@@ -245,11 +251,6 @@ impl AngularVelocitySystem {
     pub fn rhs(&self) -> &[f64] {
         &self.rhs
     }
-
-    /// Angular velocity of bead h after [`Self::solve`].
-    pub fn omega(&self, h: usize) -> Vec3 {
-        Vec3::new(self.rhs[3 * h], self.rhs[3 * h + 1], self.rhs[3 * h + 2])
-    }
 }
 
 #[cfg(test)]
@@ -264,8 +265,8 @@ mod tests {
             let topology = ChainTopology::new(&FiberSpec::uniform(n, 0.1, k2, 10.0).validate().unwrap());
             let zeta: Vec<Vec3> = (0..n).map(|k| Vec3::new(3.0 + (k as f64 * 0.7).sin().abs() * 5.0, 3.0 + (k as f64 * 1.3).cos().abs() * 40.0, 0.0)).collect();
             let zeta: Vec<Vec3> = zeta.iter().map(|z| Vec3::new(z.x, z.y, z.x)).collect();
-            let mut sums = ResistanceSums::new(n);
-            sums.update(&topology, &zeta);
+            let mut sums = ResistanceSums::new(n, true);
+            sums.update(&topology, &zeta, true);
             let scale = sums.parallel.iter().chain(&sums.normal).fold(0.0f64, |m, x| m.max(x.abs()));
             for h in 0..n {
                 let w = (0..n).fold(Vec3::ZERO, |w, k| w + topology.beta(h, k) * zeta[k]);

@@ -1,18 +1,19 @@
 //! Integrators: each fixed-step method converges at its order on a smooth problem, the adaptive
 //! pair meets its tolerance on the rigid-period problem, and the stiffness-aware ROS2 runs a
-//! fiber of k(B)* = 10⁵ at steps 10³× above explicit Euler's limit with its invariants intact.
+//! fiber of k(B)* = 10⁵ at steps 10³× above explicit Euler's limit with its invariants intact,
+//! with either solver of Z + γhK (dense LU, or the chain's hinge forces).
 
 use fiber_core::geometry::state_len;
 use fiber_core::integrate::Stepper;
 use fiber_core::model::Model;
 use fiber_core::rigid::RigidChain;
-use fiber_core::{simulate, FiberSpec, Flow, Integrator, Recording, RunSpec, Stop};
+use fiber_core::{simulate, FiberSpec, Flow, Integrator, Recording, RunSpec, Solver, Stop};
 
 /// A flexible fiber (N = 8, k(B)* = 10) bending in simple shear from its straight start: the state at t = 4.
-fn smooth_end_state(integrator: Integrator, dt: f64) -> Vec<f64> {
+fn smooth_end_state(integrator: Integrator, solver: Solver, dt: f64) -> Vec<f64> {
     let run = RunSpec { dt: Some(dt), ..RunSpec::new(FiberSpec::uniform(8, 0.1, 0.1, 10.0), Flow::Simple, 0.3) }.validate().unwrap();
     let mut y = fiber_core::run::initial_state(&run);
-    let mut model = Model::new(run.fiber.clone(), fiber_core::Scene::unbounded(run.flow, run.height));
+    let mut model = Model::with_solver(run.fiber.clone(), fiber_core::Scene::unbounded(run.flow, run.height), solver);
     let mut stepper = Stepper::new(integrator, dt, None, state_len(8));
     let mut t = 0.0;
     for _ in 0..(4.0 / dt).round() as usize {
@@ -36,14 +37,16 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn fixed_step_methods_converge_at_their_order() {
-    let reference = smooth_end_state(Integrator::Rk4, 0.0025);
-    for (method, dt) in [(Integrator::Euler, 0.01), (Integrator::Heun, 0.04), (Integrator::Rk4, 0.04), (Integrator::Ros2, 0.0025)] {
-        let e1 = distance(&smooth_end_state(method, dt), &reference);
-        let e2 = distance(&smooth_end_state(method, dt / 2.0), &reference);
+    let reference = smooth_end_state(Integrator::Rk4, Solver::Lu, 0.0025);
+    let methods = [(Integrator::Euler, 0.01), (Integrator::Heun, 0.04), (Integrator::Rk4, 0.04), (Integrator::Ros2, 0.0025)];
+    for ((method, dt), solver) in methods.into_iter().map(|m| (m, Solver::Lu)).chain([((Integrator::Ros2, 0.0025), Solver::Chain)]) {
+        let e1 = distance(&smooth_end_state(method, solver, dt), &reference);
+        let e2 = distance(&smooth_end_state(method, solver, dt / 2.0), &reference);
         let observed = (e1 / e2).log2();
         let p = method.order() as f64;
-        eprintln!("{}: errors {e1:.3e} → {e2:.3e}, observed order {observed:.3}", method.name());
-        assert!((observed - p).abs() < 0.25, "{}: observed order {observed:.3} (errors {e1:e}, {e2:e}), expected {p}", method.name());
+        let name = format!("{} ({})", method.name(), solver.name());
+        eprintln!("{name}: errors {e1:.3e} → {e2:.3e}, observed order {observed:.3}");
+        assert!((observed - p).abs() < 0.25, "{name}: observed order {observed:.3} (errors {e1:e}, {e2:e}), expected {p}");
     }
 }
 
@@ -73,8 +76,20 @@ fn adaptive_bs32_meets_its_tolerance_on_the_rigid_period() {
 
 #[test]
 fn ros2_runs_a_very_stiff_fiber_far_above_the_explicit_limit() {
+    for solver in Solver::ALL {
+        ros2_runs_a_very_stiff_fiber(*solver);
+    }
+}
+
+fn ros2_runs_a_very_stiff_fiber(solver: Solver) {
     // k(B)* = 10⁵: explicit Euler needs dt < 5e-6; ROS2 takes dt = 5e-3.
-    let spec = RunSpec { periods: 1.0, dt: Some(5e-3), integrator: Integrator::Ros2, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 1e5), Flow::Simple, 0.5) };
+    let spec = RunSpec {
+        periods: 1.0,
+        dt: Some(5e-3),
+        integrator: Integrator::Ros2,
+        solver,
+        ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 1e5), Flow::Simple, 0.5)
+    };
     let run = spec.validate().unwrap();
     let out = simulate(&run, Recording::default());
     assert_eq!(out.stop, Stop::Rotations, "{:?}", out.stop);

@@ -29,7 +29,7 @@ fn z_is_symmetric_positive_definite_on_bent_configurations() {
 /// The assembled Z is symmetric and has no eigenvalue below the isolated bead's ζr: ζr I (or the
 /// wall's larger ζr_n) plus a Gram matrix.
 fn assert_spd(model: &Model, what: &str) {
-    let z = model.system.matrix().to_owned();
+    let z = model.dense().expect("a dense model").matrix().to_owned();
     let asym = (&z - z.transpose()).norm_max() / z.norm_max();
     assert!(asym < 1e-14, "{what}: asymmetry {asym}");
     let eig = z.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
@@ -125,14 +125,6 @@ fn angular_velocities_match_a_maximal_coordinate_solve() {
             }
         }
     }
-}
-
-/// A bent state with the wall placed `gap` below its lowest bead's surface: the channel height
-/// that puts the wall (at y = −H/2) there.
-fn near_the_wall(model: &mut Model, y: &[f64], gap: f64) {
-    model.assemble(y);
-    let lowest = model.config.position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
-    model.scene.height = 2.0 * (gap + 0.5 - lowest);
 }
 
 #[test]

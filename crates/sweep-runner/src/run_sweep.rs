@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use fiber_core::geometry::state_len;
 use fiber_core::model::Model;
 use fiber_core::params::Value;
-use fiber_core::{Integrator, Run};
+use fiber_core::{Integrator, Run, Solver};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -190,9 +190,14 @@ fn job_line(result: &JobResult) -> String {
     format!("job {} ({}): {status}{drift}, {:.2} s{why}", result.job.id, result.job.label, result.wall_time)
 }
 
-/// Job indices, the most expensive first by [`estimated_steps`] × solves per step × N³ (the LU).
+/// Job indices, the most expensive first by [`estimated_steps`] × solves per step × the cost of a
+/// solve's scaling (N³ for the dense LU, N for the chain).
 fn longest_first(jobs: &[Job]) -> Vec<usize> {
-    let cost = |job: &Job| estimated_steps(&job.run) * solves_per_step(job.run.integrator) * (job.run.fiber.n_beads as f64).powi(3);
+    let scaling = |run: &Run| match run.solver {
+        Solver::Lu => (run.fiber.n_beads as f64).powi(3),
+        Solver::Chain => run.fiber.n_beads as f64,
+    };
+    let cost = |job: &Job| estimated_steps(&job.run) * solves_per_step(job.run.integrator) * scaling(&job.run);
     let mut order: Vec<usize> = (0..jobs.len()).collect();
     order.sort_by(|&a, &b| cost(&jobs[b]).total_cmp(&cost(&jobs[a])));
     order
@@ -233,7 +238,7 @@ fn refinement_cost(run: &Run) -> f64 {
 /// Wall time of one solve at this fiber size, measured here.
 fn seconds_per_solve(job: &Job) -> f64 {
     let run = &job.run;
-    let mut model = Model::new(run.fiber.clone(), fiber_core::Scene::of(run));
+    let mut model = Model::with_solver(run.fiber.clone(), fiber_core::Scene::of(run), run.solver);
     let y = fiber_core::run::initial_state(run);
     let mut rate = vec![0.0; state_len(run.fiber.n_beads)];
     let repeats = 20;
@@ -254,15 +259,16 @@ fn print_plan(sweep: &Sweep, threads: usize) {
     }
     println!("jobs: {}", sweep.jobs.len());
 
-    let mut per_size: Vec<(usize, f64)> = Vec::new();
+    // Measured once per fiber size and solver.
+    let mut per_size: Vec<((usize, Solver), f64)> = Vec::new();
     let mut cpu = 0.0;
     for job in &sweep.jobs {
-        let n = job.run.fiber.n_beads;
-        let cost = match per_size.iter().find(|(m, _)| *m == n) {
+        let size = (job.run.fiber.n_beads, job.run.solver);
+        let cost = match per_size.iter().find(|(m, _)| *m == size) {
             Some((_, c)) => *c,
             None => {
                 let c = seconds_per_solve(job);
-                per_size.push((n, c));
+                per_size.push((size, c));
                 c
             }
         };

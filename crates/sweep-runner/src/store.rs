@@ -14,7 +14,7 @@ use hdf5::{Dataset, Extent, File, H5Type};
 use std::path::Path;
 
 /// Version of the layout; bump on any change a reader could notice.
-pub const SCHEMA_VERSION: &str = "1.1";
+pub const SCHEMA_VERSION: &str = "1.2";
 
 #[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(i8)]

@@ -3,6 +3,7 @@
 
 use fiber_core::geometry::state_len;
 use fiber_core::math::{Quat, Vec3};
+use fiber_core::model::Model;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -61,4 +62,12 @@ pub fn state_from_absolute(abs: &[Quat], y: &[f64]) -> Vec<f64> {
         out[4 * b..4 * b + 4].copy_from_slice(&(inv * abs[b]).to_array());
     }
     out
+}
+
+/// Place the wall `gap` below the lowest bead's surface of state `y`: the channel height that
+/// puts the wall (at y = −H/2) there.
+pub fn near_the_wall(model: &mut Model, y: &[f64], gap: f64) {
+    model.assemble(y);
+    let lowest = model.config.position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    model.scene.height = 2.0 * (gap + 0.5 - lowest);
 }
