@@ -22,6 +22,7 @@ OK, FAILED, UNCONVERGED = 0, 1, 2
 
 
 def paper_cells():
+    """The paper's cells by (k_bend, c0, flow), and the fiber they are for."""
     table = tomllib.loads((ROOT / "docs" / "paper-table2.toml").read_text())
     cells = {}
     for row in table["row"]:
@@ -31,7 +32,7 @@ def paper_cells():
                 cells[(float(k), row["c0"], SIMPLE)] = parts[0]
             if len(parts) > 1:
                 cells[(float(k), row["c0"], PARABOLIC)] = parts[1]
-    return cells
+    return cells, table["fiber"]
 
 
 def ours(row):
@@ -70,7 +71,10 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("results")
     a = p.parse_args()
-    rows, paper = load(a.results), paper_cells()
+    rows, (paper, fiber) = load(a.results), paper_cells()
+    if not all(np.all(rows[key] == value) for key, value in fiber.items()):
+        print("not the paper's fiber (" + ", ".join(f"{k} = {v}" for k, v in fiber.items()) + "): nothing to compare with")
+        paper = {}
     others = [x for x in axes(a.results) if x not in ("k_bend", "c0", "flow")]
     print("cells: ours=/≠ against the paper's, then the paper's; ? unconverged, ! failed")
     groups = sorted(set(tuple(r[x].item() for x in others) for r in rows)) if others else [()]

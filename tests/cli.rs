@@ -151,8 +151,9 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
         assert!(done.status.success(), "{name}: {}", String::from_utf8_lossy(&done.stderr));
         String::from_utf8(done.stdout).unwrap()
     };
+    // N = 5 is not the paper's fiber: the table says so and compares nothing.
     let py_table = script("table2.py", &[&out.display().to_string()]);
-    assert!(py_table.contains("simple shear: 2 of 2 compared cells agree with the paper"), "{py_table}");
+    assert!(py_table.contains("not the paper's fiber") && !py_table.contains("agree with the paper"), "{py_table}");
     let png = dir.join("fig11_12.png");
     script("fig11_12.py", &[&out.display().to_string(), "--c0", "0.3", "-o", &png.display().to_string()]);
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
@@ -160,7 +161,24 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
     let table = fibersweep(&["table", &out.display().to_string()]);
     assert!(table.status.success(), "{}", String::from_utf8_lossy(&table.stderr));
     let text = String::from_utf8(table.stdout).unwrap();
-    assert!(text.contains("simple shear: agrees with the paper in 2 of the 2 cells compared"), "{text}");
+    assert!(text.contains("Not the paper's fiber (N = 15, k1 = 0.1, k2 = 0.1)") && !text.contains("agrees with the paper"), "{text}");
+}
+
+#[test]
+fn only_the_paper_s_fiber_is_compared_with_the_paper() {
+    let dir = scratch("paper-fiber");
+    let (sweep, out) = (dir.join("paper.toml"), dir.join("paper.h5"));
+    let text = "[fixed]\nn_beads = 15\nk1 = 0.1\nk2 = 0.1\nk_bend = 10\nc0 = inf\nperiods = 2\nintegrator = \"rk4\"\nsolver = \"chain\"\n[grid]\nflow = [\"simple\", \"parabolic\"]\n";
+    std::fs::write(&sweep, text).unwrap();
+    let done = run_sweep(&sweep.display().to_string(), &out, &[]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let table = fibersweep(&["table", &out.display().to_string()]);
+    let text = String::from_utf8(table.stdout).unwrap();
+    assert!(text.contains("simple shear: agrees with the paper in 1 of the 1 cells compared"), "{text}");
+    assert!(text.contains("parabolic: agrees with the paper in 1 of the 1 cells compared"), "{text}");
+    let py = Command::new("python3").arg(workspace().join("scripts/table2.py")).arg(&out).output().expect("python3 runs");
+    let py = String::from_utf8(py.stdout).unwrap();
+    assert!(py.contains("simple shear: 1 of 1 compared cells agree with the paper"), "{py}");
 }
 
 #[test]

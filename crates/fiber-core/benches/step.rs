@@ -2,45 +2,27 @@
 //! factor + solve, beside a bare faer LU factor + solve of a matrix of the same size.
 //! The `scene` group prices each effect at N = 15: one evaluation without bead–bead excluded
 //! volume, unbounded (the default scene), with the wall's repulsion, and with its resistance.
-//! The `evaluation` group prices one evaluation of the rates with each solver of Z ω = t from
-//! N = 5 to 500 (`scripts/solver_cost.py` plots it); `lu_recursion` tries faer's LU recursion
-//! threshold on the matrices of N = 15 and 84.
-//! Run: `cargo bench -p fiber-core --bench step` (or one group: `... -- evaluation`).
+//! `lu_recursion` tries faer's LU recursion threshold on the matrices of N = 15 and 84. The two
+//! solvers against each other, N = 5 to 1000: `examples/solver_cost.rs`.
+//! Run: `cargo bench -p fiber-core --bench step` (or one group: `... -- lu_recursion`).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::{Mat, Par};
-use fiber_core::geometry::state_len;
-use fiber_core::integrate::Stepper;
 use fiber_core::model::Model;
-use fiber_core::{FiberSpec, Flow, Integrator, RunSpec, Scene, Solver, Wall};
+use fiber_core::{Flow, Scene, Solver, Wall};
 use std::hint::black_box;
-use std::time::Duration;
+
+mod warm;
+use warm::warmed_up;
 
 const SIZES: [usize; 4] = [5, 15, 30, 60];
-
-/// A bent, rotating fiber after a short run, so Z is not at a special configuration.
-fn warmed_up(n: usize) -> (Model, Vec<f64>) {
-    warmed_up_with(n, Solver::Lu)
-}
-
-fn warmed_up_with(n: usize, solver: Solver) -> (Model, Vec<f64>) {
-    let run = RunSpec { periods: 0.2, dt: Some(0.002), ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 10.0), Flow::Simple, 0.5) }.validate().unwrap();
-    let mut model = Model::with_solver(run.fiber.clone(), Scene::unbounded(run.flow, run.height), solver);
-    let mut y = fiber_core::run::initial_state(&run);
-    let mut stepper = Stepper::new(Integrator::Euler, run.dt, None, state_len(n));
-    let mut t = 0.0;
-    for _ in 0..200 {
-        stepper.step(&mut model, &mut t, &mut y).unwrap();
-    }
-    (model, y)
-}
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("step");
     for n in SIZES {
-        let (mut model, y) = warmed_up(n);
+        let (mut model, y) = warmed_up(n, Solver::Lu);
         let mut dydt = vec![0.0; y.len()];
         group.bench_with_input(BenchmarkId::new("assembly", n), &n, |b, _| b.iter(|| model.assemble(black_box(&y))));
         group.bench_with_input(BenchmarkId::new("assembly+lu", n), &n, |b, _| {
@@ -78,7 +60,7 @@ fn bench(c: &mut Criterion) {
 fn scenes(c: &mut Criterion) {
     let mut group = c.benchmark_group("scene");
     let n = 15;
-    let (warm, y) = warmed_up(n);
+    let (warm, y) = warmed_up(n, Solver::Lu);
     // The wall 0.1σ below the lowest bead: the near field, the repulsion acting.
     let lowest = warm.config.position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
     let height = 2.0 * (0.1 + 0.5 - lowest);
@@ -94,29 +76,10 @@ fn scenes(c: &mut Criterion) {
     group.finish();
 }
 
-/// Sizes of the cost-against-N plot; the dense LU stops at 250 (0.1 s per evaluation there).
-const EVALUATION_SIZES: [usize; 10] = [5, 10, 15, 30, 42, 60, 84, 120, 250, 500];
-
-fn evaluation(c: &mut Criterion) {
-    let mut group = c.benchmark_group("evaluation");
-    group.warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2)).sample_size(20);
-    for n in EVALUATION_SIZES {
-        for solver in Solver::ALL {
-            if *solver == Solver::Lu && n > 250 {
-                continue;
-            }
-            let (mut model, y) = warmed_up_with(n, *solver);
-            let mut dydt = vec![0.0; y.len()];
-            group.bench_with_input(BenchmarkId::new(solver.name(), n), &n, |b, _| b.iter(|| model.rates(black_box(&y), &mut dydt)));
-        }
-    }
-    group.finish();
-}
-
 fn lu_recursion(c: &mut Criterion) {
     let mut group = c.benchmark_group("lu_recursion");
     for n in [15, 84] {
-        let (mut model, y) = warmed_up(n);
+        let (mut model, y) = warmed_up(n, Solver::Lu);
         model.assemble(&y);
         let a = model.dense().expect("the dense solver").matrix().to_owned();
         let dim = 3 * n;
@@ -138,5 +101,5 @@ fn lu_recursion(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, scenes, evaluation, lu_recursion);
+criterion_group!(benches, bench, scenes, lu_recursion);
 criterion_main!(benches);

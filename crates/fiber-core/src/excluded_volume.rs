@@ -8,9 +8,11 @@ use crate::params::{ExcludedVolume, Fiber};
 /// Decay rate of the repulsion, per σ.
 const DECAY: f64 = 10.0;
 
-/// Pairs with a separation x beyond this many σ are skipped: their force, below 10⁻¹⁷ F0, is
-/// under the round-off of the forces that matter, and the exp would dominate assembly.
-const CUTOFF: f64 = 4.0;
+/// Pairs with a separation x beyond this many σ are skipped: their force, below e⁻³⁵ F0 ≈ 6·10⁻¹⁶ F0,
+/// is under the round-off of the forces that matter (the flow's drive ζt U is O(1)–O(10)), and the
+/// exp would dominate the evaluation. (4σ until the chain solver made it matter: that kept every
+/// bead four along a straight chain, at x = 3.8σ, for forces of 3·10⁻¹⁷ F0.)
+const CUTOFF: f64 = 3.5;
 
 /// The centre distance at which the separation x is zero.
 fn contact(fiber: &Fiber) -> f64 {
@@ -48,20 +50,24 @@ pub fn add_forces(fiber: &Fiber, position: &[Vec3], force: &mut [Vec3]) {
             1 + ((r2.sqrt() - reach) * per_bond) as usize
         }
     };
-    // Two scans at a time (beads i and i + half), so that one's square root and skip overlap the
-    // other's: each alone is a chain of dependent steps.
-    let half = n.div_ceil(2);
-    for i in 0..half {
-        let (k, mut a, mut b) = (i + half, i + 2, i + half + 2);
-        while a < n && b < n {
-            a += visit(i, a, force);
-            b += visit(k, b, force);
-        }
-        while a < n {
-            a += visit(i, a, force);
-        }
-        while b < n {
-            b += visit(k, b, force);
+    // Several scans at a time (beads i, i + stride, ...), so that one's square root and skip
+    // overlap the others': each alone is a chain of dependent steps.
+    const LANES: usize = 4;
+    let stride = n.div_ceil(LANES);
+    for i in 0..stride {
+        let beads: [usize; LANES] = std::array::from_fn(|l| i + l * stride);
+        let mut next = beads.map(|b| b + 2);
+        loop {
+            let mut active = false;
+            for (b, j) in beads.iter().zip(&mut next) {
+                if *j < n {
+                    *j += visit(*b, *j, force);
+                    active = true;
+                }
+            }
+            if !active {
+                break;
+            }
         }
     }
 }

@@ -19,14 +19,10 @@ pub fn state_len(n_beads: usize) -> usize {
     4 * n_beads + 3
 }
 
-/// The constant, configuration-independent part of the chain geometry.
+/// The constant, configuration-independent part of the chain geometry: O(N).
 #[derive(Clone, Debug)]
 pub struct ChainTopology {
     pub n: usize,
-    /// β_hn, row-major N×N.
-    pub beta: Vec<f64>,
-    /// G_hj = Σ_k β_hk β_jk, row-major N×N: Z_hj = δ_hj ζr + ζt G_hj [(e_h·e_j) I − e_j e_hᵀ].
-    pub gram: Vec<f64>,
     /// ᾱ_h = (1/N) Σ_j α_hj.
     pub alpha_mean: Vec<f64>,
     /// ℓ = 1 + k1 + k2, centre-to-centre distance of neighbours.
@@ -40,30 +36,36 @@ pub struct ChainTopology {
 impl ChainTopology {
     pub fn new(fiber: &Fiber) -> Self {
         let n = fiber.n_beads;
-        let l = fiber.bond_length();
-        let alpha = |h: usize, k: usize| match h.cmp(&k) {
-            std::cmp::Ordering::Less => l,
-            std::cmp::Ordering::Equal => 0.5 + fiber.k2,
+        let (l, c) = (fiber.bond_length(), 0.5 + fiber.k2);
+        // Σ_j α_hj = ℓ (N − 1 − h) + (½ + k2).
+        let alpha_mean = (0..n).map(|h| (l * (n - 1 - h) as f64 + c) / n as f64).collect();
+        ChainTopology { n, alpha_mean, bond: l, half_ball: 0.5 + fiber.k1, half_socket: c }
+    }
+
+    /// α_hk: ℓ (h < k), ½ + k2 (h = k), 0 (h > k).
+    pub fn alpha(&self, h: usize, k: usize) -> f64 {
+        match h.cmp(&k) {
+            std::cmp::Ordering::Less => self.bond,
+            std::cmp::Ordering::Equal => self.half_socket,
             std::cmp::Ordering::Greater => 0.0,
-        };
-        let alpha_mean: Vec<f64> = (0..n).map(|h| (0..n).map(|k| alpha(h, k)).sum::<f64>() / n as f64).collect();
-        let mut beta = vec![0.0; n * n];
-        for h in 0..n {
-            for k in 0..n {
-                beta[h * n + k] = alpha(h, k) - alpha_mean[h];
-            }
         }
+    }
+
+    /// β_hk = α_hk − ᾱ_h.
+    pub fn beta(&self, h: usize, k: usize) -> f64 {
+        self.alpha(h, k) - self.alpha_mean[h]
+    }
+
+    /// The Gram matrix G_hj = Σ_k β_hk β_jk, row-major N×N (the dense Z's constant part).
+    pub fn gram(&self) -> Vec<f64> {
+        let n = self.n;
         let mut gram = vec![0.0; n * n];
         for h in 0..n {
             for j in 0..n {
-                gram[h * n + j] = (0..n).map(|k| beta[h * n + k] * beta[j * n + k]).sum();
+                gram[h * n + j] = (0..n).map(|k| self.beta(h, k) * self.beta(j, k)).sum();
             }
         }
-        ChainTopology { n, beta, gram, alpha_mean, bond: l, half_ball: 0.5 + fiber.k1, half_socket: 0.5 + fiber.k2 }
-    }
-
-    pub fn beta(&self, h: usize, k: usize) -> f64 {
-        self.beta[h * self.n + k]
+        gram
     }
 }
 

@@ -70,7 +70,7 @@ impl Model {
         let topology = ChainTopology::new(&fiber);
         let (zeta_t, zeta_r) = (vec![Vec3::new(ZETA_T, ZETA_T, ZETA_T); n], vec![Vec3::new(ZETA_R, ZETA_R, ZETA_R); n]);
         let linear = match solver {
-            Solver::Lu => Linear::Lu(AngularVelocitySystem::new(n)),
+            Solver::Lu => Linear::Lu(AngularVelocitySystem::new(&topology)),
             Solver::Chain => Linear::Chain(ChainSystem::new(topology.half_ball, topology.half_socket, &zeta_t, &zeta_r)),
         };
         Model {
@@ -137,7 +137,7 @@ impl Model {
         }
         if let Linear::Lu(system) = &mut self.linear {
             match &self.sums {
-                None => system.assemble_matrix(&self.topology, &self.config.axis),
+                None => system.assemble_matrix(&self.config.axis),
                 Some(sums) => system.assemble_matrix_anisotropic(&self.config.axis, &self.zeta_r, sums),
             }
             system.assemble_rhs(&self.topology, &self.config.axis, &self.drive, &self.torque, self.sums.as_ref());

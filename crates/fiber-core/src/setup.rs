@@ -28,13 +28,15 @@ pub struct Run {
 }
 
 impl Run {
-    /// Memory the run's model and stepper hold, bytes: the dense 3N×3N system (ROS2 keeps two more
-    /// of that size: Z and its own LU), the N×N chain constants, and with wall resistance two more
-    /// N×N sums. The O(N) state and scratch vectors are left out.
+    /// Memory the run's model and stepper hold, bytes: with the dense solver the 3N×3N system
+    /// (ROS2 keeps one more of that size, its own LU of Z + γhK), the N×N Gram matrix and with wall
+    /// resistance two N×N sums. Everything else, the chain solver included, is O(N) and left out.
     pub fn memory_bytes(&self) -> f64 {
         let n = self.fiber.n_beads as f64;
-        let dense = if self.integrator == Integrator::Ros2 { 3.0 } else { 1.0 };
-        let square = 2.0 + if self.wall == Wall::Hydro { 2.0 } else { 0.0 };
+        let (dense, square) = match self.solver {
+            Solver::Lu => (if self.integrator == Integrator::Ros2 { 2.0 } else { 1.0 }, if self.wall == Wall::Hydro { 3.0 } else { 1.0 }),
+            Solver::Chain => (0.0, 0.0),
+        };
         8.0 * (dense * 9.0 * n * n + square * n * n)
     }
 

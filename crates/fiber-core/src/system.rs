@@ -149,6 +149,8 @@ fn cross_matrix(e: Vec3) -> [[f64; 3]; 3] {
 /// Dense 3N×3N system with its LU workspace.
 pub struct AngularVelocitySystem {
     n: usize,
+    /// G = ββᵀ (N×N, row-major): Z_hj = δ_hj ζr + ζt G_hj [(e_h·e_j) I − e_j e_hᵀ].
+    gram: Vec<f64>,
     /// Z (column-major, a plain buffer: assembly writes it with direct indexing) and its LU.
     lu: DenseLu,
     /// Right-hand side on input to [`Self::solve`], the solution ω on output.
@@ -156,12 +158,13 @@ pub struct AngularVelocitySystem {
 }
 
 impl AngularVelocitySystem {
-    pub fn new(n_beads: usize) -> Self {
-        AngularVelocitySystem { n: n_beads, lu: DenseLu::new(3 * n_beads), rhs: vec![0.0; 3 * n_beads] }
+    pub fn new(topology: &ChainTopology) -> Self {
+        let n = topology.n;
+        AngularVelocitySystem { n, gram: topology.gram(), lu: DenseLu::new(3 * n), rhs: vec![0.0; 3 * n] }
     }
 
     /// Fill Z from the bead axes: each block below the diagonal once, mirrored above it.
-    pub fn assemble_matrix(&mut self, topology: &ChainTopology, axis: &[Vec3]) {
+    pub fn assemble_matrix(&mut self, axis: &[Vec3]) {
         let n = self.n;
         let dim = 3 * n;
         let z = &mut self.lu.a[..];
@@ -169,7 +172,7 @@ impl AngularVelocitySystem {
             let ej = axis[j].to_array();
             for h in j..n {
                 let eh = axis[h].to_array();
-                let g = ZETA_T * topology.gram[h * n + j];
+                let g = ZETA_T * self.gram[h * n + j];
                 let c = g * axis[h].dot(axis[j]);
                 for s in 0..3 {
                     for r in 0..3 {

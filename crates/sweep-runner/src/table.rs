@@ -18,8 +18,23 @@ pub struct Args {
 /// The paper's Table II, from the one copy of it in `docs/paper-table2.toml`.
 #[derive(serde::Deserialize)]
 struct PaperTable {
+    /// The fiber of the paper's table: only a job of this fiber is compared with it.
+    fiber: PaperFiber,
     k_bend: Vec<f64>,
     row: Vec<PaperRow>,
+}
+
+#[derive(serde::Deserialize)]
+struct PaperFiber {
+    n_beads: f64,
+    k1: f64,
+    k2: f64,
+}
+
+impl PaperFiber {
+    fn is(&self, row: &JobRow) -> bool {
+        row.number("n_beads") == self.n_beads && row.number("k1") == self.k1 && row.number("k2") == self.k2
+    }
 }
 
 #[derive(serde::Deserialize)]
@@ -112,13 +127,22 @@ fn print_group(group: &str, rows: &[&JobRow]) {
     c0s.dedup();
     let find = |k: f64, c: f64, flow: Flow| rows.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow));
     let mut tally = [Tally::default(), Tally::default()];
+    let fiber = &paper().fiber;
+    let comparable = rows.iter().all(|r| fiber.is(r));
 
     println!();
     println!("Table II: drift of λxz (↑ toward larger C, ↓ smaller, × none), simple shear (parabolic)");
     if !group.is_empty() {
         println!("{group}");
     }
-    println!("fibersweep, each arrow marked = (agrees) or ≠ (differs) against the paper's; ? unconverged, ! failed");
+    if comparable {
+        println!("fibersweep, each arrow marked = (agrees) or ≠ (differs) against the paper's; ? unconverged, ! failed");
+    } else {
+        println!(
+            "fibersweep; ? unconverged, ! failed. Not the paper's fiber (N = {}, k1 = {}, k2 = {}): nothing to compare with",
+            fiber.n_beads, fiber.k1, fiber.k2
+        );
+    }
     let width = 14;
     let header = |title: &str| {
         let mut s = format!("{title:<10}");
@@ -137,7 +161,7 @@ fn print_group(group: &str, rows: &[&JobRow]) {
             for (i, flow) in [Flow::Simple, Flow::Parabolic].into_iter().enumerate() {
                 let Some(row) = find(k, c, flow) else { continue };
                 let ours = our_arrow(row);
-                let theirs = paper_arrow(k, c, flow);
+                let theirs = paper_arrow(k, c, flow).filter(|_| comparable);
                 let mark = match theirs {
                     Some(p) if row.outcome.status == StatusCode::Ok => {
                         tally[i].paper_cells += 1;
