@@ -79,7 +79,7 @@ fn a_failed_run_reports_its_step_and_time() {
 use fiber_core::params::Value;
 use std::path::{Path, PathBuf};
 use sweep_runner::row::JobRow;
-use sweep_runner::store::{DriftCode, JobOutcome, Results, StatusCode};
+use sweep_runner::store::{Contents, DriftCode, JobOutcome, Record, Results, StatusCode};
 
 fn workspace() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().parent().unwrap()
@@ -692,5 +692,118 @@ fn output_that_cannot_be_written_is_refused_before_any_job() {
         assert_eq!(done.status.code(), Some(2), "{}: {stderr}", out.display());
         assert!(stderr.contains("cannot create"), "{stderr}");
         assert!(started.elapsed().as_secs_f64() < 1.0, "no job ran first");
+    }
+}
+
+/// Every record of a results file by job id, with what legitimately differs between runs (wall
+/// times, where a job's series sit in the file) taken out; as text, so that NaN equals NaN (f64's
+/// Debug prints the shortest text that reads back to the same bits).
+fn records(path: &Path) -> Vec<String> {
+    let mut records: Vec<Record> = Contents::read(path).unwrap().records;
+    records.sort_by_key(|r| r.row.job_id);
+    records
+        .into_iter()
+        .map(|mut r| {
+            r.row.outcome = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, crossing_offset: 0, rotation_offset: 0, ..r.row.outcome };
+            format!("{r:?}")
+        })
+        .collect()
+}
+
+fn stderr_of(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn shards_merge_into_what_a_single_run_writes() {
+    let dir = scratch("shards");
+    let sweep = fixture("good/tiny.toml");
+    let whole = dir.join("whole.h5");
+    assert!(run_sweep(&sweep, &whole, &[]).status.success());
+    let shards: Vec<PathBuf> = (0..3).map(|i| dir.join(format!("shard-{i}.h5"))).collect();
+    for (i, shard) in shards.iter().enumerate() {
+        let done = run_sweep(&sweep, shard, &["--shard", &format!("{i}/3")]);
+        assert!(done.status.success(), "{}", stderr_of(&done));
+    }
+    // Each shard holds a share, the shares partition the jobs.
+    let counts: Vec<usize> = shards.iter().map(|s| records(s).len()).collect();
+    assert_eq!(counts.iter().sum::<usize>(), 8, "{counts:?}");
+    assert!(counts.iter().all(|&c| c >= 2), "balanced: {counts:?}");
+    let status = fibersweep(&["status", &shards[1].display().to_string()]);
+    assert!(String::from_utf8_lossy(&status.stdout).contains("shard 1/3"), "{}", String::from_utf8_lossy(&status.stdout));
+
+    let path = |p: &Path| p.display().to_string();
+    let merged = dir.join("merged.h5");
+    let merge = |out: &Path, files: &[&PathBuf], extra: &[&str]| {
+        let mut args = vec!["merge".to_string(), path(out)];
+        args.extend(files.iter().map(|f| path(f)));
+        args.extend(extra.iter().map(|s| s.to_string()));
+        fibersweep(&args.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let done = merge(&merged, &[&shards[2], &shards[0], &shards[1]], &[]);
+    assert!(done.status.success(), "{}", stderr_of(&done));
+    assert_eq!(records(&merged), records(&whole), "the merged file equals a single run, bit for bit but wall times");
+    let rows: Vec<u64> = Results::read(&merged).unwrap().rows.iter().map(|r| r.job_id).collect();
+    assert_eq!(rows, (0..8).collect::<Vec<_>>(), "in job-id order");
+    let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&merged).arg("--complete").output().unwrap();
+    assert!(valid.status.success(), "{}", String::from_utf8_lossy(&valid.stdout));
+    let status = fibersweep(&["status", &path(&merged)]);
+    assert!(String::from_utf8_lossy(&status.stdout).contains("complete: "), "{}", String::from_utf8_lossy(&status.stdout));
+
+    // Refused, by name: a missing shard, a duplicate, another sweep, an existing output.
+    let refused = |out: std::process::Output, expected: &str| {
+        assert!(!out.status.success(), "expected a refusal mentioning {expected:?}");
+        assert!(stderr_of(&out).contains(expected), "expected {expected:?} in: {}", stderr_of(&out));
+    };
+    let missing: Vec<u64> = Contents::read(&shards[1]).unwrap().records.iter().map(|r| r.row.job_id).collect();
+    let listed = missing.iter().map(|id| id.to_string()).collect::<Vec<_>>();
+    let out = merge(&dir.join("m1.h5"), &[&shards[0], &shards[2]], &[]);
+    refused(out, &format!("{} of 8 jobs are missing", missing.len()));
+    refused(merge(&dir.join("m2.h5"), &[&shards[0], &shards[1], &shards[1]], &[]), &format!("job {} is in", missing[0]));
+    let other = dir.join("other.h5");
+    assert!(run_sweep(&fixture("good/defaults.toml"), &other, &[]).status.success());
+    refused(merge(&dir.join("m3.h5"), &[&shards[0], &other], &[]), "only shards of one sweep merge");
+    refused(merge(&merged, &[&shards[0]], &[]), "exists");
+
+    // --partial merges what is there and lists the rest; running the sweep on it runs only those.
+    let partial = dir.join("partial.h5");
+    let done = merge(&partial, &[&shards[0], &shards[2]], &["--partial"]);
+    assert!(done.status.success(), "{}", stderr_of(&done));
+    let said = String::from_utf8_lossy(&done.stdout).into_owned();
+    assert!(listed.iter().all(|id| said.contains(id.as_str())) && said.contains("missing"), "{said}");
+    let resumed = fibersweep(&["run", &sweep, "-o", &path(&partial)]);
+    assert!(stderr_of(&resumed).contains(&format!("{} to run", missing.len())), "{}", stderr_of(&resumed));
+    assert_eq!(records(&partial), records(&whole));
+}
+
+#[test]
+fn a_slurm_shard_comes_from_the_array_or_says_what_is_missing() {
+    let dir = scratch("slurm-shard");
+    let sweep = fixture("good/tiny.toml");
+    let out = dir.join("shard.h5");
+    let bare = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
+        .args(["run", &sweep, "-o", &out.display().to_string(), "--shard", "slurm"])
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
+    assert!(!bare.status.success() && stderr_of(&bare).contains("SLURM_ARRAY_TASK_ID is not set"), "{}", stderr_of(&bare));
+    // Task 7 of an array 5–8 is shard 2 of 4, with the CPUs Slurm gave it.
+    let task = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
+        .args(["run", &sweep, "-o", &out.display().to_string(), "--shard", "slurm"])
+        .envs([("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_MIN", "5"), ("SLURM_ARRAY_TASK_COUNT", "4"), ("SLURM_CPUS_PER_TASK", "1")])
+        .output()
+        .unwrap();
+    assert!(task.status.success(), "{}", stderr_of(&task));
+    let explicit = dir.join("explicit.h5");
+    assert!(run_sweep(&sweep, &explicit, &["--shard", "2/4"]).status.success());
+    assert_eq!(records(&out), records(&explicit));
+    let status = fibersweep(&["status", &out.display().to_string()]);
+    assert!(String::from_utf8_lossy(&status.stdout).contains("shard 2/4"));
+    // A shard resumed as another shard is refused.
+    let wrong = run_sweep(&sweep, &out, &["--shard", "1/4"]);
+    assert!(!wrong.status.success() && stderr_of(&wrong).contains("shard = 1/4"), "{}", stderr_of(&wrong));
+    for bad in ["4/4", "x/2", "3"] {
+        let out = run_sweep(&sweep, &dir.join("bad.h5"), &["--shard", bad]);
+        assert!(!out.status.success() && stderr_of(&out).contains("expected I/N"), "{bad}: {}", stderr_of(&out));
     }
 }

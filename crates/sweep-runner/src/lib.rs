@@ -2,8 +2,10 @@
 //! ([`run_sweep`]) and streamed into HDF5 ([`store`]); [`table`] prints a results file as Table II;
 //! [`one`] runs a single fiber. The binary `fibersweep` is the command line over these.
 
+pub mod cost;
 pub mod job;
 pub mod journal;
+pub mod merge;
 pub mod one;
 pub mod options;
 pub mod point;
@@ -11,6 +13,7 @@ pub mod resources;
 pub mod resume;
 pub mod row;
 pub mod run_sweep;
+pub mod shard;
 pub mod status;
 pub mod store;
 pub mod sweep;

@@ -1,6 +1,6 @@
 //! `fibersweep`: the command-line front end. The physics lives in `fiber-core`; this is glue.
 
-use sweep_runner::{one, run_sweep, status, table, vocabulary};
+use sweep_runner::{merge, one, run_sweep, status, table, vocabulary};
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -18,6 +18,8 @@ enum Command {
     One(one::Args),
     /// Run a sweep file's grid of jobs on all cores, streaming results into HDF5.
     Run(run_sweep::Args),
+    /// Merge the shards of a sweep (`run --shard`) into the results file a single run would write.
+    Merge(merge::Args),
     /// Print a results file as Table II beside the paper's cells.
     Table(table::Args),
     /// Say how far a sweep has got: jobs done, failed, unconverged, missing (readable while it runs).
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::One(args) => one::run(args),
         Command::Run(args) => run_sweep::run(args),
+        Command::Merge(args) => merge::run(args),
         Command::Table(args) => table::run(args),
         Command::Status(args) => status::run(args),
         Command::Params(args) => vocabulary::run(args),

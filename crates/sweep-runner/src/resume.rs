@@ -21,7 +21,7 @@ pub struct Output {
 pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_failed: bool) -> Result<Output> {
     let journal_path = journal::path_for(output);
     if force || (!output.exists() && !journal_path.exists()) {
-        let journal = Journal::create(&journal_path, &sweep.identity(), &sweep.description())?;
+        let journal = Journal::create(&journal_path, &sweep.output_identity(), &sweep.description())?;
         let writer = Writer::create(output, sweep, sweep_file)?;
         return Ok(Output { writer, journal, done: BTreeSet::new() });
     }
@@ -33,12 +33,12 @@ pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_f
         );
     }
     let (_, header, records) = Journal::open(&journal_path)?;
-    if header.identity != sweep.identity() {
+    if header.identity != sweep.output_identity() {
         bail!(
             "{}: holds another sweep ({}); this one is {}: {}; choose another -o, or pass --force to start over",
             output.display(),
             header.identity,
-            sweep.identity(),
+            sweep.output_identity(),
             changes(&header.description, &sweep.description())
         );
     }
@@ -49,7 +49,7 @@ pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_f
     // The journal is the record: rebuild the results file from it (the old one may be the one a
     // crash left half-written), and the journal itself without the records left out, into a new
     // file renamed over the old one, so that a crash now loses nothing either.
-    let mut journal = Journal::create(&journal_path.with_extension("journal.resume"), &sweep.identity(), &sweep.description())?;
+    let mut journal = Journal::create(&journal_path.with_extension("journal.resume"), &sweep.output_identity(), &sweep.description())?;
     journal.extend(&kept)?;
     let mut writer = Writer::create(output, sweep, sweep_file)?;
     for record in &kept {

@@ -1,14 +1,13 @@
 //! `fibersweep run`: jobs on a rayon pool, one writer (this thread) owning the HDF5 file.
 
+use crate::cost;
 use crate::job::{execute, JobResult, Status};
 use crate::resume;
+use crate::shard::{self, Shard};
 use crate::store::Record;
 use crate::sweep::{Job, Sweep};
 use anyhow::{Context, Result};
-use fiber_core::geometry::state_len;
-use fiber_core::model::Model;
 use fiber_core::params::Value;
-use fiber_core::{Integrator, Run, Solver};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -24,9 +23,13 @@ pub struct Args {
     /// Results file [default: results/<sweep name>.h5].
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Worker threads [default: all cores].
+    /// Worker threads [default: SLURM_CPUS_PER_TASK when set, else all cores].
     #[arg(long)]
     threads: Option<usize>,
+    /// Run only shard I of N (0 ≤ I < N) of the jobs, into its own results file, for `fibersweep merge`; `slurm`
+    /// takes I and N from the Slurm job array (SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT).
+    #[arg(long, value_name = "I/N|slurm")]
+    shard: Option<String>,
     /// Print the grid, the number of jobs and an estimate of the cost; run nothing.
     #[arg(long)]
     dry_run: bool,
@@ -43,18 +46,28 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let sweep = Sweep::load(&args.sweep)?;
+    let mut sweep = Sweep::load(&args.sweep)?;
+    if let Some(text) = &args.shard {
+        sweep = sweep.restrict_to(Shard::parse(text, |name| std::env::var(name).ok())?);
+    }
+    let threads = match args.threads {
+        Some(n) => Some(n),
+        None => slurm_cpus()?,
+    };
     if let Some(job) = sweep.jobs.iter().max_by(|a, b| a.run.memory_bytes().total_cmp(&b.run.memory_bytes())) {
         let label = if job.label.is_empty() { String::new() } else { format!(" ({})", job.label) };
         crate::resources::check_memory(&job.run, &format!("{}: job {}{label}: ", args.sweep.display(), job.id))?;
     }
     if args.dry_run {
-        print_plan(&sweep, args.threads.unwrap_or_else(rayon::current_num_threads));
+        print_plan(&sweep, threads.unwrap_or_else(rayon::current_num_threads));
         return Ok(ExitCode::SUCCESS);
     }
     let output = args.output.clone().unwrap_or_else(|| {
         let stem = args.sweep.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
-        Path::new("results").join(format!("{stem}.h5"))
+        match sweep.shard {
+            Some(shard) => Path::new("results").join(format!("{stem}-shard-{}.h5", shard.index)),
+            None => Path::new("results").join(format!("{stem}.h5")),
+        }
     });
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
@@ -64,7 +77,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if !done.is_empty() && !args.quiet {
         eprintln!("{}: resuming: {} of {} jobs already done, {} to run", output.display(), done.len(), sweep.jobs.len(), pending.len());
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0)).build()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
     watch_signals();
     let total = pending.len();
     let bar = progress_bar(total as u64, args.quiet);
@@ -79,7 +92,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         scope.spawn(move || {
             // Longest jobs first, each worker taking the next one when it is free: the sweep does
             // not end with one thread still on a long job the others could have shared.
-            let order = longest_first(pending);
+            let order = longest_first(pending, sweep.converge);
             let next = AtomicUsize::new(0);
             pool.broadcast(|_| {
                 while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
@@ -146,6 +159,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The CPUs Slurm gave this task, when it says.
+fn slurm_cpus() -> Result<Option<usize>> {
+    match std::env::var("SLURM_CPUS_PER_TASK") {
+        Err(_) => Ok(None),
+        Ok(v) => v.trim().parse().map(Some).map_err(|_| anyhow::anyhow!("SLURM_CPUS_PER_TASK = {v:?}: expected a number of CPUs (or pass --threads)")),
+    }
+}
+
 /// Set by SIGINT and SIGTERM (see [`watch_signals`]).
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
@@ -190,63 +211,12 @@ fn job_line(result: &JobResult) -> String {
     format!("job {} ({}): {status}{drift}, {:.2} s{why}", result.job.id, result.job.label, result.wall_time)
 }
 
-/// Job indices, the most expensive first by [`estimated_steps`] × solves per step × the cost of a
-/// solve's scaling (N³ for the dense LU, N for the chain).
-fn longest_first(jobs: &[Job]) -> Vec<usize> {
-    let scaling = |run: &Run| match run.solver {
-        Solver::Lu => (run.fiber.n_beads as f64).powi(3),
-        Solver::Chain => run.fiber.n_beads as f64,
-    };
-    let cost = |job: &Job| estimated_steps(&job.run) * solves_per_step(job.run.integrator) * scaling(&job.run);
+/// Job indices, the most expensive first (by [`cost::job_seconds`]).
+fn longest_first(jobs: &[Job], converge: bool) -> Vec<usize> {
+    let cost: Vec<f64> = jobs.iter().map(|j| cost::job_seconds(&j.run, converge)).collect();
     let mut order: Vec<usize> = (0..jobs.len()).collect();
-    order.sort_by(|&a, &b| cost(&jobs[b]).total_cmp(&cost(&jobs[a])));
+    order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]));
     order
-}
-
-/// Solves per step of each integrator (ROS2: its two stage solves).
-fn solves_per_step(integrator: Integrator) -> f64 {
-    match integrator {
-        Integrator::Euler => 1.0,
-        Integrator::Heun | Integrator::Ros2 => 2.0,
-        Integrator::Bs32 => 3.0,
-        Integrator::Rk4 => 4.0,
-    }
-}
-
-/// Steps a job will take, roughly: fixed steps exactly over the expected run time (`periods`
-/// rigid periods); adaptive explicit steps at their stability bound (ρ ≈ 3.9·k(B)*, BS32 stable to
-/// about 2.5/ρ), which is what bs32 takes at tol ≤ 1e-6 for k(B)* ≥ 10 (measured: 156 steps per
-/// unit time at k(B)* = 100, 17 at 10); adaptive ROS2 as if at its first step.
-fn estimated_steps(run: &Run) -> f64 {
-    let span = run.t_max / 2.0;
-    match (run.integrator, run.tol) {
-        (Integrator::Bs32, Some(_)) => span * 3.9 * run.fiber.max_k_bend() / 2.5,
-        _ => span / run.dt,
-    }
-}
-
-/// Cost of a converged outcome's finer run relative to the run: half the step doubles it; a tenth
-/// of the tolerance leaves a stability-bound explicit run where it was (measured: the Table II
-/// checks cost 0.99× their runs) and costs a third-order method 10^(1/3) ≈ 2.2× when accuracy binds.
-fn refinement_cost(run: &Run) -> f64 {
-    match run.tol {
-        None => 2.0,
-        Some(_) => 1.0,
-    }
-}
-
-/// Wall time of one solve at this fiber size, measured here.
-fn seconds_per_solve(job: &Job) -> f64 {
-    let run = &job.run;
-    let mut model = Model::with_solver(run.fiber.clone(), fiber_core::Scene::of(run), run.solver);
-    let y = fiber_core::run::initial_state(run);
-    let mut rate = vec![0.0; state_len(run.fiber.n_beads)];
-    let repeats = 20;
-    let started = Instant::now();
-    for _ in 0..repeats {
-        model.rates(&y, &mut rate);
-    }
-    started.elapsed().as_secs_f64() / repeats as f64
 }
 
 /// Steps beyond which a job's estimate is flagged: 10¹² steps are months of one core at N = 5.
@@ -258,31 +228,32 @@ fn print_plan(sweep: &Sweep, threads: usize) {
         println!("  {} = [{}]", axis.key, axis.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
     }
     println!("jobs: {}", sweep.jobs.len());
-
-    // Measured once per fiber size and solver.
-    let mut per_size: Vec<((usize, Solver), f64)> = Vec::new();
-    let mut cpu = 0.0;
-    for job in &sweep.jobs {
-        let size = (job.run.fiber.n_beads, job.run.solver);
-        let cost = match per_size.iter().find(|(m, _)| *m == size) {
-            Some((_, c)) => *c,
-            None => {
-                let c = seconds_per_solve(job);
-                per_size.push((size, c));
-                c
-            }
-        };
-        let refine = if sweep.converge { 1.0 + refinement_cost(&job.run) } else { 1.0 };
-        cpu += refine * estimated_steps(&job.run) * solves_per_step(job.run.integrator) * cost;
+    if let Some(shard) = sweep.shard {
+        // Every shard's estimate, from the same assignment every task computes.
+        let whole = Sweep::parse(&sweep.text, "the sweep").map(|s| shard::assign(&s.jobs, shard.count, s.converge).1);
+        if let Ok(loads) = whole {
+            let mean = loads.iter().sum::<f64>() / loads.len() as f64;
+            let largest = loads.iter().cloned().fold(0.0, f64::max);
+            println!(
+                "shard {shard}: {} of {} jobs; the {} shards' estimates: largest {} CPU-s, {:.3}× the mean",
+                sweep.jobs.len(),
+                sweep.total_jobs,
+                shard.count,
+                figure(largest, 0),
+                largest / mean
+            );
+        }
     }
+
+    let cpu: f64 = sweep.jobs.iter().map(|j| cost::job_seconds(&j.run, sweep.converge)).sum();
     // A step or a run length far off the scale of any study makes an estimate no sweep can meet.
-    let absurd: Vec<&Job> = sweep.jobs.iter().filter(|j| estimated_steps(&j.run) > ABSURD_STEPS).collect();
+    let absurd: Vec<&Job> = sweep.jobs.iter().filter(|j| cost::estimated_steps(&j.run) > ABSURD_STEPS).collect();
     for job in absurd.iter().take(5) {
         println!(
             "job {} ({}): about {:.1e} steps (dt = {}, periods = {}): absurd, check `dt` and `periods`",
             job.id,
             job.label,
-            estimated_steps(&job.run),
+            cost::estimated_steps(&job.run),
             Value::Number(job.run.dt),
             Value::Number(job.run.periods)
         );
@@ -291,7 +262,7 @@ fn print_plan(sweep: &Sweep, threads: usize) {
         println!("... and {} more jobs like these", absurd.len() - 5);
     }
     println!(
-        "estimated cost (rough{}): {} CPU-s, about {} min on {threads} threads",
+        "estimated cost (rough, from the parameters{}): {} CPU-s, about {} min on {threads} threads",
         if sweep.converge { ", converged outcomes: each job also runs one refinement finer" } else { "" },
         figure(cpu, 0),
         figure(cpu / threads as f64 / 60.0, 1)

@@ -132,6 +132,10 @@ impl Writer {
             attr_text(&file, "created", &humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string())?;
             attr_text(&file, "axes", &sweep.axes.iter().map(|a| a.key).collect::<Vec<_>>().join(","))?;
             file.new_attr::<u64>().create("job_count")?.write_scalar(&(sweep.jobs.len() as u64))?;
+            if let Some(shard) = sweep.shard {
+                attr_text(&file, "shard", &shard.to_string())?;
+                file.new_attr::<u64>().create("sweep_job_count")?.write_scalar(&(sweep.total_jobs as u64))?;
+            }
             file.new_attr::<u8>().create("converge")?.write_scalar(&(sweep.converge as u8))?;
             file.new_attr::<f64>().create("lambda_tol")?.write_scalar(&sweep.convergence.lambda_tol)?;
             file.new_attr::<f64>().create("drift_min_rate")?.write_scalar(&sweep.drift.min_rate)?;
@@ -151,24 +155,41 @@ impl Writer {
 
     /// Append one finished job and flush; its row's offsets are set to where its series land.
     pub fn append(&mut self, record: &Record) -> Result<()> {
-        let mut row = record.row.clone();
-        row.outcome.crossing_offset = self.crossings as u64;
-        row.outcome.rotation_offset = self.rotations as u64;
-        let [t_cross, lambda, d_cm, period, spins] = &record.series;
+        self.append_all(std::slice::from_ref(record))
+    }
+
+    /// Append finished jobs in one write per dataset, then flush.
+    pub fn append_all(&mut self, records: &[Record]) -> Result<()> {
+        let (mut crossings, mut rotations) = (self.crossings, self.rotations);
+        let mut rows = Vec::with_capacity(records.len());
+        for record in records {
+            let mut row = record.row.clone();
+            row.outcome.crossing_offset = crossings as u64;
+            row.outcome.rotation_offset = rotations as u64;
+            crossings += record.series[0].len();
+            rotations += record.series[3].len();
+            rows.push(row.encode());
+        }
+        let series = |k: usize| records.iter().flat_map(|r| r.series[k].iter().copied()).collect::<Vec<f64>>();
+        let messages: Vec<VarLenUnicode> = records.iter().map(|r| text(&r.message)).collect();
         let write = || -> hdf5::Result<()> {
-            append(&self.crossing[0], self.crossings, t_cross)?;
-            append(&self.crossing[1], self.crossings, lambda)?;
-            append(&self.crossing[2], self.crossings, d_cm)?;
-            append(&self.rotation[0], self.rotations, period)?;
-            append(&self.rotation[1], self.rotations, spins)?;
-            append(&self.messages, self.rows, &[text(&record.message)])?;
-            append(&self.jobs, self.rows, &[row.encode()])?;
+            for (k, ds) in self.crossing.iter().enumerate() {
+                append(ds, self.crossings, &series(k))?;
+            }
+            for (k, ds) in self.rotation.iter().enumerate() {
+                append(ds, self.rotations, &series(3 + k))?;
+            }
+            append(&self.messages, self.rows, &messages)?;
+            append(&self.jobs, self.rows, &rows)?;
             self.file.flush()
         };
-        write().with_context(|| format!("{}: cannot append job {}", self.file.filename(), row.job_id))?;
-        self.rows += 1;
-        self.crossings += t_cross.len();
-        self.rotations += period.len();
+        let what = match records {
+            [one] => format!("job {}", one.row.job_id),
+            many => format!("{} jobs", many.len()),
+        };
+        write().with_context(|| format!("{}: cannot append {what}", self.file.filename()))?;
+        self.rows += records.len();
+        (self.crossings, self.rotations) = (crossings, rotations);
         Ok(())
     }
 }
@@ -251,14 +272,63 @@ pub struct Results {
     pub axes: Vec<String>,
 }
 
+/// Everything `fibersweep merge` needs of a results file (a shard's or a whole sweep's).
+pub struct Contents {
+    pub sweep_id: String,
+    pub sweep_toml: String,
+    pub sweep_file: String,
+    /// `I/N` for a shard.
+    pub shard: Option<String>,
+    pub records: Vec<Record>,
+}
+
+impl Contents {
+    pub fn read(path: &Path) -> Result<Contents> {
+        let read = || -> hdf5::Result<Contents> {
+            let file = File::open(path)?;
+            check_version(&file)?;
+            let attr = |name: &str| -> hdf5::Result<String> { Ok(file.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string()) };
+            let rows = read_rows(&file.dataset("jobs")?)?;
+            let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?;
+            let crossing = CROSSING_SERIES.map(|name| file.dataset(name).and_then(|d| d.read_raw::<f64>()));
+            let rotation = ROTATION_SERIES.map(|name| file.dataset(name).and_then(|d| d.read_raw::<f64>()));
+            let [t, l, d] = crossing;
+            let (t, l, d) = (t?, l?, d?);
+            let [p, sp] = rotation;
+            let (p, sp) = (p?, sp?);
+            let mut records = Vec::with_capacity(rows.len());
+            for (row, message) in rows.into_iter().zip(messages) {
+                let o = &row.outcome;
+                let (c, r) = (
+                    o.crossing_offset as usize..(o.crossing_offset + o.crossing_count) as usize,
+                    o.rotation_offset as usize..(o.rotation_offset + o.rotation_count) as usize,
+                );
+                let part = |v: &[f64], range: std::ops::Range<usize>| {
+                    v.get(range).map(<[f64]>::to_vec).ok_or_else(|| hdf5::Error::from("a row's series run past their datasets"))
+                };
+                let series = [part(&t, c.clone())?, part(&l, c.clone())?, part(&d, c)?, part(&p, r.clone())?, part(&sp, r)?];
+                records.push(Record { row, message: message.as_str().to_string(), series });
+            }
+            let shard = file.attr("shard").ok().and_then(|a| a.read_scalar::<VarLenUnicode>().ok()).map(|s| s.as_str().to_string());
+            Ok(Contents { sweep_id: attr("sweep_id")?, sweep_toml: attr("sweep_toml")?, sweep_file: attr("sweep_file")?, shard, records })
+        };
+        read().with_context(|| format!("{}: cannot read as a fibersweep results file", path.display()))
+    }
+}
+
+fn check_version(file: &File) -> hdf5::Result<()> {
+    let version: VarLenUnicode = file.attr("schema_version")?.read_scalar()?;
+    if version.as_str() != SCHEMA_VERSION {
+        return Err(format!("written with results schema {version}, this fibersweep reads {SCHEMA_VERSION}").into());
+    }
+    Ok(())
+}
+
 impl Results {
     pub fn read(path: &Path) -> Result<Results> {
         let read = || -> hdf5::Result<Results> {
             let file = File::open(path)?;
-            let version: VarLenUnicode = file.attr("schema_version")?.read_scalar()?;
-            if version.as_str() != SCHEMA_VERSION {
-                return Err(format!("written with results schema {version}, this fibersweep reads {SCHEMA_VERSION}").into());
-            }
+            check_version(&file)?;
             let rows = read_rows(&file.dataset("jobs")?)?;
             let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect();
             let lambda_xz = file.dataset(CROSSING_SERIES[1])?.read_raw::<f64>()?;

@@ -17,6 +17,7 @@
 //! ```
 
 use crate::point::{self, Point};
+use crate::shard::{self, Shard};
 use anyhow::{anyhow, bail, Result};
 use fiber_core::params::{param_of, Value};
 use fiber_core::{ConvergenceRule, DriftRule, Run};
@@ -51,6 +52,12 @@ pub struct Sweep {
     pub converge: bool,
     pub convergence: ConvergenceRule,
     pub drift: DriftRule,
+    /// The identity of the whole sweep ([`Sweep::identity`]), shard or not.
+    id: String,
+    /// Set when `jobs` is one shard's share of the sweep's.
+    pub shard: Option<Shard>,
+    /// Jobs of the whole sweep.
+    pub total_jobs: usize,
 }
 
 impl Sweep {
@@ -131,20 +138,35 @@ impl Sweep {
             })?;
             jobs.push(Job { id: id as u64, label, run });
         }
-        Ok(Sweep { text: text.to_string(), fixed, axes, jobs, converge, convergence, drift })
+        let mut sweep =
+            Sweep { text: text.to_string(), fixed, axes, total_jobs: jobs.len(), jobs, converge, convergence, drift, id: String::new(), shard: None };
+        sweep.id = sweep.hash();
+        Ok(sweep)
+    }
+
+    /// Only the jobs of `shard` ([`shard::assign`]).
+    pub fn restrict_to(mut self, shard: Shard) -> Sweep {
+        let (shard_of, _) = shard::assign(&self.jobs, shard.count, self.converge);
+        let mut index = 0..;
+        self.jobs.retain(|_| shard_of[index.next().unwrap_or(0)] == shard.index);
+        self.shard = Some(shard);
+        self
     }
 }
 
 impl Sweep {
     /// The sweep as canonical lines (sorted keys, no comments): what a changed sweep is diffed by.
     pub fn description(&self) -> Vec<String> {
-        let mut lines = vec![
-            format!("jobs = {}", self.jobs.len()),
+        let mut lines = vec![format!("jobs = {}", self.jobs.len())];
+        if let Some(shard) = self.shard {
+            lines.push(format!("shard = {shard} of {} jobs", self.total_jobs));
+        }
+        lines.extend([
             format!("sweep.converge = {}", self.converge),
             format!("sweep.lambda_tol = {}", self.convergence.lambda_tol),
             format!("drift.min_rate = {}", self.drift.min_rate),
             format!("drift.z = {}", self.drift.z),
-        ];
+        ]);
         let mut fixed: Vec<String> = self.fixed.iter().map(|(k, v)| format!("fixed.{k} = {v}")).collect();
         fixed.sort();
         lines.extend(fixed);
@@ -154,8 +176,20 @@ impl Sweep {
 
     /// The sweep's identity: a hash of the results layout's version, the description and every
     /// job's resolved parameters (exact bits), so a comment or the order of keys is not a new
-    /// sweep, but a changed value or default is.
+    /// sweep, but a changed value or default is. The same for every shard of it.
     pub fn identity(&self) -> String {
+        self.id.clone()
+    }
+
+    /// What an output's journal holds: the sweep's identity, and which shard of it.
+    pub fn output_identity(&self) -> String {
+        match self.shard {
+            Some(shard) => format!("{} shard {shard}", self.id),
+            None => self.id.clone(),
+        }
+    }
+
+    fn hash(&self) -> String {
         // The layout the journal's records are packed in belongs to the identity too.
         let mut text = format!("schema {}\n{}", crate::store::SCHEMA_VERSION, self.description().join("\n"));
         for job in &self.jobs {
