@@ -30,7 +30,8 @@ def validate(path, complete=False):
     with h5py.File(path, "r") as f:
         for name, spec in schema["root_attributes"].items():
             if name not in f.attrs:
-                problems.append(f"root attribute {name!r} missing")
+                if not spec.get("optional"):
+                    problems.append(f"root attribute {name!r} missing")
                 continue
             v = f.attrs[name]
             kind = {"str": lambda v: isinstance(v, str),
@@ -59,7 +60,9 @@ def validate(path, complete=False):
         job_count = int(f.attrs["job_count"])
         ids = rows["job_id"]
         need(len(set(ids.tolist())) == n, "job_id repeats")
-        need(bool(np.all(ids < job_count)), "job_id beyond job_count")
+        # A shard's jobs keep their ids in the whole sweep.
+        id_bound = int(f.attrs.get("sweep_job_count", job_count))
+        need(bool(np.all(ids < id_bound)), "job_id beyond the sweep's jobs")
         if complete:
             need(n == job_count, f"{n} rows of {job_count} jobs")
 

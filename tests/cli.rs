@@ -731,6 +731,8 @@ fn shards_merge_into_what_a_single_run_writes() {
     assert!(counts.iter().all(|&c| c >= 2), "balanced: {counts:?}");
     let status = fibersweep(&["status", &shards[1].display().to_string()]);
     assert!(String::from_utf8_lossy(&status.stdout).contains("shard 1/3"), "{}", String::from_utf8_lossy(&status.stdout));
+    let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&shards[1]).arg("--complete").output().unwrap();
+    assert!(valid.status.success(), "a shard's file is a valid results file: {}", String::from_utf8_lossy(&valid.stdout));
 
     let path = |p: &Path| p.display().to_string();
     let merged = dir.join("merged.h5");

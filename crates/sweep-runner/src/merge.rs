@@ -28,13 +28,32 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    if !args.force && (args.output.exists() || journal::path_for(&args.output).exists()) {
-        bail!("{}: exists; choose another output, or pass --force to overwrite it", args.output.display());
+    let merged = merge(&args.output, &args.shards, args.partial, args.force)?;
+    println!("{}: {} of {} jobs from {} files", args.output.display(), merged.jobs, merged.total, args.shards.len());
+    if !merged.missing.is_empty() {
+        let m = &merged.missing;
+        println!("missing {} jobs (ids {}); `fibersweep run {} -o {}` runs just those", m.len(), ranges(m), merged.sweep_file, args.output.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What a merge wrote.
+pub struct Merged {
+    pub jobs: usize,
+    pub total: usize,
+    pub missing: Vec<u64>,
+    pub sweep_file: String,
+}
+
+/// Merge the results files `shards` into `output` (see the module notes).
+pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> Result<Merged> {
+    if !force && (output.exists() || journal::path_for(output).exists()) {
+        bail!("{}: exists; choose another output, or pass --force to overwrite it", output.display());
     }
     let mut first: Option<(&Path, Contents)> = None;
     let mut by_id: BTreeMap<u64, (Record, &Path)> = BTreeMap::new();
     let mut duplicates = Vec::new();
-    for path in &args.shards {
+    for path in shards {
         let mut contents = Contents::read(path)?;
         if let Some((first_path, first)) = &first {
             if contents.sweep_id != first.sweep_id {
@@ -73,7 +92,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         bail!("{}: job {id} is not a job of its sweep ({} jobs)", path.display(), sweep.total_jobs);
     }
     let missing: Vec<u64> = (0..sweep.total_jobs as u64).filter(|id| !by_id.contains_key(id)).collect();
-    if !missing.is_empty() && !args.partial {
+    if !missing.is_empty() && !partial {
         bail!(
             "{} of {} jobs are missing (ids {}): merge once their shards are done (resubmit a shard that died: it resumes), or pass --partial",
             missing.len(),
@@ -82,21 +101,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         );
     }
     let records: Vec<Record> = by_id.into_values().map(|(record, _)| record).collect();
-    let mut journal = Journal::create(&journal::path_for(&args.output), &sweep.output_identity(), &sweep.description())?;
+    let mut journal = Journal::create(&journal::path_for(output), &sweep.output_identity(), &sweep.description())?;
     journal.extend(&records)?;
-    let mut writer = Writer::create(&args.output, &sweep, &first.sweep_file)?;
+    let mut writer = Writer::create(output, &sweep, &first.sweep_file)?;
     writer.append_all(&records)?;
-    println!("{}: {} of {} jobs from {} files", args.output.display(), records.len(), sweep.total_jobs, args.shards.len());
-    if !missing.is_empty() {
-        println!(
-            "missing {} jobs (ids {}); `fibersweep run {} -o {}` runs just those",
-            missing.len(),
-            ranges(&missing),
-            first.sweep_file,
-            args.output.display()
-        );
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(Merged { jobs: records.len(), total: sweep.total_jobs, missing, sweep_file: first.sweep_file })
 }
 
 /// Sorted ids as ranges: 0–3, 7, 9–12.

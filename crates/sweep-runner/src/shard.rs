@@ -7,6 +7,8 @@
 use crate::cost;
 use crate::sweep::Job;
 use anyhow::{anyhow, bail, Result};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// Shard `index` (0-based) of `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,16 +51,87 @@ impl Shard {
 }
 
 /// The shard of every job (by position in `jobs`) and each shard's estimated CPU seconds.
+/// O(J log J + J log N): a sweep of 10⁵ jobs in 10³ shards is assigned in milliseconds.
 pub fn assign(jobs: &[Job], count: usize, converge: bool) -> (Vec<usize>, Vec<f64>) {
     let cost: Vec<f64> = jobs.iter().map(|j| cost::job_seconds(&j.run, converge)).collect();
     let mut order: Vec<usize> = (0..jobs.len()).collect();
     order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]).then(jobs[a].id.cmp(&jobs[b].id)));
-    let mut load = vec![0.0f64; count];
+    // The lightest shard on top (a min-heap by load, then index).
+    let mut lightest: BinaryHeap<Reverse<Load>> = (0..count).map(|shard| Reverse(Load { seconds: 0.0, shard })).collect();
     let mut shard_of = vec![0; jobs.len()];
     for i in order {
-        let lightest = (0..count).min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b))).unwrap_or(0);
-        shard_of[i] = lightest;
-        load[lightest] += cost[i];
+        let Some(Reverse(mut top)) = lightest.pop() else { break };
+        shard_of[i] = top.shard;
+        top.seconds += cost[i];
+        lightest.push(Reverse(top));
+    }
+    let mut load = vec![0.0; count];
+    for Reverse(l) in lightest {
+        load[l.shard] = l.seconds;
     }
     (shard_of, load)
+}
+
+/// A shard's estimated work, ordered by seconds, then shard index.
+#[derive(PartialEq)]
+struct Load {
+    seconds: f64,
+    shard: usize,
+}
+
+impl Eq for Load {}
+
+impl PartialOrd for Load {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Load {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.seconds.total_cmp(&other.seconds).then(self.shard.cmp(&other.shard))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::Sweep;
+
+    fn env(vars: &'static [(&'static str, &'static str)]) -> impl Fn(&str) -> Option<String> {
+        move |name| vars.iter().find(|(k, _)| *k == name).map(|(_, v)| v.to_string())
+    }
+
+    #[test]
+    fn shards_parse_from_text_or_the_slurm_array() {
+        assert_eq!(Shard::parse("2/4", env(&[])).unwrap(), Shard { index: 2, count: 4 });
+        let array = env(&[("SLURM_ARRAY_TASK_ID", "12"), ("SLURM_ARRAY_TASK_MIN", "10"), ("SLURM_ARRAY_TASK_COUNT", "5")]);
+        assert_eq!(Shard::parse("slurm", array).unwrap(), Shard { index: 2, count: 5 });
+        let missing = Shard::parse("slurm", env(&[("SLURM_ARRAY_TASK_ID", "1")])).unwrap_err().to_string();
+        assert!(missing.contains("SLURM_ARRAY_TASK_MIN is not set"), "{missing}");
+        for bad in ["4/4", "-1/4", "1/0", "a/b", "2"] {
+            assert!(Shard::parse(bad, env(&[])).unwrap_err().to_string().contains("expected I/N"), "{bad}");
+        }
+    }
+
+    /// Every job in exactly one shard, the same assignment each time, and the longest-first greedy
+    /// within its bound: the largest shard under the mean plus the largest job.
+    #[test]
+    fn the_assignment_is_a_balanced_deterministic_partition() {
+        let text = "[fixed]\nn_beads = 15\nperiods = 3\n[grid]\nk_bend = [10, 20, 50, 100, 300]\nc0 = [inf, 0.5, 0.1]\nintegrator = [\"euler\", \"rk4\"]\n";
+        let sweep = Sweep::parse(text, "test").unwrap();
+        for count in [1, 3, 4, 7] {
+            let (shard_of, load) = assign(&sweep.jobs, count, false);
+            assert_eq!(assign(&sweep.jobs, count, false), (shard_of.clone(), load.clone()));
+            assert!(shard_of.iter().all(|&s| s < count));
+            let costs: Vec<f64> = sweep.jobs.iter().map(|j| cost::job_seconds(&j.run, false)).collect();
+            for (s, l) in load.iter().enumerate() {
+                let sum: f64 = costs.iter().zip(&shard_of).filter(|(_, &o)| o == s).map(|(c, _)| c).sum();
+                assert!((sum - l).abs() <= 1e-9 * l.max(1.0), "shard {s}: load {l} against its jobs' {sum}");
+            }
+            let mean = costs.iter().sum::<f64>() / count as f64;
+            let largest_job = costs.iter().cloned().fold(0.0, f64::max);
+            assert!(load.iter().all(|&l| l <= mean + largest_job), "{load:?}");
+        }
+    }
 }

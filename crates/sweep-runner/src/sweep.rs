@@ -42,7 +42,7 @@ pub struct Job {
 }
 
 /// A parsed, checked sweep.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Sweep {
     pub text: String,
     /// The `[fixed]` values, in the file's order.

@@ -1,0 +1,108 @@
+//! `fibersweep merge` at scale: a sweep of 10⁵ synthetic jobs (a k(B)* × C0 grid of the paper's
+//! fiber; each job 49 crossings and 24 rotations of made-up series, nothing simulated) written as
+//! 10³ shard files by the shard assignment, then merged; prints the time of each part, and the
+//! balance of the assignment (largest shard estimate over the mean) of the Table II grid split 4 ways.
+//! Run: `cargo run --release -p sweep-runner --example merge_bench [-- JOBS SHARDS]` (about a minute).
+
+use std::path::PathBuf;
+use std::time::Instant;
+use sweep_runner::point::values_of;
+use sweep_runner::row::JobRow;
+use sweep_runner::shard::{self, Shard};
+use sweep_runner::store::{DriftCode, JobOutcome, Record, StatusCode, Writer};
+use sweep_runner::sweep::Sweep;
+
+fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
+    JobOutcome {
+        status: StatusCode::Ok,
+        drift: DriftCode::Down,
+        drift_rate: -0.5,
+        drift_rate_stderr: 0.01,
+        lambda_first: 60.0,
+        lambda_last: 50.0,
+        period_mean_last: 80.0,
+        rotations: rotations as u32,
+        t_end: 1900.0,
+        steps: 100_000,
+        rejected: 10,
+        solves: 300_000,
+        wall_time: 1.0,
+        converged: -1,
+        check_drift: DriftCode::None,
+        check_lambda_last: f64::NAN,
+        check_steps: 0,
+        check_wall_time: f64::NAN,
+        crossing_offset: 0,
+        crossing_count: crossings as u64,
+        rotation_offset: 0,
+        rotation_count: rotations as u64,
+        d_cm_final: 12.5,
+        pole_vault: -1,
+        period_ratio: f64::NAN,
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let mut args = std::env::args().skip(1).map(|a| a.parse::<usize>());
+    let jobs = args.next().transpose()?.unwrap_or(100_000);
+    let shards = args.next().transpose()?.unwrap_or(1000);
+    let dir = std::env::temp_dir().join(format!("fibersweep-merge-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+
+    let c0s: Vec<String> = (1..=jobs.div_ceil(100)).map(|i| format!("{}", i as f64 / 1000.0)).collect();
+    let k_bends: Vec<String> = (1..=100).map(|k| format!("{}", 5 * k)).collect();
+    let text = format!(
+        "[fixed]\nn_beads = 15\nperiods = 24\nintegrator = \"bs32\"\ntol = 1e-6\nsolver = \"chain\"\n[grid]\nk_bend = [{}]\nc0 = [{}]\n",
+        k_bends.join(", "),
+        c0s.join(", ")
+    );
+    let started = Instant::now();
+    let sweep = Sweep::parse(&text, "bench.toml")?;
+    println!("{} jobs: parsed and checked in {:.2} s", sweep.jobs.len(), started.elapsed().as_secs_f64());
+
+    let started = Instant::now();
+    let (shard_of, _) = shard::assign(&sweep.jobs, shards, sweep.converge);
+    println!("assigned to {shards} shards in {:.3} s", started.elapsed().as_secs_f64());
+
+    let started = Instant::now();
+    let mut paths = Vec::new();
+    for index in 0..shards {
+        let mut part = sweep.clone();
+        part.jobs = sweep.jobs.iter().zip(&shard_of).filter(|(_, s)| **s == index).map(|(j, _)| j.clone()).collect();
+        part.shard = Some(Shard { index, count: shards });
+        let path = dir.join(format!("shard-{index}.h5"));
+        let records: Vec<Record> = part
+            .jobs
+            .iter()
+            .map(|job| {
+                let t: Vec<f64> = (0..49).map(|i| job.id as f64 + i as f64).collect();
+                Record {
+                    row: JobRow { job_id: job.id, params: values_of(&job.run), outcome: outcome(49, 24) },
+                    message: String::new(),
+                    series: [t.clone(), t.iter().map(|x| x.sin()).collect(), vec![12.5; 49], vec![80.0; 24], vec![1.7; 24]],
+                }
+            })
+            .collect();
+        Writer::create(&path, &part, "bench.toml")?.append_all(&records)?;
+        paths.push(path);
+    }
+    println!("wrote {shards} shard files in {:.2} s", started.elapsed().as_secs_f64());
+
+    let out: PathBuf = dir.join("merged.h5");
+    let started = Instant::now();
+    let merged = sweep_runner::merge::merge(&out, &paths, false, false)?;
+    let size = std::fs::metadata(&out)?.len() as f64 + std::fs::metadata(sweep_runner::journal::path_for(&out))?.len() as f64;
+    println!("merged {} jobs from {shards} shards in {:.2} s (file and journal {:.0} MB)", merged.jobs, started.elapsed().as_secs_f64(), size / 1e6);
+    std::fs::remove_dir_all(&dir)?;
+
+    // The balance of the shipped Table II sweep split 4 ways, by the estimates every shard computes.
+    let table2 = Sweep::load(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../sweeps/table2.toml")))?;
+    let (_, load) = shard::assign(&table2.jobs, 4, table2.converge);
+    let mean = load.iter().sum::<f64>() / load.len() as f64;
+    println!(
+        "Table II in 4 shards: estimates {:?} CPU-s, largest over mean {:.4}",
+        load.iter().map(|l| (l * 10.0).round() / 10.0).collect::<Vec<_>>(),
+        load.iter().cloned().fold(0.0, f64::max) / mean
+    );
+    Ok(())
+}
