@@ -20,11 +20,19 @@ fibersweep="$repo/target/release/fibersweep"
 
 work="$(mktemp -d /tmp/fibersweep-slurm.XXXXXX)"
 started=()
-stop() {
+stop() { # each daemon we started, by its pid file; then until they have exited (slurmctld saves its state)
+    local pids=()
     for pidfile in "${started[@]}"; do
-        [[ -f "$pidfile" ]] && kill "$(cat "$pidfile")" 2> /dev/null || true
+        [[ -f "$pidfile" ]] && pids+=("$(cat "$pidfile")")
     done
     started=()
+    for pid in "${pids[@]}"; do kill "$pid" 2> /dev/null || true; done
+    for _ in $(seq 100); do
+        local alive=0
+        for pid in "${pids[@]}"; do [[ -d "/proc/$pid" && "$(cut -d' ' -f3 "/proc/$pid/stat" 2> /dev/null)" != Z ]] && alive=1; done
+        [[ $alive == 0 ]] && break
+        sleep 0.1
+    done
 }
 trap stop EXIT
 
