@@ -11,6 +11,7 @@ import argparse
 import pathlib
 import tomllib
 
+import h5py
 import numpy as np
 
 from fibersweep_results import axes, load
@@ -78,12 +79,15 @@ def main():
     others = [x for x in axes(a.results) if x not in ("k_bend", "c0", "flow")]
     print("cells: ours=/≠ against the paper's, then the paper's; ? unconverged, ! failed")
     groups = sorted(set(tuple(r[x].item() for x in others) for r in rows)) if others else [()]
+    with h5py.File(a.results, "r") as f:  # enum axes by name (twist_reading=axial, not =1)
+        mappings = {x: h5py.check_enum_dtype(f["jobs"].dtype[x]) or {} for x in others}
+    names = {x: {code: name.lower() for name, code in m.items()} for x, m in mappings.items()}
     for g in groups:
         sel = np.ones(len(rows), bool)
         for x, v in zip(others, g):
             sel &= rows[x] == v
         if others:
-            print("\n" + " ".join(f"{x}={v}" for x, v in zip(others, g)))
+            print("\n" + " ".join(f"{x}={names[x].get(v, v)}" for x, v in zip(others, g)))
         print_table(rows[sel], paper)
 
 

@@ -168,7 +168,7 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
 fn only_the_paper_s_fiber_is_compared_with_the_paper() {
     let dir = scratch("paper-fiber");
     let (sweep, out) = (dir.join("paper.toml"), dir.join("paper.h5"));
-    let text = "[fixed]\nn_beads = 15\nk1 = 0.1\nk2 = 0.1\nk_bend = 10\nc0 = inf\nperiods = 2\nintegrator = \"rk4\"\nsolver = \"chain\"\n[grid]\nflow = [\"simple\", \"parabolic\"]\n";
+    let text = "[fixed]\nn_beads = 15\nk1 = 0.1\nk2 = 0.1\nk_bend = 10\nc0 = inf\nperiods = 2\nintegrator = \"rk4\"\nsolver = \"chain\"\n[grid]\nflow = [\"simple\", \"parabolic\"]\ntwist_reading = [\"gradient\", \"axial\"]\n";
     std::fs::write(&sweep, text).unwrap();
     let done = run_sweep(&sweep.display().to_string(), &out, &[]);
     assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
@@ -176,9 +176,12 @@ fn only_the_paper_s_fiber_is_compared_with_the_paper() {
     let text = String::from_utf8(table.stdout).unwrap();
     assert!(text.contains("simple shear: agrees with the paper in 1 of the 1 cells compared"), "{text}");
     assert!(text.contains("parabolic: agrees with the paper in 1 of the 1 cells compared"), "{text}");
+    // One table per reading, then the readings side by side with the paper's arrow.
+    assert!(text.contains("twist_reading=axial") && text.contains("Side by side"), "{text}");
+    assert!(text.contains("∞         ×× ×") && text.contains("arrows that differ between twist_reading=gradient and twist_reading=axial: none"), "{text}");
     let py = Command::new("python3").arg(workspace().join("scripts/table2.py")).arg(&out).output().expect("python3 runs");
     let py = String::from_utf8(py.stdout).unwrap();
-    assert!(py.contains("simple shear: 1 of 1 compared cells agree with the paper"), "{py}");
+    assert!(py.contains("twist_reading=") && py.contains("simple shear: 1 of 1 compared cells agree with the paper"), "{py}");
 }
 
 #[test]

@@ -15,11 +15,14 @@
 //!   −k(T)(φ − φeq) g on the outboard bead and the opposite on the inboard one. At θ = 0, g = x̂:
 //!   the paper's twist torque along n_pt = e_a. (The printed Eq. 24 with the printed S convention
 //!   has the opposite, un-restoring sign; these signs are checked against finite differences of E
-//!   and by relaxation in a quiescent fluid.)
+//!   and by relaxation in a quiescent fluid.) This is `twist_reading = "gradient"`, the default;
+//!   the other readings of Eq. 25 (`axial`, `printed-a`, `printed-b`: [`TwistReading`]) put the
+//!   torque along the inboard axis and exist to explain the paper's Table II. The energy E and the
+//!   observed angles are the swing–twist ones under every reading.
 
 use crate::geometry::Configuration;
 use crate::math::{Quat, Vec3};
-use crate::params::Fiber;
+use crate::params::{Fiber, TwistReading};
 
 /// Bend and twist angles of one joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,18 +87,40 @@ pub fn add_joint_torques(fiber: &Fiber, config: &Configuration, y: &[f64], torqu
         };
         let bend = -fiber.k_bend[a] * bend;
 
-        // Twisting.
-        let phi = 2.0 * q.v.x.atan2(q.w);
-        let denom = q.w * q.w + q.v.x * q.v.x;
-        let twist = if denom > 1e-300 {
-            let g = Vec3::new(1.0, (q.w * q.v.z + q.v.x * q.v.y) / denom, (q.v.x * q.v.z - q.w * q.v.y) / denom);
-            (-fiber.k_twist[a] * (phi - fiber.phi_eq[a])) * config.orientation[inb].rotate(g)
-        } else {
-            Vec3::ZERO // folded back by π: twist is undefined; excluded volume keeps the chain away
-        };
+        let twist = twist_torque(fiber, config, a, q);
 
         torque[out] += bend + twist;
         torque[inb] -= bend + twist;
+    }
+}
+
+/// The twisting torque of joint `a` on its outboard bead (the inboard one gets the opposite), by the
+/// fiber's reading of Eq. 25 ([`TwistReading`]); `q` is the joint's canonical relative orientation.
+fn twist_torque(fiber: &Fiber, config: &Configuration, a: usize, q: Quat) -> Vec3 {
+    let (k, phi_eq) = (fiber.k_twist[a], fiber.phi_eq[a]);
+    if k == 0.0 {
+        return Vec3::ZERO;
+    }
+    let (inb, out) = (a, a + 1);
+    if fiber.twist_reading == TwistReading::Gradient {
+        let phi = 2.0 * q.v.x.atan2(q.w);
+        let denom = q.w * q.w + q.v.x * q.v.x;
+        if denom <= 1e-300 {
+            return Vec3::ZERO; // folded back by π: twist is undefined; excluded volume keeps the chain away
+        }
+        let g = Vec3::new(1.0, (q.w * q.v.z + q.v.x * q.v.y) / denom, (q.v.x * q.v.z - q.w * q.v.y) / denom);
+        return (-k * (phi - phi_eq)) * config.orientation[inb].rotate(g);
+    }
+    // The angle Eq. 25 prints: from u_i to the projection p of u_o on the plane normal to t_i.
+    let t = config.axis[inb];
+    let (u_in, u_out) = (config.orientation[inb].rotate(Vec3::Y), config.orientation[out].rotate(Vec3::Y));
+    let p = u_out - u_out.dot(t) * t;
+    let (sine, cosine) = (t.dot(u_in.cross(p)), u_in.dot(p));
+    match fiber.twist_reading {
+        TwistReading::Gradient => unreachable!("handled above"),
+        TwistReading::Axial => (-k * (sine.atan2(cosine) - phi_eq)) * t,
+        TwistReading::PrintedA => (-k * (sine.abs().atan2(cosine) - phi_eq)) * t,
+        TwistReading::PrintedB => (k * (sine.abs().atan2(cosine) - phi_eq)) * t,
     }
 }
 

@@ -40,7 +40,7 @@ pub use converge::{ConvergenceRule, Verdict};
 pub use drift::{Arrow, Drift, DriftRule};
 pub use error::{Error, Result};
 pub use integrate::StepStats;
-pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Integrator, PerJoint, RunSpec, Solver, Wall};
+pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Integrator, PerJoint, RunSpec, Solver, TwistReading, Wall};
 pub use run::{simulate, simulate_from, unbounded_twin, Outcome, Recording, Snapshot, Stop};
 pub use scene::Scene;
 pub use setup::Run;

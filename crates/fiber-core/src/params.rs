@@ -74,6 +74,28 @@ choice! {
 }
 
 choice! {
+    /// How the twisting torque of Eq. 25 is read; physics in [`crate::joints`]. With t_i the
+    /// inboard bead's axis, u_i and u_o the two beads' twist reference vectors (body ŷ) and p the
+    /// projection of u_o on the plane normal to t_i, the printed angle is the one from u_i to p.
+    pub enum TwistReading {
+        /// −∂E/∂(rotation) of E = ½ k(T) (φ − φeq)², φ the twist of the swing–twist decomposition:
+        /// conservative; along t_i at a straight joint, with a small off-axis part when bent.
+        Gradient = "gradient",
+        /// φ the signed angle about t_i from u_i to p; torque −k(T)(φ − φeq) t_i on the outboard
+        /// bead, the opposite on the inboard one: along t_i as Eq. 25 prints it, restoring either
+        /// sense, but not the gradient of an energy once the joint is bent.
+        Axial = "axial",
+        /// Eq. 25 literally, the angle from its arccos: unsigned, φ ∈ [0, π], torque −k(T)(φ − φeq) t_i
+        /// on the outboard bead with the overall sign that makes Eq. 24's bending restoring: it
+        /// restores positive twist (u_o turned right-handedly about t_i from u_i) and drives negative.
+        PrintedA = "printed-a",
+        /// The unsigned angle with the printed overall sign, +k(T)(φ − φeq) t_i on the outboard bead:
+        /// restores negative twist and drives positive.
+        PrintedB = "printed-b",
+    }
+}
+
+choice! {
     /// How each evaluation solves Z ω = t (the same instant either way, to round-off).
     pub enum Solver {
         /// faer's dense LU of the 3N×3N Z, O(N³): the reference, and the only choice once bead–bead
@@ -322,6 +344,14 @@ pub const PARAMS: &[Param] = &[
         "",
         "How Z ω = t is solved: lu (dense, O(N³), the reference) or chain (hinge forces, O(N), the same ω to round-off).",
     ),
+    param(
+        "twist_reading",
+        Kind::Choice(TwistReading::NAMES),
+        is(Value::Choice("gradient")),
+        Range::Named,
+        "",
+        "Reading of the twisting torque, Eq. 25: gradient (of the energy, conservative), axial (signed, along the inboard axis), printed-a/-b (unsigned, as printed: restore one sense of twist).",
+    ),
 ];
 
 /// The declaration of `key`.
@@ -399,6 +429,7 @@ pub struct FiberSpec {
     pub phi_eq: PerJoint,
     pub f0: f64,
     pub excluded_volume: ExcludedVolume,
+    pub twist_reading: TwistReading,
 }
 
 impl FiberSpec {
@@ -414,6 +445,7 @@ impl FiberSpec {
             phi_eq: PerJoint::Uniform(default_number("phi_eq")),
             f0: default_number("f0"),
             excluded_volume: default_choice("excluded_volume", ExcludedVolume::from_name),
+            twist_reading: default_choice("twist_reading", TwistReading::from_name),
         }
     }
 
@@ -438,6 +470,7 @@ impl FiberSpec {
             phi_eq: self.phi_eq.expand("phi_eq", joints)?,
             f0: check("f0", self.f0)?,
             excluded_volume: self.excluded_volume,
+            twist_reading: self.twist_reading,
         })
     }
 }
@@ -454,6 +487,7 @@ pub struct Fiber {
     pub phi_eq: Vec<f64>,
     pub f0: f64,
     pub excluded_volume: ExcludedVolume,
+    pub twist_reading: TwistReading,
 }
 
 impl Fiber {

@@ -111,7 +111,47 @@ pub fn run(args: Args) -> Result<ExitCode> {
         let rows: Vec<&JobRow> = results.rows.iter().filter(|r| group_of(r, &others) == *group).collect();
         print_group(group, &rows);
     }
+    if groups.len() > 1 {
+        print_side_by_side(&groups, &others, &results.rows);
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Every group's arrow in each cell, side by side with the paper's, and the cells where the first
+/// two groups' arrows differ (for a reading axis: how sensitive each cell is to the reading).
+fn print_side_by_side(groups: &[String], others: &[&String], rows: &[JobRow]) {
+    let mut k_bends: Vec<f64> = rows.iter().map(|r| r.number("k_bend")).collect();
+    k_bends.sort_by(f64::total_cmp);
+    k_bends.dedup();
+    let mut c0s: Vec<f64> = rows.iter().map(|r| r.number("c0")).collect();
+    c0s.sort_by(|a, b| b.total_cmp(a));
+    c0s.dedup();
+    let comparable = rows.iter().all(|r| paper().fiber.is(r));
+    let arrow = |g: &String, k: f64, c: f64, flow: Flow| {
+        rows.iter().find(|r| group_of(r, others) == *g && r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow)).map_or("-", our_arrow)
+    };
+    println!();
+    println!("Side by side, in each cell the arrow of {}{}:", groups.join(" | "), if comparable { ", then the paper's" } else { "" });
+    let width = groups.len() + 4;
+    let mut changed = Vec::new();
+    for flow in [Flow::Simple, Flow::Parabolic] {
+        println!("{} shear", flow.name());
+        println!("{:<10}{}", "C0\\k(B)*", k_bends.iter().map(|k| pad(&k.to_string(), width)).collect::<String>());
+        for &c in &c0s {
+            let mut line = format!("{:<10}", c0_text(c));
+            for &k in &k_bends {
+                let ours: String = groups.iter().map(|g| arrow(g, k, c, flow)).collect();
+                let theirs = if comparable { paper_arrow(k, c, flow).unwrap_or("-") } else { "" };
+                line += &pad(&format!("{ours} {theirs}"), width);
+                let (a, b) = (arrow(&groups[0], k, c, flow), arrow(&groups[1], k, c, flow));
+                if a != b {
+                    changed.push(format!("k(B)* = {k}, C0 = {} {}: {a} → {b}", c0_text(c), flow.name()));
+                }
+            }
+            println!("{line}");
+        }
+    }
+    println!("arrows that differ between {} and {}: {}", groups[0], groups[1], if changed.is_empty() { "none".into() } else { changed.join("; ") });
 }
 
 fn group_of(row: &JobRow, others: &[&String]) -> String {
