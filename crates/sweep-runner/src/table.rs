@@ -120,12 +120,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
 /// Every group's arrow in each cell, side by side with the paper's, and the cells where the first
 /// two groups' arrows differ (for a reading axis: how sensitive each cell is to the reading).
 fn print_side_by_side(groups: &[String], others: &[&String], rows: &[JobRow]) {
-    let mut k_bends: Vec<f64> = rows.iter().map(|r| r.number("k_bend")).collect();
-    k_bends.sort_by(f64::total_cmp);
-    k_bends.dedup();
-    let mut c0s: Vec<f64> = rows.iter().map(|r| r.number("c0")).collect();
-    c0s.sort_by(|a, b| b.total_cmp(a));
-    c0s.dedup();
+    let (k_bends, c0s) = grid(rows.iter());
     let comparable = rows.iter().all(|r| paper().fiber.is(r));
     let arrow = |g: &String, k: f64, c: f64, flow: Flow| {
         rows.iter().find(|r| group_of(r, others) == *g && r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow)).map_or("-", our_arrow)
@@ -158,13 +153,19 @@ fn group_of(row: &JobRow, others: &[&String]) -> String {
     others.iter().map(|k| format!("{k}={}", row.param(k))).collect::<Vec<_>>().join(" ")
 }
 
-fn print_group(group: &str, rows: &[&JobRow]) {
-    let mut k_bends: Vec<f64> = rows.iter().map(|r| r.number("k_bend")).collect();
+/// The table's columns (k(B)*, ascending) and rows (C0, descending) among `rows`.
+fn grid<'a>(rows: impl Iterator<Item = &'a JobRow> + Clone) -> (Vec<f64>, Vec<f64>) {
+    let mut k_bends: Vec<f64> = rows.clone().map(|r| r.number("k_bend")).collect();
     k_bends.sort_by(f64::total_cmp);
     k_bends.dedup();
-    let mut c0s: Vec<f64> = rows.iter().map(|r| r.number("c0")).collect();
+    let mut c0s: Vec<f64> = rows.map(|r| r.number("c0")).collect();
     c0s.sort_by(|a, b| b.total_cmp(a));
     c0s.dedup();
+    (k_bends, c0s)
+}
+
+fn print_group(group: &str, rows: &[&JobRow]) {
+    let (k_bends, c0s) = grid(rows.iter().copied());
     let find = |k: f64, c: f64, flow: Flow| rows.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow));
     let mut tally = [Tally::default(), Tally::default()];
     let fiber = &paper().fiber;
