@@ -179,6 +179,7 @@ fn only_the_paper_s_fiber_is_compared_with_the_paper() {
     // One table per reading, then the readings side by side with the paper's arrow.
     assert!(text.contains("twist_reading=axial") && text.contains("Side by side"), "{text}");
     assert!(text.contains("∞         ×× ×") && text.contains("arrows that differ between twist_reading=gradient and twist_reading=axial: none"), "{text}");
+    assert!(text.contains("twist_reading=gradient: 1/1, 1/1") && text.contains("twist_reading=axial: 1/1, 1/1"), "{text}");
     let py = Command::new("python3").arg(workspace().join("scripts/table2.py")).arg(&out).output().expect("python3 runs");
     let py = String::from_utf8(py.stdout).unwrap();
     assert!(py.contains("twist_reading=") && py.contains("simple shear: 1 of 1 compared cells agree with the paper"), "{py}");

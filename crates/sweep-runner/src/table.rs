@@ -146,6 +146,22 @@ fn print_side_by_side(groups: &[String], others: &[&String], rows: &[JobRow]) {
             println!("{line}");
         }
     }
+    if comparable {
+        // Per group and flow: cells agreeing with the paper's arrow, of those that are results and the paper fills.
+        let agreement = |g: &String, flow: Flow| {
+            let cells = k_bends.iter().flat_map(|&k| c0s.iter().map(move |&c| (k, c)));
+            let compared: Vec<bool> = cells
+                .filter_map(|(k, c)| paper_arrow(k, c, flow).map(|p| (p, arrow(g, k, c, flow))))
+                .filter(|(_, ours)| !matches!(*ours, "?" | "!" | "-"))
+                .map(|(p, ours)| p == ours)
+                .collect();
+            format!("{}/{}", compared.iter().filter(|a| **a).count(), compared.len())
+        };
+        println!("agreement with the paper (simple, parabolic; of the converged cells it fills):");
+        for g in groups {
+            println!("  {g}: {}, {}", agreement(g, Flow::Simple), agreement(g, Flow::Parabolic));
+        }
+    }
     println!("arrows that differ between {} and {}: {}", groups[0], groups[1], if changed.is_empty() { "none".into() } else { changed.join("; ") });
 }
 
