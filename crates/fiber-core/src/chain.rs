@@ -10,7 +10,7 @@
 //!   ζr_k ω_k = g_ω,k − b e_k × f_{k−1} − a e_k × f_k,            (f_{−1} = f_{N−1} = 0)
 //!   v_{j+1} − v_j + a e_j × ω_j + b e_{j+1} × ω_{j+1} = 0         (the hinge points move together).
 //!
-//! Eliminating v and ω (T_k = ζt_k⁻¹, X_k = [e_k]× ζr_k⁻¹ [e_k]×ᵀ) leaves N − 1 hinge forces in a
+//! Eliminating v and ω (T_k = ζt_k⁻¹, X_k = \[e_k\]× ζr_k⁻¹ \[e_k\]×ᵀ) leaves N − 1 hinge forces in a
 //! symmetric positive definite block-tridiagonal system S f = r with 3×3 blocks
 //!
 //!   S_jj = T_j + T_{j+1} + a² X_j + b² X_{j+1},   S_{j,j+1} = S_{j+1,j} = ab X_{j+1} − T_{j+1},

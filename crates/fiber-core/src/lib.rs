@@ -2,14 +2,16 @@
 //!
 //! The bead-chain fiber model of Skjetne, Ross & Klingenberg, J. Chem. Phys. 107, 2108 (1997):
 //! N rigid spheres joined by ball-and-socket joints with bending and twisting stiffness, moving
-//! without inertia in simple or parabolic shear flow. Each evaluation solves the dense 3N×3N
-//! system Z ω = t for the beads' angular velocities with faer's LU.
+//! without inertia in simple or parabolic shear flow. Each evaluation solves the 3N×3N system
+//! Z ω = t for the beads' angular velocities: densely with faer's LU ([`system`]), or in O(N)
+//! through the chain's hinge forces ([`chain`]).
 //!
 //! Units: length σ (bead diameter), time 1/γ̇, force πσ²ηγ̇. This crate never prints.
 //!
 //! Modules follow one evaluation of the equations of motion:
 //! [`geometry`] (state → bead axes and positions), [`joints`] (elastic torques),
-//! [`excluded_volume`], [`flow`], [`resistance`], [`system`] (Z, t and the LU), [`model`]
+//! [`excluded_volume`], [`flow`], [`resistance`], [`system`] (Z, t and the LU), [`chain`] (the same
+//! instant in O(N)), [`model`]
 //! (state → rates), [`integrate`] (steppers), [`observe`] (crossings, periods, spins),
 //! [`run`] (one fiber from its start to its outcome); [`rigid`] holds the analytic references,
 //! [`drift`] the Table II drift rule and [`converge`] the check of an outcome against a finer run.
