@@ -147,8 +147,9 @@ impl Sweep {
     /// Only the jobs of `shard` ([`shard::assign`]).
     pub fn restrict_to(mut self, shard: Shard) -> Sweep {
         let (shard_of, _) = shard::assign(&self.jobs, shard.count, self.converge);
-        let mut index = 0..;
-        self.jobs.retain(|_| shard_of[index.next().unwrap_or(0)] == shard.index);
+        // `retain` visits the jobs in order, as `shard_of` lists them.
+        let mut mine = shard_of.iter().map(|&s| s == shard.index);
+        self.jobs.retain(|_| mine.next().unwrap_or(false));
         self.shard = Some(shard);
         self
     }
