@@ -104,6 +104,15 @@ fn run_sweep(sweep: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     fibersweep(&args)
 }
 
+/// Write sweep `text` as NAME.toml in `dir`, run it into NAME.h5 (it must succeed), return the file.
+fn run_sweep_text(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let (sweep, out) = (dir.join(format!("{name}.toml")), dir.join(format!("{name}.h5")));
+    std::fs::write(&sweep, text).unwrap();
+    let done = run_sweep(&sweep.display().to_string(), &out, &[]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    out
+}
+
 fn sorted_rows(path: &Path) -> Vec<JobRow> {
     let mut rows = Results::read(path).unwrap().rows;
     rows.sort_by_key(|r| r.job_id);
@@ -167,11 +176,8 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
 #[test]
 fn only_the_paper_s_fiber_is_compared_with_the_paper() {
     let dir = scratch("paper-fiber");
-    let (sweep, out) = (dir.join("paper.toml"), dir.join("paper.h5"));
     let text = "[fixed]\nn_beads = 15\nk1 = 0.1\nk2 = 0.1\nk_bend = 10\nc0 = inf\nperiods = 2\nintegrator = \"rk4\"\nsolver = \"chain\"\n[grid]\nflow = [\"simple\", \"parabolic\"]\ntwist_reading = [\"gradient\", \"axial\"]\n";
-    std::fs::write(&sweep, text).unwrap();
-    let done = run_sweep(&sweep.display().to_string(), &out, &[]);
-    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let out = run_sweep_text(&dir, "paper", text);
     let table = fibersweep(&["table", &out.display().to_string()]);
     let text = String::from_utf8(table.stdout).unwrap();
     assert!(text.contains("simple shear: agrees with the paper in 1 of the 1 cells compared"), "{text}");
@@ -315,15 +321,8 @@ fn finished_jobs_are_readable_during_the_sweep_and_survive_a_kill() {
 #[test]
 fn stored_periods_of_stiff_fibers_match_the_rigid_chain() {
     let dir = scratch("rigid");
-    let sweep = dir.join("rigid.toml");
-    std::fs::write(
-        &sweep,
-        "[fixed]\nk_bend = 2500\nc0 = inf\nk1 = 0.1\nperiods = 2\nintegrator = \"ros2\"\ndt = 0.01\n[grid]\nn_beads = [4, 6]\nk2 = [0.0, 0.1]\n",
-    )
-    .unwrap();
-    let out = dir.join("rigid.h5");
-    let done = run_sweep(&sweep.display().to_string(), &out, &[]);
-    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let text = "[fixed]\nk_bend = 2500\nc0 = inf\nk1 = 0.1\nperiods = 2\nintegrator = \"ros2\"\ndt = 0.01\n[grid]\nn_beads = [4, 6]\nk2 = [0.0, 0.1]\n";
+    let out = run_sweep_text(&dir, "rigid", text);
     let rows = sorted_rows(&out);
     assert_eq!(rows.len(), 4);
     for row in rows {
@@ -412,15 +411,8 @@ fn one_names_what_is_wrong_with_a_job_or_a_point() {
 #[test]
 fn a_wall_sweep_stores_the_pole_vault() {
     let dir = scratch("wall");
-    let sweep = dir.join("wall.toml");
-    std::fs::write(
-        &sweep,
-        "[fixed]\nn_beads = 15\nk1 = 0.0\nk2 = 0.1\nk_bend = 2500\nc0 = inf\nheight = 50\nd_cm0 = 4\nperiods = 2\nt_max = 1500\nintegrator = \"ros2\"\ntol = 1e-5\n[grid]\nwall = [\"none\", \"repulsion\"]\n",
-    )
-    .unwrap();
-    let out = dir.join("wall.h5");
-    let done = run_sweep(&sweep.display().to_string(), &out, &[]);
-    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let text = "[fixed]\nn_beads = 15\nk1 = 0.0\nk2 = 0.1\nk_bend = 2500\nc0 = inf\nheight = 50\nd_cm0 = 4\nperiods = 2\nt_max = 1500\nintegrator = \"ros2\"\ntol = 1e-5\n[grid]\nwall = [\"none\", \"repulsion\"]\n";
+    let out = run_sweep_text(&dir, "wall", text);
     let rows = sorted_rows(&out);
     let (free, walled) = (&rows[0].outcome, &rows[1].outcome);
     assert_eq!((free.pole_vault, walled.pole_vault), (-1, 1), "no wall: −1; repulsion only: pole-vaults");
@@ -433,7 +425,7 @@ fn a_wall_sweep_stores_the_pole_vault() {
     assert_eq!(d_cm[walled.crossing_offset as usize + walled.crossing_count as usize - 1], walled.d_cm_final);
     let valid = Command::new("python3").arg(workspace().join("scripts/validate_results.py")).arg(&out).arg("--complete").output().unwrap();
     assert!(valid.status.success(), "{}{}", String::from_utf8_lossy(&valid.stdout), String::from_utf8_lossy(&valid.stderr));
-    let one = fibersweep(&["one", "--job", &sweep.display().to_string(), "1", "--json"]);
+    let one = fibersweep(&["one", "--job", &dir.join("wall.toml").display().to_string(), "1", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
     assert_eq!(v["pole_vault"], true);
     assert_eq!(v["d_cm_final"].as_f64().unwrap().to_bits(), walled.d_cm_final.to_bits());

@@ -259,14 +259,14 @@ impl ChainSystem {
     }
 
     /// Solve for ω with the factors of the last [`Self::factor`], given each bead's drive
-    /// (ζt U^∞ + F^p; `None`: no forces) and torque (ζr Ω^∞ + M^p).
-    pub fn solve(&mut self, axis: &[Vec3], drive: Option<&[Vec3]>, torque: &[Vec3]) {
+    /// (ζt U^∞ + F^p) and torque (ζr Ω^∞ + M^p).
+    pub fn solve(&mut self, axis: &[Vec3], drive: &[Vec3], torque: &[Vec3]) {
         let Chain { a, b, rotation, .. } = &self.chain;
         let turn = |k: usize| axis[k].cross(torque[k].scaled(rotation[k]));
         let mut inboard = turn(0);
         for (j, r) in self.rhs.iter_mut().enumerate() {
             let outboard = turn(j + 1);
-            *r = (self.chain.drive_mismatch(drive, j) - *a * inboard - *b * outboard).to_array();
+            *r = (self.chain.drive_mismatch(Some(drive), j) - *a * inboard - *b * outboard).to_array();
             inboard = outboard;
         }
         self.forces.solve(&mut self.rhs);

@@ -28,8 +28,6 @@ pub struct Model {
     pub config: Configuration,
     /// How Z ω = t is solved, with its storage.
     pub linear: Linear,
-    /// ω of every bead at the last evaluated state.
-    pub omega: Vec<Vec3>,
     /// Joint torques M^p per bead at the last evaluated state.
     pub joint_torque: Vec<Vec3>,
     /// Excluded-volume forces F^p per bead at the last evaluated state.
@@ -83,7 +81,6 @@ impl Model {
             topology,
             config: Configuration::new(n),
             linear,
-            omega: vec![Vec3::ZERO; n],
             joint_torque: vec![Vec3::ZERO; n],
             force: vec![Vec3::ZERO; n],
             drive: vec![Vec3::ZERO; n],
@@ -91,14 +88,6 @@ impl Model {
             fiber,
             scene,
             solves: 0,
-        }
-    }
-
-    /// The solver used.
-    pub fn solver(&self) -> Solver {
-        match self.linear {
-            Linear::Lu(_) => Solver::Lu,
-            Linear::Chain(_) => Solver::Chain,
         }
     }
 
@@ -121,10 +110,9 @@ impl Model {
         if self.scene.wall != Wall::None {
             wall::add_repulsion(&self.scene, self.fiber.f0, &self.config.position, &mut self.force);
         }
-        let dense = self.dense().is_some();
         if let Some(sums) = &mut self.sums {
             wall::resistance(&self.scene, &self.config.position, &mut self.zeta_t, &mut self.zeta_r);
-            sums.update(&self.topology, &self.zeta_t, dense);
+            sums.update(&self.topology, &self.zeta_t);
             if let Linear::Chain(chain) = &mut self.linear {
                 chain.set_resistances(&self.zeta_t, &self.zeta_r);
             }
@@ -144,23 +132,15 @@ impl Model {
         }
     }
 
-    /// Solve Z ω = t for the state last assembled; ω is then [`Self::solution`] (and in `omega`).
+    /// Solve Z ω = t for the state last assembled; ω is then [`Self::solution`].
     pub fn solve(&mut self) {
         self.solves += 1;
         match &mut self.linear {
             Linear::Lu(system) => system.solve(),
             Linear::Chain(chain) => {
                 chain.factor(&self.config.axis);
-                chain.solve(&self.config.axis, Some(&self.drive), &self.torque);
+                chain.solve(&self.config.axis, &self.drive, &self.torque);
             }
-        }
-        let Model { linear, omega, .. } = self;
-        let solution = match linear {
-            Linear::Lu(system) => system.rhs(),
-            Linear::Chain(chain) => chain.omega(),
-        };
-        for (w, x) in omega.iter_mut().zip(solution.chunks_exact(3)) {
-            *w = Vec3::new(x[0], x[1], x[2]);
         }
     }
 
@@ -170,6 +150,12 @@ impl Model {
             Linear::Lu(system) => system.rhs(),
             Linear::Chain(chain) => chain.omega(),
         }
+    }
+
+    /// ω of bead `b` after [`Self::solve`].
+    pub fn omega(&self, b: usize) -> Vec3 {
+        let w = &self.solution()[3 * b..3 * b + 3];
+        Vec3::new(w[0], w[1], w[2])
     }
 
     /// ẏ at state `y`: assemble, solve, then Eq. 30 and Eq. 21.
@@ -241,7 +227,7 @@ impl Model {
     pub fn bead_velocity(&self, k: usize, v_cm: Vec3) -> Vec3 {
         let mut v = v_cm;
         for h in 0..self.fiber.n_beads {
-            v += self.topology.beta(h, k) * self.omega[h].cross(self.config.axis[h]);
+            v += self.topology.beta(h, k) * self.omega(h).cross(self.config.axis[h]);
         }
         v
     }

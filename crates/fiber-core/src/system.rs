@@ -99,13 +99,13 @@ impl ResistanceSums {
     }
 
     /// Recompute from the beads' translational resistances (diagonals; x and z parallel to the wall):
-    /// W and μ always (O(N), for ṙ_cm), the pair sums A and B for the dense Z only (`pairs`).
+    /// W and μ always (O(N), for ṙ_cm), the pair sums A and B if made with them (the dense Z).
     ///
     /// With β_hk = α_hk − ᾱ_h, α_hk = ℓ (k > h), ½ + k2 (k = h), 0 (k < h), and the suffix sums
     /// T_h = Σ_{k>h} ζ_k, each sum over k is O(1): P_h = Σ_k α_hk ζ_k = ℓ T_h + (½ + k2) ζ_h,
     /// Σ_k α_hk α_jk ζ_k = ℓ (½ + k2) ζ_j + ℓ² T_j (h < j) or (½ + k2)² ζ_h + ℓ² T_h (h = j), and
     /// A_hj = Σ_k α_hk α_jk ζ_k − ᾱ_j P_h − ᾱ_h P_j + ᾱ_h ᾱ_j Σ_k ζ_k: O(N²) in all.
-    pub fn update(&mut self, topology: &ChainTopology, zeta_t: &[Vec3], pairs: bool) {
+    pub fn update(&mut self, topology: &ChainTopology, zeta_t: &[Vec3]) {
         let n = self.n;
         let (l, c, mean) = (topology.bond, topology.half_socket, &topology.alpha_mean);
         let mut outboard = Vec3::ZERO;
@@ -119,7 +119,7 @@ impl ResistanceSums {
             self.lever[h] = l * self.outboard[h] + c * zeta_t[h];
             self.weight[h] = self.lever[h] - mean[h] * total;
         }
-        if !pairs {
+        if self.parallel.is_empty() {
             return;
         }
         for h in 0..n {
@@ -269,7 +269,7 @@ mod tests {
             let zeta: Vec<Vec3> = (0..n).map(|k| Vec3::new(3.0 + (k as f64 * 0.7).sin().abs() * 5.0, 3.0 + (k as f64 * 1.3).cos().abs() * 40.0, 0.0)).collect();
             let zeta: Vec<Vec3> = zeta.iter().map(|z| Vec3::new(z.x, z.y, z.x)).collect();
             let mut sums = ResistanceSums::new(n, true);
-            sums.update(&topology, &zeta, true);
+            sums.update(&topology, &zeta);
             let scale = sums.parallel.iter().chain(&sums.normal).fold(0.0f64, |m, x| m.max(x.abs()));
             for h in 0..n {
                 let w = (0..n).fold(Vec3::ZERO, |w, k| w + topology.beta(h, k) * zeta[k]);

@@ -100,8 +100,8 @@ fn assert_matches_maximal_coordinates(model: &mut Model, y: &[f64], what: &str) 
     model.rates(y, &mut dydt);
     let (v, w) = maximal_coordinates(model);
     let scale = w.iter().map(|x| x.norm()).fold(0.0, f64::max);
-    for (k, (wk, omega)) in w.iter().zip(&model.omega).enumerate() {
-        let err = (*wk - *omega).norm() / scale;
+    for (k, wk) in w.iter().enumerate() {
+        let err = (*wk - model.omega(k)).norm() / scale;
         assert!(err < 1e-10, "{what}, N = {n}, bead {k}: ω differs by {err:e} (relative)");
     }
     let v_cm = Vec3::new(dydt[4 * n], dydt[4 * n + 1], dydt[4 * n + 2]);

@@ -3,7 +3,7 @@
 use crate::cost;
 use crate::job::{execute, JobResult, Status};
 use crate::resume;
-use crate::shard::{self, Shard};
+use crate::shard::Shard;
 use crate::store::Record;
 use crate::sweep::{Job, Sweep};
 use anyhow::{Context, Result};
@@ -47,8 +47,9 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<ExitCode> {
     let mut sweep = Sweep::load(&args.sweep)?;
+    let mut shard_loads = Vec::new();
     if let Some(text) = &args.shard {
-        sweep = sweep.restrict_to(Shard::parse(text, |name| std::env::var(name).ok())?);
+        (sweep, shard_loads) = sweep.restrict_to(Shard::parse(text, |name| std::env::var(name).ok())?);
     }
     let threads = match args.threads {
         Some(n) => Some(n),
@@ -59,7 +60,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         crate::resources::check_memory(&job.run, &format!("{}: job {}{label}: ", args.sweep.display(), job.id))?;
     }
     if args.dry_run {
-        print_plan(&sweep, threads.unwrap_or_else(rayon::current_num_threads));
+        print_plan(&sweep, &shard_loads, threads.unwrap_or_else(rayon::current_num_threads));
         return Ok(ExitCode::SUCCESS);
     }
     let output = args.output.clone().unwrap_or_else(|| {
@@ -222,29 +223,25 @@ fn longest_first(jobs: &[Job], converge: bool) -> Vec<usize> {
 /// Steps beyond which a job's estimate is flagged: 10¹² steps are months of one core at N = 5.
 const ABSURD_STEPS: f64 = 1e12;
 
-fn print_plan(sweep: &Sweep, threads: usize) {
+/// The plan of a sweep; `shard_loads`: every shard's estimate, when `sweep` is one shard of it.
+fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize) {
     println!("axes (job ids run over them in this order, the last fastest):");
     for axis in &sweep.axes {
         println!("  {} = [{}]", axis.key, axis.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
     }
     println!("jobs: {}", sweep.jobs.len());
     if let Some(shard) = sweep.shard {
-        // Every shard's estimate, from the same assignment every task computes.
-        let whole = Sweep::parse(&sweep.text, "the sweep").map(|s| shard::assign(&s.jobs, shard.count, s.converge).1);
-        if let Ok(loads) = whole {
-            let mean = loads.iter().sum::<f64>() / loads.len() as f64;
-            let largest = loads.iter().cloned().fold(0.0, f64::max);
-            println!(
-                "shard {shard}: {} of {} jobs; the {} shards' estimates: largest {} CPU-s, {:.3}× the mean",
-                sweep.jobs.len(),
-                sweep.total_jobs,
-                shard.count,
-                figure(largest, 0),
-                largest / mean
-            );
-        }
+        let mean = shard_loads.iter().sum::<f64>() / shard_loads.len() as f64;
+        let largest = shard_loads.iter().cloned().fold(0.0, f64::max);
+        println!(
+            "shard {shard}: {} of {} jobs; the {} shards' estimates: largest {} CPU-s, {:.3}× the mean",
+            sweep.jobs.len(),
+            sweep.total_jobs,
+            shard.count,
+            figure(largest, 0),
+            largest / mean
+        );
     }
-
     let cpu: f64 = sweep.jobs.iter().map(|j| cost::job_seconds(&j.run, sweep.converge)).sum();
     // A step or a run length far off the scale of any study makes an estimate no sweep can meet.
     let absurd: Vec<&Job> = sweep.jobs.iter().filter(|j| cost::estimated_steps(&j.run) > ABSURD_STEPS).collect();

@@ -277,8 +277,6 @@ pub struct Contents {
     pub sweep_id: String,
     pub sweep_toml: String,
     pub sweep_file: String,
-    /// `I/N` for a shard.
-    pub shard: Option<String>,
     pub records: Vec<Record>,
 }
 
@@ -290,27 +288,21 @@ impl Contents {
             let attr = |name: &str| -> hdf5::Result<String> { Ok(file.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string()) };
             let rows = read_rows(&file.dataset("jobs")?)?;
             let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?;
-            let crossing = CROSSING_SERIES.map(|name| file.dataset(name).and_then(|d| d.read_raw::<f64>()));
-            let rotation = ROTATION_SERIES.map(|name| file.dataset(name).and_then(|d| d.read_raw::<f64>()));
-            let [t, l, d] = crossing;
-            let (t, l, d) = (t?, l?, d?);
-            let [p, sp] = rotation;
-            let (p, sp) = (p?, sp?);
+            // The five series in a record's order: per crossing, then per rotation.
+            let all = CROSSING_SERIES.iter().chain(&ROTATION_SERIES).map(|name| file.dataset(name)?.read_raw::<f64>()).collect::<hdf5::Result<Vec<_>>>()?;
             let mut records = Vec::with_capacity(rows.len());
             for (row, message) in rows.into_iter().zip(messages) {
                 let o = &row.outcome;
-                let (c, r) = (
-                    o.crossing_offset as usize..(o.crossing_offset + o.crossing_count) as usize,
-                    o.rotation_offset as usize..(o.rotation_offset + o.rotation_count) as usize,
-                );
-                let part = |v: &[f64], range: std::ops::Range<usize>| {
-                    v.get(range).map(<[f64]>::to_vec).ok_or_else(|| hdf5::Error::from("a row's series run past their datasets"))
-                };
-                let series = [part(&t, c.clone())?, part(&l, c.clone())?, part(&d, c)?, part(&p, r.clone())?, part(&sp, r)?];
+                let crossings = o.crossing_offset as usize..(o.crossing_offset + o.crossing_count) as usize;
+                let rotations = o.rotation_offset as usize..(o.rotation_offset + o.rotation_count) as usize;
+                let mut series: [Vec<f64>; 5] = Default::default();
+                for (k, part) in series.iter_mut().enumerate() {
+                    let range = if k < CROSSING_SERIES.len() { crossings.clone() } else { rotations.clone() };
+                    *part = all[k].get(range).ok_or_else(|| hdf5::Error::from("a row's series run past their datasets"))?.to_vec();
+                }
                 records.push(Record { row, message: message.as_str().to_string(), series });
             }
-            let shard = file.attr("shard").ok().and_then(|a| a.read_scalar::<VarLenUnicode>().ok()).map(|s| s.as_str().to_string());
-            Ok(Contents { sweep_id: attr("sweep_id")?, sweep_toml: attr("sweep_toml")?, sweep_file: attr("sweep_file")?, shard, records })
+            Ok(Contents { sweep_id: attr("sweep_id")?, sweep_toml: attr("sweep_toml")?, sweep_file: attr("sweep_file")?, records })
         };
         read().with_context(|| format!("{}: cannot read as a fibersweep results file", path.display()))
     }

@@ -144,14 +144,14 @@ impl Sweep {
         Ok(sweep)
     }
 
-    /// Only the jobs of `shard` ([`shard::assign`]).
-    pub fn restrict_to(mut self, shard: Shard) -> Sweep {
-        let (shard_of, _) = shard::assign(&self.jobs, shard.count, self.converge);
+    /// Only the jobs of `shard` ([`shard::assign`]), and every shard's estimated CPU seconds.
+    pub fn restrict_to(mut self, shard: Shard) -> (Sweep, Vec<f64>) {
+        let (shard_of, loads) = shard::assign(&self.jobs, shard.count, self.converge);
         // `retain` visits the jobs in order, as `shard_of` lists them.
         let mut mine = shard_of.iter().map(|&s| s == shard.index);
         self.jobs.retain(|_| mine.next().unwrap_or(false));
         self.shard = Some(shard);
-        self
+        (self, loads)
     }
 }
 

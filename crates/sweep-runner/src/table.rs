@@ -100,33 +100,34 @@ pub fn run(args: Args) -> Result<ExitCode> {
         bail!("{}: no finished jobs yet", args.results.display());
     }
     let others: Vec<&String> = results.axes.iter().filter(|a| !matches!(a.as_str(), "k_bend" | "c0" | "flow")).collect();
-    let mut groups: Vec<String> = Vec::new();
+    // Each row's group once, the groups in the order they first appear.
+    let mut groups: Vec<(String, Vec<&JobRow>)> = Vec::new();
     for row in &results.rows {
         let g = group_of(row, &others);
-        if !groups.contains(&g) {
-            groups.push(g);
+        match groups.iter_mut().find(|(name, _)| *name == g) {
+            Some((_, rows)) => rows.push(row),
+            None => groups.push((g, vec![row])),
         }
     }
-    for group in &groups {
-        let rows: Vec<&JobRow> = results.rows.iter().filter(|r| group_of(r, &others) == *group).collect();
-        print_group(group, &rows);
-    }
+    let tallies: Vec<[Tally; 2]> = groups.iter().map(|(group, rows)| print_group(group, rows)).collect();
     if groups.len() > 1 {
-        print_side_by_side(&groups, &others, &results.rows);
+        print_side_by_side(&groups, &tallies, &results.rows);
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// Every group's arrow in each cell, side by side with the paper's, and the cells where the first
-/// two groups' arrows differ (for a reading axis: how sensitive each cell is to the reading).
-fn print_side_by_side(groups: &[String], others: &[&String], rows: &[JobRow]) {
+/// Every group's arrow in each cell, side by side with the paper's, each group's agreement with it
+/// (`tallies`, from its own table), and the cells where the first two groups' arrows differ (for a
+/// reading axis: how sensitive each cell is to the reading).
+fn print_side_by_side(groups: &[(String, Vec<&JobRow>)], tallies: &[[Tally; 2]], rows: &[JobRow]) {
     let (k_bends, c0s) = grid(rows.iter());
     let comparable = rows.iter().all(|r| paper().fiber.is(r));
-    let arrow = |g: &String, k: f64, c: f64, flow: Flow| {
-        rows.iter().find(|r| group_of(r, others) == *g && r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow)).map_or("-", our_arrow)
+    let arrow = |g: usize, k: f64, c: f64, flow: Flow| {
+        groups[g].1.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow)).map_or("-", |r| our_arrow(r))
     };
+    let names: Vec<&str> = groups.iter().map(|(name, _)| name.as_str()).collect();
     println!();
-    println!("Side by side, in each cell the arrow of {}{}:", groups.join(" | "), if comparable { ", then the paper's" } else { "" });
+    println!("Side by side, in each cell the arrow of {}{}:", names.join(" | "), if comparable { ", then the paper's" } else { "" });
     let width = groups.len() + 4;
     let mut changed = Vec::new();
     for flow in [Flow::Simple, Flow::Parabolic] {
@@ -135,10 +136,10 @@ fn print_side_by_side(groups: &[String], others: &[&String], rows: &[JobRow]) {
         for &c in &c0s {
             let mut line = format!("{:<10}", c0_text(c));
             for &k in &k_bends {
-                let ours: String = groups.iter().map(|g| arrow(g, k, c, flow)).collect();
+                let ours: String = (0..groups.len()).map(|g| arrow(g, k, c, flow)).collect();
                 let theirs = if comparable { paper_arrow(k, c, flow).unwrap_or("-") } else { "" };
                 line += &pad(&format!("{ours} {theirs}"), width);
-                let (a, b) = (arrow(&groups[0], k, c, flow), arrow(&groups[1], k, c, flow));
+                let (a, b) = (arrow(0, k, c, flow), arrow(1, k, c, flow));
                 if a != b {
                     changed.push(format!("k(B)* = {k}, C0 = {} {}: {a} → {b}", c0_text(c), flow.name()));
                 }
@@ -147,22 +148,12 @@ fn print_side_by_side(groups: &[String], others: &[&String], rows: &[JobRow]) {
         }
     }
     if comparable {
-        // Per group and flow: cells agreeing with the paper's arrow, of those that are results and the paper fills.
-        let agreement = |g: &String, flow: Flow| {
-            let cells = k_bends.iter().flat_map(|&k| c0s.iter().map(move |&c| (k, c)));
-            let compared: Vec<bool> = cells
-                .filter_map(|(k, c)| paper_arrow(k, c, flow).map(|p| (p, arrow(g, k, c, flow))))
-                .filter(|(_, ours)| !matches!(*ours, "?" | "!" | "-"))
-                .map(|(p, ours)| p == ours)
-                .collect();
-            format!("{}/{}", compared.iter().filter(|a| **a).count(), compared.len())
-        };
         println!("agreement with the paper (simple, parabolic; of the converged cells it fills):");
-        for g in groups {
-            println!("  {g}: {}, {}", agreement(g, Flow::Simple), agreement(g, Flow::Parabolic));
+        for (name, [simple, parabolic]) in names.iter().zip(tallies) {
+            println!("  {name}: {}/{}, {}/{}", simple.agree, simple.compared, parabolic.agree, parabolic.compared);
         }
     }
-    println!("arrows that differ between {} and {}: {}", groups[0], groups[1], if changed.is_empty() { "none".into() } else { changed.join("; ") });
+    println!("arrows that differ between {} and {}: {}", names[0], names[1], if changed.is_empty() { "none".into() } else { changed.join("; ") });
 }
 
 fn group_of(row: &JobRow, others: &[&String]) -> String {
@@ -180,7 +171,8 @@ fn grid<'a>(rows: impl Iterator<Item = &'a JobRow> + Clone) -> (Vec<f64>, Vec<f6
     (k_bends, c0s)
 }
 
-fn print_group(group: &str, rows: &[&JobRow]) {
+/// One group's table; returns its agreement with the paper (simple, parabolic).
+fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
     let (k_bends, c0s) = grid(rows.iter().copied());
     let find = |k: f64, c: f64, flow: Flow| rows.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow));
     let mut tally = [Tally::default(), Tally::default()];
@@ -280,6 +272,7 @@ fn print_group(group: &str, rows: &[&JobRow]) {
              in [sweep]): a difference may be step error, not physics."
         ),
     }
+    tally
 }
 
 /// Pad to a width in characters (arrows are multi-byte).
