@@ -67,7 +67,8 @@ def validate(path, complete=False):
             need(n == job_count, f"{n} rows of {job_count} jobs")
 
         series = schema["datasets"]
-        by_index = {key: [name for name, d in series.items() if d.get("index") == key] for key in ("crossing", "rotation")}
+        groups = ("crossing", "rotation", "snapshot", "xyz")
+        by_index = {key: [name for name, d in series.items() if d.get("index") == key] for key in groups}
         for key, index in by_index.items():
             off, cnt = rows[f"{key}_offset"].astype(np.int64), rows[f"{key}_count"].astype(np.int64)
             order = np.argsort(off, kind="stable")
@@ -76,11 +77,26 @@ def validate(path, complete=False):
             need(bool(np.all(off[order] == starts)), f"{key} offsets do not tile the series")
             total = int(ends[-1]) if n else 0
             for name in index:
-                need(f[name].dtype == np.float64, f"/{name}: dtype {f[name].dtype}")
+                want = series[name]["dtype"]
+                need(f[name].dtype.str.lstrip("<>|=") == want, f"/{name}: dtype {f[name].dtype}, schema says {want}")
+                if "enum" in series[name]:
+                    need(h5py.check_enum_dtype(f[name].dtype) == schema["enums"][series[name]["enum"]], f"/{name}: enum differs from the schema's")
                 need(len(f[name]) == total, f"/{name} has {len(f[name])} values, the rows count {total}")
         need(bool(np.all(rows["rotation_count"] == rows["rotations"])), "rotation_count differs from rotations")
         has = rows["crossing_count"] > 0
         need(bool(np.all(rows["rotation_count"][has] == (rows["crossing_count"][has] - 1) // 2)), "rotations do not match crossings")
+        need(bool(np.all(rows["xyz_count"] == 3 * rows["n_beads"].astype(np.uint64) * rows["snapshot_count"])), "xyz_count is not 3 n_beads snapshot_count")
+        # Every half rotation (a crossing after the first) has one class, counted once.
+        classes = schema["enums"]["class"]
+        counts = sum(rows[f"count_{c.lower()}"].astype(np.int64) for c in classes if c != "none")
+        need(bool(np.all(counts == np.maximum(rows["crossing_count"].astype(np.int64) - 1, 0))), "class counts do not add up to the half rotations")
+        code = f["series/class"][:]
+        need(set(code.tolist()) <= set(classes.values()), "a class code outside the enum")
+        for j in rows:
+            part = code[j["crossing_offset"]:][: j["crossing_count"]]
+            if len(part):
+                need(part[0] == classes["none"] and bool(np.all(part[1:] != classes["none"])), f"job {j['job_id']}: class series is not none then classes")
+                need(part[-1] == j["class_last"], f"job {j['job_id']}: class_last is not the last half rotation's")
         lam = f["series/lambda_xz"][:]
         need(bool(np.all((lam >= 0) & (lam <= 90))), "lambda_xz outside [0, 90] degrees")
         need(set(rows["pole_vault"].tolist()) <= {-1, 0, 1}, "pole_vault code outside -1, 0, 1")

@@ -79,7 +79,7 @@ fn a_failed_run_reports_its_step_and_time() {
 use fiber_core::params::Value;
 use std::path::{Path, PathBuf};
 use sweep_runner::row::JobRow;
-use sweep_runner::store::{Contents, DriftCode, JobOutcome, Record, Results, StatusCode};
+use sweep_runner::store::{Contents, DriftCode, Record, Results, StatusCode};
 
 fn workspace() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().parent().unwrap()
@@ -202,10 +202,7 @@ fn one_and_two_threads_give_bitwise_identical_results() {
     let (a, b) = (sorted_rows(&one), sorted_rows(&two));
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
-        let strip = |r: &JobRow| JobRow {
-            outcome: JobOutcome { wall_time: 0.0, check_wall_time: 0.0, crossing_offset: 0, rotation_offset: 0, ..r.outcome },
-            ..r.clone()
-        };
+        let strip = |r: &JobRow| JobRow { outcome: r.outcome.placed_nowhere(), ..r.clone() };
         let (x, y) = (strip(x), strip(y));
         // Compare bit patterns so NaN fields compare too.
         assert_eq!(format!("{x:?}"), format!("{y:?}"));
@@ -459,7 +456,7 @@ fn comparable(path: &Path) -> Vec<(JobRow, Vec<u64>)> {
         .iter()
         .map(|r| {
             let series = results.lambda_xz_of(r).iter().map(|x| x.to_bits()).collect();
-            let outcome = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, crossing_offset: 0, rotation_offset: 0, ..r.outcome };
+            let outcome = r.outcome.placed_nowhere();
             (JobRow { outcome, ..r.clone() }, series)
         })
         .collect();
@@ -700,7 +697,7 @@ fn records(path: &Path) -> Vec<String> {
     records
         .into_iter()
         .map(|mut r| {
-            r.row.outcome = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, crossing_offset: 0, rotation_offset: 0, ..r.row.outcome };
+            r.row.outcome = r.row.outcome.placed_nowhere();
             format!("{r:?}")
         })
         .collect()

@@ -14,9 +14,10 @@
 //! instant in O(N)), [`model`]
 //! (state → rates), [`integrate`] (steppers), [`observe`] (crossings, periods, spins),
 //! [`run`] (one fiber from its start to its outcome); [`rigid`] holds the analytic references,
-//! [`drift`] the Table II drift rule and [`converge`] the check of an outcome against a finer run.
+//! [`drift`] the Table II drift rule, [`configurational`] the classes of each half rotation and [`converge`] the check of an outcome against a finer run.
 
 pub mod chain;
+pub mod configurational;
 pub mod converge;
 pub mod drift;
 pub mod error;
@@ -38,11 +39,12 @@ pub mod setup;
 pub mod system;
 pub mod wall;
 
+pub use configurational::{Class, ClassRule, HalfRotation};
 pub use converge::{ConvergenceRule, Verdict};
 pub use drift::{Arrow, Drift, DriftRule};
 pub use error::{Error, Result};
 pub use integrate::StepStats;
 pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Integrator, PerJoint, RunSpec, Solver, TwistReading, Wall};
-pub use run::{simulate, simulate_from, unbounded_twin, Outcome, Recording, Snapshot, Stop};
+pub use run::{simulate, simulate_from, unbounded_twin, Outcome, Recording, Snapshot, Snapshots, Stop};
 pub use scene::Scene;
 pub use setup::Run;

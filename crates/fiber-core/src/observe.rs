@@ -5,6 +5,7 @@
 //! rotation periods T γ̇ (a rotation is two crossings); spins per period of the middle bead about
 //! its axis; the largest YZ-projection angle λyz; and the end-to-end length.
 
+use crate::configurational::ShapeWatch;
 use crate::geometry::ChainTopology;
 use crate::math::{Quat, Vec3};
 use serde::Serialize;
@@ -72,6 +73,8 @@ pub struct Observer {
     sample_every: u64,
     seen: u64,
     pub samples: Vec<Sample>,
+    /// The shape through each half rotation (between successive crossings).
+    pub shape: ShapeWatch,
 }
 
 impl Observer {
@@ -96,6 +99,7 @@ impl Observer {
             sample_every,
             seen: 0,
             samples: Vec::new(),
+            shape: ShapeWatch::new(topology),
         }
     }
 
@@ -157,14 +161,19 @@ impl Observer {
         let y_cm = 4 * self.end_coef.len() + 1;
         let mut abs = Quat::IDENTITY;
         let mut r = Vec3::ZERO;
-        let mut middle = Quat::IDENTITY;
+        let (mut middle, mut base) = (Quat::IDENTITY, Vec3::X);
         for (b, c) in self.end_coef.iter().enumerate() {
             abs = abs * Quat::from_slice(&y[4 * b..4 * b + 4]);
-            r += *c * abs.rotate(Vec3::X);
+            let axis = abs.rotate(Vec3::X);
+            r += *c * axis;
+            if b == 0 {
+                base = axis;
+            }
             if b == self.middle {
                 middle = abs;
             }
         }
+        self.shape.observe(base, middle.rotate(Vec3::X), abs.rotate(Vec3::X), y);
         let length = r.norm();
         self.min_length = self.min_length.min(length);
         self.max_length = self.max_length.max(length);
@@ -173,7 +182,7 @@ impl Observer {
             None => {
                 self.initial_length = length;
                 if r.y.abs() <= 1e-12 * length {
-                    self.crossings.push(Crossing { t, lambda_xz: lambda_xz(r), spin: 0.0, y_cm: y[y_cm] });
+                    self.confirm(Crossing { t, lambda_xz: lambda_xz(r), spin: 0.0, y_cm: y[y_cm] });
                 }
             }
             Some((t0, r0, m0)) => {
@@ -191,7 +200,9 @@ impl Observer {
                 if r.y.abs() > CONFIRM * length {
                     let side = r.y.signum();
                     if self.side != 0.0 && side != self.side {
-                        self.crossings.extend(self.pending.take());
+                        if let Some(crossing) = self.pending.take() {
+                            self.confirm(crossing);
+                        }
                     }
                     self.side = side;
                     self.pending = None;
@@ -212,6 +223,15 @@ impl Observer {
             (Some(f), slot) => *slot = Some(f.to_vec()),
             (None, slot) => *slot = None,
         }
+    }
+
+    /// Record a crossing; it ends the half rotation begun at the one before (if any).
+    fn confirm(&mut self, crossing: Crossing) {
+        match self.crossings.last() {
+            Some(previous) => self.shape.close(crossing.lambda_xz, (crossing.spin - previous.spin) / (2.0 * std::f64::consts::PI)),
+            None => self.shape.restart(),
+        }
+        self.crossings.push(crossing);
     }
 
     /// Complete rotations observed so far.

@@ -1,5 +1,6 @@
 //! One run of one fiber: the straight start (Sec. III C), the step loop, and its outcome.
 
+use crate::configurational::{Class, ClassRule, HalfRotation};
 use crate::drift::{Drift, DriftRule};
 use crate::error::{Error, Result};
 use crate::geometry::{state_len, straight_state};
@@ -37,6 +38,8 @@ pub struct Outcome {
     pub periods: Vec<f64>,
     /// Spins of the middle bead per complete rotation.
     pub spins: Vec<f64>,
+    /// The shape in each half rotation: entry k − 1 ends at crossing k.
+    pub half_rotations: Vec<HalfRotation>,
     /// Largest angle of the end-to-end vector's YZ projection from Z, degrees.
     pub lambda_yz_max: f64,
     /// Equivalent aspect ratio of the rigid chain, used to turn C0 into the start angle.
@@ -56,7 +59,7 @@ pub struct Outcome {
     /// Distance of the centre of mass from the wall at each crossing, σ.
     pub d_cm: Vec<f64>,
     pub samples: Vec<Sample>,
-    /// Bead centres every `Recording::snapshot_every` steps (the start included).
+    /// Bead centres at the instants [`Recording::snapshots`] asks for.
     pub snapshots: Vec<Snapshot>,
     /// The state at the end (Euler parameters, then r_cm).
     #[serde(skip)]
@@ -84,6 +87,10 @@ impl Outcome {
     /// The drift of λxz over the run (Table II).
     pub fn drift(&self, rule: &DriftRule) -> Drift {
         rule.classify(&self.crossings.iter().map(|c| c.lambda_xz).collect::<Vec<_>>())
+    }
+    /// The class of each half rotation (Sec. III C 3).
+    pub fn classes(&self, rule: &ClassRule) -> Vec<Class> {
+        self.half_rotations.iter().map(|h| rule.classify(h)).collect()
     }
     /// Apparent orbit constant at each crossing from Eq. 4, tan λxz = C·ar_e, with the rigid chain's ar_e.
     pub fn apparent_orbit_constants(&self) -> Vec<f64> {
@@ -117,8 +124,71 @@ pub fn initial_state(run: &Run) -> Vec<f64> {
 pub struct Recording {
     /// Keep a trajectory sample every this many steps (0: none).
     pub sample_every: u64,
-    /// Keep every bead's centre every this many steps (0: none).
-    pub snapshot_every: u64,
+    /// Which instants to keep every bead's centre at.
+    pub snapshots: Snapshots,
+}
+
+/// When to keep the bead centres.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Snapshots {
+    #[default]
+    None,
+    /// Every this many steps, the start included.
+    EverySteps(u64),
+    /// Through the last complete rotation (its three crossings' half rotations, Figs. 13–17), at
+    /// the first step on or after every [`LAST_ROTATION_SPACING`] of time.
+    LastRotation,
+}
+
+/// Time between the snapshots of the last rotation, 1/γ̇: about 160 per rotation of T γ̇ ≈ 80.
+pub const LAST_ROTATION_SPACING: f64 = 0.5;
+
+/// Collects snapshots as a run goes.
+struct Album {
+    every: Snapshots,
+    next_t: f64,
+    snapshots: Vec<Snapshot>,
+}
+
+impl Album {
+    fn wants(&self, t: f64, steps: u64) -> bool {
+        match self.every {
+            Snapshots::None => false,
+            Snapshots::EverySteps(n) => n > 0 && steps.is_multiple_of(n),
+            Snapshots::LastRotation => t >= self.next_t,
+        }
+    }
+
+    fn take(&mut self, model: &mut Model, t: f64, y: &[f64]) {
+        // The configuration is rebuilt at every evaluation, so borrowing it here changes nothing.
+        model.config.update(&model.topology, y);
+        self.snapshots.push(Snapshot { t, beads: model.config.position.iter().map(|p| p.to_array()).collect() });
+        self.next_t = (self.next_t + LAST_ROTATION_SPACING).max(t);
+    }
+
+    /// For the last rotation: drop what lies before the third-last crossing.
+    fn keep_since(&mut self, crossings: &[Crossing]) {
+        if self.every == Snapshots::LastRotation && crossings.len() >= 3 {
+            let from = crossings[crossings.len() - 3].t;
+            let drop = self.snapshots.partition_point(|s| s.t < from);
+            self.snapshots.drain(..drop);
+        }
+    }
+
+    /// The snapshots to report: for the last rotation, those between its first and last crossing.
+    fn finish(mut self, crossings: &[Crossing]) -> Vec<Snapshot> {
+        if self.every == Snapshots::LastRotation {
+            match crossings.len() {
+                0..=2 => self.snapshots.clear(),
+                n => {
+                    self.keep_since(crossings);
+                    let to = crossings[n - 1].t;
+                    self.snapshots.retain(|s| s.t <= to);
+                }
+            }
+        }
+        self.snapshots
+    }
 }
 
 /// The fiber's shape at one instant.
@@ -156,14 +226,9 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
     let mut observer = Observer::new(&model.topology, recording.sample_every);
     let wanted_crossings = 1 + (2.0 * run.periods).ceil() as usize;
     let mut t = 0.0;
-    let mut snapshots = Vec::new();
-    let mut snapshot = |model: &mut Model, t: f64, y: &[f64]| {
-        // The configuration is rebuilt at every evaluation, so borrowing it here changes nothing.
-        model.config.update(&model.topology, y);
-        snapshots.push(Snapshot { t, beads: model.config.position.iter().map(|p| p.to_array()).collect() });
-    };
-    if recording.snapshot_every > 0 {
-        snapshot(&mut model, t, &y);
+    let mut album = Album { every: recording.snapshots, next_t: 0.0, snapshots: Vec::new() };
+    if album.wants(t, 0) {
+        album.take(&mut model, t, &y);
     }
     observer.observe(t, &y, stepper.rate_at_state(&mut model, &y));
     let stop = loop {
@@ -176,19 +241,25 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         if let Err(e) = stepper.step(&mut model, &mut t, &mut y) {
             break Stop::Failed(e);
         }
-        if recording.snapshot_every > 0 && stepper.stats.steps.is_multiple_of(recording.snapshot_every) {
-            snapshot(&mut model, t, &y);
+        if album.wants(t, stepper.stats.steps) {
+            album.take(&mut model, t, &y);
         }
+        let seen = observer.crossings.len();
         observer.observe(t, &y, stepper.rate_at_state(&mut model, &y));
+        if observer.crossings.len() > seen {
+            album.keep_since(&observer.crossings);
+        }
     };
     model.config.update(&model.topology, &y);
     let shear_rate = run.flow.shear_rate(model.config.centre_of_mass.y, run.height);
     let ar_e = RigidChain::of(&run.fiber).equivalent_aspect_ratio();
+    let snapshots = album.finish(&observer.crossings);
     let d_cm = observer.crossings.iter().map(|c| c.y_cm + 0.5 * run.height).collect();
     Outcome {
         stop,
         periods: observer.rotation_times().map(|p| p * shear_rate).collect(),
         spins: observer.spins_per_rotation().collect(),
+        half_rotations: std::mem::take(&mut observer.shape.half_rotations),
         crossings: observer.crossings,
         lambda_yz_max: observer.lambda_yz_max,
         rigid_ar_e: ar_e,

@@ -4,12 +4,13 @@
 //! balance of the assignment (largest shard estimate over the mean) of the Table II grid split 4 ways.
 //! Run: `cargo run --release -p sweep-runner --example merge_bench [-- JOBS SHARDS]` (about a minute).
 
+use fiber_core::Class;
 use std::path::PathBuf;
 use std::time::Instant;
 use sweep_runner::point::values_of;
 use sweep_runner::row::JobRow;
 use sweep_runner::shard::{self, Shard};
-use sweep_runner::store::{DriftCode, JobOutcome, Record, StatusCode, Writer};
+use sweep_runner::store::{ClassCode, DriftCode, JobOutcome, Per, Record, StatusCode, Writer, SERIES};
 use sweep_runner::sweep::Sweep;
 
 fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
@@ -39,7 +40,34 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         d_cm_final: 12.5,
         pole_vault: -1,
         period_ratio: f64::NAN,
+        class_last: ClassCode(Class::PureSTurn.code()),
+        class_last_streak: (crossings - 1) as u32,
+        count_rigid: 0,
+        count_1: 0,
+        count_2: 0,
+        count_3a: 0,
+        count_3b: 0,
+        count_3c1: 0,
+        count_3c2: (crossings - 1) as u32,
+        snapshot_offset: 0,
+        snapshot_count: 0,
+        xyz_offset: 0,
+        xyz_count: 0,
     }
+}
+
+/// Made-up series of a job: `t` per crossing (the others derived from it), 1.7 per rotation, no snapshots.
+fn series(t: Vec<f64>, rotations: usize) -> Vec<Vec<f64>> {
+    SERIES
+        .iter()
+        .map(|d| match (d.per, d.name) {
+            (Per::Crossing, "series/t_cross") => t.clone(),
+            (Per::Crossing, "series/class") => t.iter().enumerate().map(|(i, _)| if i == 0 { 0.0 } else { Class::PureSTurn.code() as f64 }).collect(),
+            (Per::Crossing, _) => t.iter().map(|x| x.sin()).collect(),
+            (Per::Rotation, _) => vec![1.7; rotations],
+            (Per::Snapshot | Per::Coordinate, _) => Vec::new(),
+        })
+        .collect()
 }
 
 fn main() -> anyhow::Result<()> {
@@ -76,11 +104,7 @@ fn main() -> anyhow::Result<()> {
             .iter()
             .map(|job| {
                 let t: Vec<f64> = (0..49).map(|i| job.id as f64 + i as f64).collect();
-                Record {
-                    row: JobRow { job_id: job.id, params: values_of(&job.run), outcome: outcome(49, 24) },
-                    message: String::new(),
-                    series: [t.clone(), t.iter().map(|x| x.sin()).collect(), vec![12.5; 49], vec![80.0; 24], vec![1.7; 24]],
-                }
+                Record { row: JobRow { job_id: job.id, params: values_of(&job.run), outcome: outcome(49, 24) }, message: String::new(), series: series(t, 24) }
             })
             .collect();
         Writer::create(&path, &part, "bench.toml")?.append_all(&records)?;

@@ -3,7 +3,7 @@
 //! failed result with its reason.
 
 use crate::sweep::{Job, Sweep};
-use fiber_core::{converge, simulate, Drift, Outcome, Recording, Stop, Verdict};
+use fiber_core::{converge, simulate, Class, Drift, Outcome, Recording, Stop, Verdict};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 
@@ -30,6 +30,8 @@ pub struct JobResult {
     pub check: Option<(Verdict, Outcome, f64)>,
     /// Near a wall: the period against the same fiber's unbounded ([`fiber_core::run::period_ratio`]).
     pub period_ratio: f64,
+    /// The class of each half rotation, by the sweep's rule.
+    pub classes: Vec<Class>,
 }
 
 /// Run `work`, turning a panic into the failure message a job records.
@@ -40,9 +42,9 @@ fn guarded<T>(work: impl FnOnce() -> T) -> Result<T, String> {
     })
 }
 
-fn timed(run: &fiber_core::Run) -> Result<(Outcome, f64), String> {
+fn timed(run: &fiber_core::Run, recording: Recording) -> Result<(Outcome, f64), String> {
     let started = Instant::now();
-    let outcome = guarded(|| simulate(run, Recording::default()))?;
+    let outcome = guarded(|| simulate(run, recording))?;
     Ok((outcome, started.elapsed().as_secs_f64()))
 }
 
@@ -54,23 +56,34 @@ fn failure(outcome: &Outcome) -> Option<String> {
 }
 
 pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
-    let (outcome, wall_time) = match timed(&job.run) {
+    let (outcome, wall_time) = match timed(&job.run, Recording { snapshots: sweep.record, ..Recording::default() }) {
         Ok(done) => done,
         Err(message) => {
-            return JobResult { job, status: Status::Failed, message, outcome: None, drift: None, wall_time: 0.0, check: None, period_ratio: f64::NAN }
+            return JobResult {
+                job,
+                status: Status::Failed,
+                message,
+                outcome: None,
+                drift: None,
+                wall_time: 0.0,
+                check: None,
+                period_ratio: f64::NAN,
+                classes: Vec::new(),
+            }
         }
     };
     let drift = Some(outcome.drift(&sweep.drift));
+    let classes = outcome.classes(&sweep.classify);
     if let Some(message) = failure(&outcome) {
-        return JobResult { job, status: Status::Failed, message, outcome: Some(outcome), drift, wall_time, check: None, period_ratio: f64::NAN };
+        return JobResult { job, status: Status::Failed, message, outcome: Some(outcome), drift, wall_time, check: None, period_ratio: f64::NAN, classes };
     }
     // Near a wall, the same fiber unbounded is the period's reference (a second, cheaper run).
     let period_ratio = guarded(|| fiber_core::run::period_ratio(&job.run, &outcome)).unwrap_or(f64::NAN);
     if !sweep.converge {
-        return JobResult { job, status: Status::Ok, message: String::new(), outcome: Some(outcome), drift, wall_time, check: None, period_ratio };
+        return JobResult { job, status: Status::Ok, message: String::new(), outcome: Some(outcome), drift, wall_time, check: None, period_ratio, classes };
     }
     let finer = converge::refined(&job.run);
-    let (status, message, check) = match timed(&finer) {
+    let (status, message, check) = match timed(&finer, Recording::default()) {
         Err(message) => (Status::Unconverged, format!("the finer run (dt = {}, tol = {:?}) {message}", finer.dt, finer.tol), None),
         Ok((fine, fine_wall)) => match failure(&fine) {
             Some(e) => (Status::Unconverged, format!("the finer run failed: {e}"), None),
@@ -91,7 +104,7 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
             }
         },
     };
-    JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check, period_ratio }
+    JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check, period_ratio, classes }
 }
 
 #[cfg(test)]

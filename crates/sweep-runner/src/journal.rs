@@ -6,17 +6,17 @@
 //!
 //! Layout: the header `fibersweep journal 1\n`, the sweep's identity and its description (each a
 //! u32 length and UTF-8), then records of `u32 length, u64 FNV-1a checksum, payload`, the payload
-//! being the packed `/jobs` row, the message and the five series (each a u64 count and f64s),
+//! being the packed `/jobs` row, the message and the series of `store::SERIES` (each a u64 count and f64s),
 //! little-endian except the packed row (native order: a journal is read where it was written).
 
 use crate::row::JobRow;
-use crate::store::Record;
+use crate::store::{Record, SERIES};
 use anyhow::{bail, Context, Result};
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8] = b"fibersweep journal 1\n";
+const MAGIC: &[u8] = b"fibersweep journal 2\n";
 
 /// FNV-1a, 64 bits: the records' checksum and the sweep identity's hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -89,7 +89,7 @@ fn decode(payload: &[u8]) -> Option<Record> {
     let n = c.u32()? as usize;
     let row = JobRow::unpack(c.take(n)?).ok()?;
     let message = c.text()?;
-    let mut series: [Vec<f64>; 5] = Default::default();
+    let mut series = vec![Vec::new(); SERIES.len()];
     for s in &mut series {
         let count = c.u64()? as usize;
         let bytes = c.take(count.checked_mul(8)?)?;
@@ -153,7 +153,12 @@ impl Journal {
 pub fn read(path: &Path) -> Result<(Header, Vec<Record>, usize)> {
     let mut bytes = Vec::new();
     File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).with_context(|| format!("{}: cannot read the journal", path.display()))?;
-    let Some(rest) = bytes.strip_prefix(MAGIC) else { bail!("{}: not a fibersweep journal", path.display()) };
+    let Some(rest) = bytes.strip_prefix(MAGIC) else {
+        if bytes.starts_with(&MAGIC[..MAGIC.len() - 2]) {
+            bail!("{}: a journal of another fibersweep version (its records are laid out otherwise): rerun the sweep without --resume", path.display())
+        }
+        bail!("{}: not a fibersweep journal", path.display())
+    };
     let mut c = Cursor(rest);
     let (Some(identity), Some(description)) = (c.text(), c.text()) else { bail!("{}: the journal's header is cut short", path.display()) };
     let header = Header { identity, description: description.lines().map(str::to_string).collect() };

@@ -5,7 +5,7 @@ use crate::point::{self, values_of, Point};
 use crate::sweep::Sweep;
 use anyhow::{anyhow, bail, Context, Result};
 use fiber_core::params::{param_of, Value, PARAMS};
-use fiber_core::{simulate, DriftRule, Recording, Run, Stop};
+use fiber_core::{simulate, DriftRule, Recording, Run, Snapshots, Stop};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -28,8 +28,11 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     samples: u64,
     /// With --json: keep every bead's centre every this many steps (the start included).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, conflicts_with = "last_rotation")]
     snapshots: u64,
+    /// With --json: keep every bead's centre through the last complete rotation (Figs. 13–17).
+    #[arg(long)]
+    last_rotation: bool,
 }
 
 /// The run the arguments name, the drift rule to judge it by, and the job id it reruns.
@@ -75,7 +78,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let (run, drift_rule, job_id) = setup(&args)?;
     crate::resources::check_memory(&run, "")?;
     let started = std::time::Instant::now();
-    let outcome = simulate(&run, Recording { sample_every: args.samples, snapshot_every: args.snapshots });
+    let snapshots = match (args.last_rotation, args.snapshots) {
+        (true, _) => Snapshots::LastRotation,
+        (false, 0) => Snapshots::None,
+        (false, n) => Snapshots::EverySteps(n),
+    };
+    let outcome = simulate(&run, Recording { sample_every: args.samples, snapshots });
     let wall = started.elapsed().as_secs_f64();
     let failure = match &outcome.stop {
         Stop::Failed(e) => Some(e.to_string()),

@@ -8,13 +8,14 @@ use crate::point::values_of;
 use crate::row::{read_rows, JobRow, RowBytes};
 use crate::sweep::Sweep;
 use anyhow::{Context, Result};
-use fiber_core::Arrow;
+use fiber_core::{Arrow, Class};
 use hdf5::types::VarLenUnicode;
+use hdf5::types::{EnumMember, EnumType, IntSize, TypeDescriptor};
 use hdf5::{Dataset, Extent, File, H5Type};
 use std::path::Path;
 
 /// Version of the layout; bump on any change a reader could notice.
-pub const SCHEMA_VERSION: &str = "1.2";
+pub const SCHEMA_VERSION: &str = "1.3";
 
 #[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(i8)]
@@ -49,6 +50,40 @@ impl DriftCode {
     }
 }
 
+/// A half rotation's class (`fiber_core::Class`) as the results file stores it: an HDF5 enum of
+/// uint8 whose members are the paper's labels (`rigid`, `1`, `2`, `3A`, `3B`, `3C1`, `3C2`), and
+/// `none` (0) where no half rotation ends (the start crossing; a job without one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct ClassCode(pub u8);
+
+impl ClassCode {
+    pub const NONE: ClassCode = ClassCode(0);
+
+    pub fn of(class: Option<Class>) -> ClassCode {
+        ClassCode(class.map_or(0, Class::code))
+    }
+    pub fn class(self) -> Option<Class> {
+        Class::of_code(self.0)
+    }
+    /// The label (`none` for no class).
+    pub fn label(self) -> &'static str {
+        self.class().map_or("none", Class::label)
+    }
+}
+
+// SAFETY: a transparent u8, described as an enum of size 1 whose members cover its codes.
+unsafe impl H5Type for ClassCode {
+    fn type_descriptor() -> TypeDescriptor {
+        let members = std::iter::once(ClassCode::NONE).chain(Class::ALL.map(|c| ClassCode(c.code())));
+        TypeDescriptor::Enum(EnumType {
+            size: IntSize::U1,
+            signed: false,
+            members: members.map(|c| EnumMember { name: c.label().to_string(), value: c.0 as u64 }).collect(),
+        })
+    }
+}
+
 /// The outcome fields of a `/jobs` row, after `job_id` and the parameter columns ([`crate::row`]).
 /// Field meanings and units: `results-schema/README.md`.
 #[derive(H5Type, Clone, Copy, Debug, PartialEq)]
@@ -79,21 +114,144 @@ pub struct JobOutcome {
     pub d_cm_final: f64,
     pub pole_vault: i8,
     pub period_ratio: f64,
+    /// The class of the last half rotation, and how many half rotations in a row end the run in it.
+    pub class_last: ClassCode,
+    pub class_last_streak: u32,
+    /// Half rotations of each class over the whole run.
+    pub count_rigid: u32,
+    pub count_1: u32,
+    pub count_2: u32,
+    pub count_3a: u32,
+    pub count_3b: u32,
+    pub count_3c1: u32,
+    pub count_3c2: u32,
+    pub snapshot_offset: u64,
+    pub snapshot_count: u64,
+    pub xyz_offset: u64,
+    pub xyz_count: u64,
 }
 
-/// The per-job series, concatenated; a row's offsets and counts select its part.
-const CROSSING_SERIES: [&str; 3] = ["series/t_cross", "series/lambda_xz", "series/d_cm"];
-const ROTATION_SERIES: [&str; 2] = ["series/period", "series/spins"];
+impl JobOutcome {
+    /// The half rotations counted in `class`.
+    pub fn count_of(&self, class: Class) -> u32 {
+        match class {
+            Class::Rigid => self.count_rigid,
+            Class::FlexibleSpin => self.count_1,
+            Class::SpinRotation => self.count_2,
+            Class::Springy => self.count_3a,
+            Class::UTurn => self.count_3b,
+            Class::SLoopTurn => self.count_3c1,
+            Class::PureSTurn => self.count_3c2,
+        }
+    }
+
+    fn count_mut(&mut self, class: Class) -> &mut u32 {
+        match class {
+            Class::Rigid => &mut self.count_rigid,
+            Class::FlexibleSpin => &mut self.count_1,
+            Class::SpinRotation => &mut self.count_2,
+            Class::Springy => &mut self.count_3a,
+            Class::UTurn => &mut self.count_3b,
+            Class::SLoopTurn => &mut self.count_3c1,
+            Class::PureSTurn => &mut self.count_3c2,
+        }
+    }
+
+    /// Where the series of group `per` start and how many entries they have.
+    pub fn span(&self, per: Per) -> (u64, u64) {
+        match per {
+            Per::Crossing => (self.crossing_offset, self.crossing_count),
+            Per::Rotation => (self.rotation_offset, self.rotation_count),
+            Per::Snapshot => (self.snapshot_offset, self.snapshot_count),
+            Per::Coordinate => (self.xyz_offset, self.xyz_count),
+        }
+    }
+
+    fn set_offset(&mut self, per: Per, offset: u64) {
+        match per {
+            Per::Crossing => self.crossing_offset = offset,
+            Per::Rotation => self.rotation_offset = offset,
+            Per::Snapshot => self.snapshot_offset = offset,
+            Per::Coordinate => self.xyz_offset = offset,
+        }
+    }
+
+    /// The outcome without what depends on when and where it was written (wall times, offsets):
+    /// what two runs of the same job must agree on.
+    pub fn placed_nowhere(self) -> JobOutcome {
+        let mut o = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, ..self };
+        Per::ALL.into_iter().for_each(|per| o.set_offset(per, 0));
+        o
+    }
+}
+
+/// What a series has one entry per: a row's `<group>_offset` and `<group>_count` select its part.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Per {
+    /// XZ-plane crossing (the start included); the half-rotation series give, at crossing k, the
+    /// half rotation that ends there (none at the first).
+    Crossing,
+    /// Complete rotation.
+    Rotation,
+    /// Snapshot of the bead centres (`[sweep] record = "last_rotation"`).
+    Snapshot,
+    /// Coordinate of a bead centre in a snapshot: x, y, z of bead 0, bead 1, … of each snapshot.
+    Coordinate,
+}
+
+impl Per {
+    pub const ALL: [Per; 4] = [Per::Crossing, Per::Rotation, Per::Snapshot, Per::Coordinate];
+}
+
+/// How a series is stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Element {
+    F64,
+    /// A [`ClassCode`] (kept as its code in a [`Record`]).
+    Class,
+    /// 0 or 1, as uint8.
+    Flag,
+}
+
+pub struct SeriesDecl {
+    pub name: &'static str,
+    pub per: Per,
+    pub element: Element,
+}
+
+const fn series(name: &'static str, per: Per, element: Element) -> SeriesDecl {
+    SeriesDecl { name, per, element }
+}
+
+/// The per-job series, concatenated over jobs, in a [`Record`]'s order.
+pub const SERIES: [SeriesDecl; 12] = [
+    series("series/t_cross", Per::Crossing, Element::F64),
+    series("series/lambda_xz", Per::Crossing, Element::F64),
+    series("series/d_cm", Per::Crossing, Element::F64),
+    series("series/class", Per::Crossing, Element::Class),
+    series("series/hook", Per::Crossing, Element::F64),
+    series("series/parity", Per::Crossing, Element::F64),
+    series("series/half_spin", Per::Crossing, Element::F64),
+    series("series/xz_loop", Per::Crossing, Element::Flag),
+    series("series/period", Per::Rotation, Element::F64),
+    series("series/spins", Per::Rotation, Element::F64),
+    series("series/snapshot_t", Per::Snapshot, Element::F64),
+    series("series/snapshot_xyz", Per::Coordinate, Element::F64),
+];
+
+/// The index in [`SERIES`] of a series.
+pub fn series_index(name: &str) -> usize {
+    SERIES.iter().position(|s| s.name == name).unwrap_or_else(|| panic!("{name} is not a series"))
+}
 
 pub struct Writer {
     file: File,
     jobs: Dataset,
     messages: Dataset,
-    crossing: [Dataset; 3],
-    rotation: [Dataset; 2],
+    series: Vec<Dataset>,
     rows: usize,
-    crossings: usize,
-    rotations: usize,
+    /// Entries written so far in each [`Per`] group.
+    written: [usize; 4],
 }
 
 fn text(s: &str) -> VarLenUnicode {
@@ -140,15 +298,22 @@ impl Writer {
             file.new_attr::<f64>().create("lambda_tol")?.write_scalar(&sweep.convergence.lambda_tol)?;
             file.new_attr::<f64>().create("drift_min_rate")?.write_scalar(&sweep.drift.min_rate)?;
             file.new_attr::<f64>().create("drift_z")?.write_scalar(&sweep.drift.z)?;
+            for key in fiber_core::ClassRule::KEYS {
+                file.new_attr::<f64>().create(format!("classify_{key}").as_str())?.write_scalar(&sweep.classify.get(key).expect("a declared key"))?;
+            }
             file.create_group("series")?;
             let jobs = extendable::<RowBytes>(&file, "jobs", 64)?;
             let messages = extendable::<VarLenUnicode>(&file, "messages", 64)?;
-            let crossing = CROSSING_SERIES.map(|name| extendable::<f64>(&file, name, 4096));
-            let [t_cross, lambda, d_cm] = crossing;
-            let crossing = [t_cross?, lambda?, d_cm?];
-            let rotation = [extendable::<f64>(&file, ROTATION_SERIES[0], 4096)?, extendable::<f64>(&file, ROTATION_SERIES[1], 4096)?];
+            let series = SERIES
+                .iter()
+                .map(|d| match d.element {
+                    Element::F64 => extendable::<f64>(&file, d.name, 4096),
+                    Element::Class => extendable::<ClassCode>(&file, d.name, 4096),
+                    Element::Flag => extendable::<u8>(&file, d.name, 4096),
+                })
+                .collect::<hdf5::Result<Vec<_>>>()?;
             file.flush()?;
-            Ok(Writer { file, jobs, messages, crossing, rotation, rows: 0, crossings: 0, rotations: 0 })
+            Ok(Writer { file, jobs, messages, series, rows: 0, written: [0; 4] })
         };
         open().with_context(|| format!("{}: cannot create the results file", path.display()))
     }
@@ -160,24 +325,26 @@ impl Writer {
 
     /// Append finished jobs in one write per dataset, then flush.
     pub fn append_all(&mut self, records: &[Record]) -> Result<()> {
-        let (mut crossings, mut rotations) = (self.crossings, self.rotations);
+        let mut written = self.written;
         let mut rows = Vec::with_capacity(records.len());
         for record in records {
             let mut row = record.row.clone();
-            row.outcome.crossing_offset = crossings as u64;
-            row.outcome.rotation_offset = rotations as u64;
-            crossings += record.series[0].len();
-            rotations += record.series[3].len();
+            for (g, per) in Per::ALL.into_iter().enumerate() {
+                row.outcome.set_offset(per, written[g] as u64);
+                written[g] += row.outcome.span(per).1 as usize;
+            }
             rows.push(row.encode());
         }
-        let series = |k: usize| records.iter().flat_map(|r| r.series[k].iter().copied()).collect::<Vec<f64>>();
         let messages: Vec<VarLenUnicode> = records.iter().map(|r| text(&r.message)).collect();
         let write = || -> hdf5::Result<()> {
-            for (k, ds) in self.crossing.iter().enumerate() {
-                append(ds, self.crossings, &series(k))?;
-            }
-            for (k, ds) in self.rotation.iter().enumerate() {
-                append(ds, self.rotations, &series(3 + k))?;
+            for (k, (decl, ds)) in SERIES.iter().zip(&self.series).enumerate() {
+                let at = self.written[decl.per as usize];
+                let values = records.iter().flat_map(|r| r.series[k].iter().copied());
+                match decl.element {
+                    Element::F64 => append(ds, at, &values.collect::<Vec<f64>>())?,
+                    Element::Class => append(ds, at, &values.map(|x| ClassCode(x as u8)).collect::<Vec<_>>())?,
+                    Element::Flag => append(ds, at, &values.map(|x| x as u8).collect::<Vec<u8>>())?,
+                }
             }
             append(&self.messages, self.rows, &messages)?;
             append(&self.jobs, self.rows, &rows)?;
@@ -189,37 +356,53 @@ impl Writer {
         };
         write().with_context(|| format!("{}: cannot append {what}", self.file.filename()))?;
         self.rows += records.len();
-        (self.crossings, self.rotations) = (crossings, rotations);
+        self.written = written;
         Ok(())
     }
 }
 
-/// What the results file keeps of one finished job: its row, its message and its series
-/// (t_cross, lambda_xz, d_cm per crossing; period, spins per rotation). The journal keeps the same.
+/// What the results file keeps of one finished job: its row, its message and its series (in
+/// [`SERIES`] order; classes and flags as their codes). The journal keeps the same.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Record {
     pub row: JobRow,
     pub message: String,
-    pub series: [Vec<f64>; 5],
+    pub series: Vec<Vec<f64>>,
 }
 
 impl Record {
     pub fn of(result: &JobResult) -> Record {
         let series = match &result.outcome {
-            Some(o) => [
-                o.crossings.iter().map(|c| c.t).collect(),
-                o.crossings.iter().map(|c| c.lambda_xz).collect(),
-                o.d_cm.clone(),
-                o.periods.clone(),
-                o.spins.clone(),
-            ],
-            None => Default::default(),
+            Some(o) => {
+                // The half-rotation series at crossing k describe the half rotation ending there.
+                let half =
+                    |f: fn(&fiber_core::HalfRotation) -> f64| std::iter::once(f64::NAN).chain(o.half_rotations.iter().map(f)).take(o.crossings.len()).collect();
+                let classes = std::iter::once(0.0).chain(result.classes.iter().map(|c| c.code() as f64)).take(o.crossings.len()).collect();
+                vec![
+                    o.crossings.iter().map(|c| c.t).collect(),
+                    o.crossings.iter().map(|c| c.lambda_xz).collect(),
+                    o.d_cm.clone(),
+                    classes,
+                    half(|h| h.hook),
+                    half(|h| h.parity),
+                    half(|h| h.spin),
+                    std::iter::once(0.0).chain(o.half_rotations.iter().map(|h| h.xz_loop as u8 as f64)).take(o.crossings.len()).collect(),
+                    o.periods.clone(),
+                    o.spins.clone(),
+                    o.snapshots.iter().map(|s| s.t).collect(),
+                    o.snapshots.iter().flat_map(|s| s.beads.iter().flatten().copied()).collect(),
+                ]
+            }
+            None => vec![Vec::new(); SERIES.len()],
         };
-        Record { row: row_of(result, 0, series[0].len(), 0, series[3].len()), message: result.message.clone(), series }
+        let count = |per: Per| series[SERIES.iter().position(|d| d.per == per).expect("every group has a series")].len();
+        Record { row: row_of(result, Per::ALL.map(count)), message: result.message.clone(), series }
     }
 }
 
-fn row_of(result: &JobResult, crossing_offset: usize, crossing_count: usize, rotation_offset: usize, rotation_count: usize) -> JobRow {
+/// The row of a result whose series have `counts` entries per [`Per`] group (offsets left 0).
+fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
+    let [crossing_count, rotation_count, snapshot_count, xyz_count] = counts;
     let run = &result.job.run;
     let o = result.outcome.as_ref();
     let of = |f: fn(&fiber_core::Outcome) -> f64| o.map_or(f64::NAN, f);
@@ -253,14 +436,29 @@ fn row_of(result: &JobResult, crossing_offset: usize, crossing_count: usize, rot
         check_lambda_last: check.map_or(f64::NAN, |(v, _, _)| v.check_lambda_last),
         check_steps: check.map_or(0, |(_, fine, _)| fine.stats.steps),
         check_wall_time: check.map_or(f64::NAN, |(_, _, wall)| *wall),
-        crossing_offset: crossing_offset as u64,
+        crossing_offset: 0,
         crossing_count: crossing_count as u64,
-        rotation_offset: rotation_offset as u64,
+        rotation_offset: 0,
         rotation_count: rotation_count as u64,
         d_cm_final: of(|o| o.d_cm_final()),
         pole_vault: o.and_then(|o| o.pole_vault(run)).map_or(-1, |v| v as i8),
         period_ratio: result.period_ratio,
+        class_last: ClassCode::of(result.classes.last().copied()),
+        class_last_streak: result.classes.iter().rev().take_while(|c| Some(*c) == result.classes.last()).count() as u32,
+        count_rigid: 0,
+        count_1: 0,
+        count_2: 0,
+        count_3a: 0,
+        count_3b: 0,
+        count_3c1: 0,
+        count_3c2: 0,
+        snapshot_offset: 0,
+        snapshot_count: snapshot_count as u64,
+        xyz_offset: 0,
+        xyz_count: xyz_count as u64,
     };
+    let mut outcome = outcome;
+    result.classes.iter().for_each(|c| *outcome.count_mut(*c) += 1);
     JobRow { job_id: result.job.id, params: values_of(run), outcome }
 }
 
@@ -288,24 +486,34 @@ impl Contents {
             let attr = |name: &str| -> hdf5::Result<String> { Ok(file.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string()) };
             let rows = read_rows(&file.dataset("jobs")?)?;
             let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?;
-            // The five series in a record's order: per crossing, then per rotation.
-            let all = CROSSING_SERIES.iter().chain(&ROTATION_SERIES).map(|name| file.dataset(name)?.read_raw::<f64>()).collect::<hdf5::Result<Vec<_>>>()?;
+            let all = SERIES.iter().map(|d| read_series(&file, d)).collect::<hdf5::Result<Vec<_>>>()?;
             let mut records = Vec::with_capacity(rows.len());
             for (row, message) in rows.into_iter().zip(messages) {
-                let o = &row.outcome;
-                let crossings = o.crossing_offset as usize..(o.crossing_offset + o.crossing_count) as usize;
-                let rotations = o.rotation_offset as usize..(o.rotation_offset + o.rotation_count) as usize;
-                let mut series: [Vec<f64>; 5] = Default::default();
-                for (k, part) in series.iter_mut().enumerate() {
-                    let range = if k < CROSSING_SERIES.len() { crossings.clone() } else { rotations.clone() };
-                    *part = all[k].get(range).ok_or_else(|| hdf5::Error::from("a row's series run past their datasets"))?.to_vec();
-                }
+                let series = SERIES
+                    .iter()
+                    .zip(&all)
+                    .map(|(d, values)| {
+                        let (offset, count) = row.outcome.span(d.per);
+                        values.get(offset as usize..(offset + count) as usize).map(<[f64]>::to_vec)
+                    })
+                    .collect::<Option<Vec<_>>>()
+                    .ok_or_else(|| hdf5::Error::from("a row's series run past their datasets"))?;
                 records.push(Record { row, message: message.as_str().to_string(), series });
             }
             Ok(Contents { sweep_id: attr("sweep_id")?, sweep_toml: attr("sweep_toml")?, sweep_file: attr("sweep_file")?, records })
         };
         read().with_context(|| format!("{}: cannot read as a fibersweep results file", path.display()))
     }
+}
+
+/// A whole series dataset, as a record keeps it (codes as numbers).
+fn read_series(file: &File, decl: &SeriesDecl) -> hdf5::Result<Vec<f64>> {
+    let ds = file.dataset(decl.name)?;
+    Ok(match decl.element {
+        Element::F64 => ds.read_raw::<f64>()?,
+        Element::Class => ds.read_raw::<ClassCode>()?.into_iter().map(|c| c.0 as f64).collect(),
+        Element::Flag => ds.read_raw::<u8>()?.into_iter().map(f64::from).collect(),
+    })
 }
 
 fn check_version(file: &File) -> hdf5::Result<()> {
@@ -323,7 +531,7 @@ impl Results {
             check_version(&file)?;
             let rows = read_rows(&file.dataset("jobs")?)?;
             let messages = file.dataset("messages")?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect();
-            let lambda_xz = file.dataset(CROSSING_SERIES[1])?.read_raw::<f64>()?;
+            let lambda_xz = file.dataset("series/lambda_xz")?.read_raw::<f64>()?;
             let axes: VarLenUnicode = file.attr("axes")?.read_scalar()?;
             let axes = axes.as_str().split(',').filter(|s| !s.is_empty()).map(str::to_string).collect();
             Ok(Results { rows, messages, lambda_xz, axes })

@@ -6,9 +6,12 @@
 //! [sweep]                      # optional
 //! converge = true              # also run each job one refinement finer (default false)
 //! lambda_tol = 0.1             # converged: final λxz agrees within this, degrees (default 0.1)
+//! record = "last_rotation"    # also keep the bead centres through each job's last rotation
 //! [drift]                      # optional: thresholds of the drift rule
 //! min_rate = 0.05              # degrees per rotation (default 0.05)
 //! z = 3.0                      # standard errors (default 3)
+//! [classify]                   # optional: thresholds of the configurational classes
+//! turn_hook = 150              # (fiber_core::ClassRule; defaults there)
 //! [fixed]                      # one value per key
 //! n_beads = 15
 //! [grid]                       # one list per key: the Cartesian product is the jobs
@@ -20,7 +23,7 @@ use crate::point::{self, Point};
 use crate::shard::{self, Shard};
 use anyhow::{anyhow, bail, Result};
 use fiber_core::params::{param_of, Value};
-use fiber_core::{ConvergenceRule, DriftRule, Run};
+use fiber_core::{ClassRule, ConvergenceRule, DriftRule, Run, Snapshots};
 use std::path::Path;
 
 /// A grid axis: a key and its values in the file's order (axes themselves come sorted by key).
@@ -52,6 +55,9 @@ pub struct Sweep {
     pub converge: bool,
     pub convergence: ConvergenceRule,
     pub drift: DriftRule,
+    pub classify: ClassRule,
+    /// Which bead centres each job keeps (`[sweep] record`): none, or its last rotation's.
+    pub record: Snapshots,
     /// The identity of the whole sweep ([`Sweep::identity`]), shard or not.
     id: String,
     /// Set when `jobs` is one shard's share of the sweep's.
@@ -72,21 +78,30 @@ impl Sweep {
         let bad = |key: &str, msg: String| anyhow!("{file}: `{key}`: {msg}");
         for (name, item) in &doc {
             match (name.as_str(), item) {
-                ("sweep" | "drift" | "fixed" | "grid", toml::Value::Table(_)) => {}
-                ("sweep" | "drift" | "fixed" | "grid", other) => return Err(bad(name, format!("expected a table [{name}], found {}", other.type_str()))),
-                _ => return Err(bad(name, "unknown section: expected [sweep], [drift], [fixed] or [grid]".into())),
+                ("sweep" | "drift" | "classify" | "fixed" | "grid", toml::Value::Table(_)) => {}
+                ("sweep" | "drift" | "classify" | "fixed" | "grid", other) => {
+                    return Err(bad(name, format!("expected a table [{name}], found {}", other.type_str())))
+                }
+                _ => return Err(bad(name, "unknown section: expected [sweep], [drift], [classify], [fixed] or [grid]".into())),
             }
         }
         let section = |name: &str| doc.get(name).and_then(|v| v.as_table()).cloned().unwrap_or_default();
 
-        let (mut converge, mut convergence) = (false, ConvergenceRule::default());
+        let (mut converge, mut convergence, mut record) = (false, ConvergenceRule::default(), Snapshots::None);
         for (key, v) in &section("sweep") {
             match key.as_str() {
                 "converge" => converge = v.as_bool().ok_or_else(|| bad("sweep.converge", format!("expected true or false, found {}", v.type_str())))?,
                 "lambda_tol" => {
                     convergence.lambda_tol = positive(v).ok_or_else(|| bad("sweep.lambda_tol", format!("expected a number > 0 (degrees), found {v}")))?
                 }
-                _ => return Err(bad(&format!("sweep.{key}"), "unknown key: expected converge or lambda_tol".into())),
+                "record" => {
+                    record = match v.as_str() {
+                        Some("outcomes") => Snapshots::None,
+                        Some("last_rotation") => Snapshots::LastRotation,
+                        _ => return Err(bad("sweep.record", format!("expected \"outcomes\" or \"last_rotation\", found {v}"))),
+                    }
+                }
+                _ => return Err(bad(&format!("sweep.{key}"), "unknown key: expected converge, lambda_tol or record".into())),
             }
         }
         let mut drift = DriftRule::default();
@@ -97,6 +112,12 @@ impl Sweep {
                 _ => return Err(bad(&format!("drift.{key}"), "unknown key: expected min_rate or z".into())),
             };
             *slot = positive(v).ok_or_else(|| bad(&format!("drift.{key}"), format!("expected a number > 0, found {v}")))?;
+        }
+        let mut classify = ClassRule::default();
+        for (key, v) in &section("classify") {
+            let slot =
+                classify.slot(key).ok_or_else(|| bad(&format!("classify.{key}"), format!("unknown key: expected one of {}", ClassRule::KEYS.join(", "))))?;
+            *slot = non_negative(v).ok_or_else(|| bad(&format!("classify.{key}"), format!("expected a number ≥ 0, found {v}")))?;
         }
 
         let fixed = point::point_of_table(&section("fixed"), "fixed").map_err(|(key, e)| bad(&key, e))?;
@@ -138,8 +159,20 @@ impl Sweep {
             })?;
             jobs.push(Job { id: id as u64, label, run });
         }
-        let mut sweep =
-            Sweep { text: text.to_string(), fixed, axes, total_jobs: jobs.len(), jobs, converge, convergence, drift, id: String::new(), shard: None };
+        let mut sweep = Sweep {
+            text: text.to_string(),
+            fixed,
+            axes,
+            total_jobs: jobs.len(),
+            jobs,
+            converge,
+            convergence,
+            drift,
+            classify,
+            record,
+            id: String::new(),
+            shard: None,
+        };
         sweep.id = sweep.hash();
         Ok(sweep)
     }
@@ -168,6 +201,10 @@ impl Sweep {
             format!("drift.min_rate = {}", self.drift.min_rate),
             format!("drift.z = {}", self.drift.z),
         ]);
+        if self.record != Snapshots::None {
+            lines.push("sweep.record = \"last_rotation\"".into());
+        }
+        lines.extend(ClassRule::KEYS.map(|k| format!("classify.{k} = {}", self.classify.get(k).expect("a declared key"))));
         let mut fixed: Vec<String> = self.fixed.iter().map(|(k, v)| format!("fixed.{k} = {v}")).collect();
         fixed.sort();
         lines.extend(fixed);
@@ -206,13 +243,21 @@ impl Sweep {
     }
 }
 
-fn positive(v: &toml::Value) -> Option<f64> {
+fn number(v: &toml::Value) -> Option<f64> {
     match v {
         toml::Value::Float(x) => Some(*x),
         toml::Value::Integer(i) => Some(*i as f64),
         _ => None,
     }
-    .filter(|x| x.is_finite() && *x > 0.0)
+    .filter(|x| x.is_finite())
+}
+
+fn positive(v: &toml::Value) -> Option<f64> {
+    number(v).filter(|x| *x > 0.0)
+}
+
+fn non_negative(v: &toml::Value) -> Option<f64> {
+    number(v).filter(|x| *x >= 0.0)
 }
 
 #[cfg(test)]

@@ -1,0 +1,318 @@
+//! Configurational dynamics (Sec. III C 3): what the fiber's shape does in each half rotation, the
+//! classes of Arlov, Forgacs & Mason (Sec. I), and the rule that assigns them.
+//!
+//! A half rotation runs from one XZ-plane crossing of the end-to-end vector to the next (the fiber
+//! aligned with the flow at both ends, flipped in between). Four numbers describe it, each from
+//! the bead axes e_n and centres:
+//!
+//! - `hook`: the largest angle, over the half rotation, between an end bead's axis and the middle
+//!   bead's (3-D, degrees). 0 for a straight fiber; 180 when an end points back along the middle.
+//! - `parity`, at the instant of the largest hook, viewed along the vorticity axis Z (the paper's
+//!   XY view): φ₀, φ₁ are the signed turns of the axis from the middle bead to each end bead,
+//!   accumulated joint by joint (so a turn past 180° keeps its sense), and
+//!   parity = φ_small/φ_large ∈ [−1, 1]. +1: the ends turned the same way, a point-symmetric S;
+//!   −1: opposite ways, a mirror-symmetric U or C; near 0: one end bent, a J (a U-turn's bend on
+//!   its way along the fiber).
+//! - `xz_loop`, at the same instant: the bead centres projected on the XZ plane (the view along Y)
+//!   cross themselves, the loop of an S-loopturn.
+//! - `spin`: turns of the middle bead about its own axis over the half rotation.
+//!
+//! The rule ([`ClassRule::classify`]), in this order:
+//! rigid if hook < `rigid_hook`; else a flexible spin (Group 1, λxz < `spin_lambda`) or a flexible
+//! spin-rotation (Group 2) if |spin| ≥ `spin_turns` (the bend is carried round the fiber's axis);
+//! else Group 3 (nominally aligned with X through the XZ plane): a springy rotation (3A) if
+//! hook < `turn_hook` (the ends bend but do not turn back), a U-turn (3B) if parity < `s_parity`,
+//! an S-loopturn (3C1) if the XZ view loops, else a pure S-turn (3C2).
+
+use crate::geometry::{ChainTopology, Configuration};
+use crate::math::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// What a fiber's shape did in one half rotation (crossing k − 1 to crossing k).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct HalfRotation {
+    /// Largest end-to-middle axis angle, degrees.
+    pub hook: f64,
+    /// φ_small/φ_large of the end turns in the XY view at the largest hook: +1 S, −1 U, 0 J.
+    pub parity: f64,
+    /// Whether the XZ view of the bead centres crosses itself at the largest hook.
+    pub xz_loop: bool,
+    /// Turns of the middle bead about its axis, signed.
+    pub spin: f64,
+    /// λxz at the crossing that ends the half rotation, degrees.
+    pub lambda_xz: f64,
+}
+
+/// The classes of Arlov et al. as the paper uses them, plus a rigid rotation (a Jeffery orbit).
+/// The codes are the results file's (`none` marks the start crossing, which ends no half rotation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum Class {
+    Rigid = 1,
+    /// Group 1, flexible spin: along the vorticity axis, spinning, bent into an arc.
+    FlexibleSpin = 2,
+    /// Group 2, flexible spin-rotation: a flexible spin on an elliptic orbit.
+    SpinRotation = 3,
+    /// Group 3A, springy rotation: bends like a leaf spring in the compressional quadrant.
+    Springy = 4,
+    /// Group 3B, U-turn ("snake turn"): one end bends and the bend runs along the fiber.
+    UTurn = 5,
+    /// Group 3C1, S-loopturn: an S seen along Z, a loop seen along Y.
+    SLoopTurn = 6,
+    /// Group 3C2, pure S-turn: an S in a plane.
+    PureSTurn = 7,
+}
+
+impl Class {
+    pub const ALL: [Class; 7] = [Class::Rigid, Class::FlexibleSpin, Class::SpinRotation, Class::Springy, Class::UTurn, Class::SLoopTurn, Class::PureSTurn];
+
+    /// The paper's label: `rigid`, `1`, `2`, `3A`, `3B`, `3C1`, `3C2`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Class::Rigid => "rigid",
+            Class::FlexibleSpin => "1",
+            Class::SpinRotation => "2",
+            Class::Springy => "3A",
+            Class::UTurn => "3B",
+            Class::SLoopTurn => "3C1",
+            Class::PureSTurn => "3C2",
+        }
+    }
+
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The class of a code; `None` for 0 (the start) or a code of no class.
+    pub fn of_code(code: u8) -> Option<Class> {
+        Class::ALL.into_iter().find(|c| c.code() == code)
+    }
+}
+
+/// Thresholds of the classification rule (defaults and why: `docs/model.md`, Configurational dynamics).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClassRule {
+    /// Below this hook (degrees) the fiber rotated as a rigid body. Default 5.
+    pub rigid_hook: f64,
+    /// At least this many turns of spin in a half rotation make a flexible spin (Groups 1, 2).
+    /// Default 0.5: the bend has been carried to the fiber's other side.
+    pub spin_turns: f64,
+    /// A spinning fiber whose λxz stays below this (degrees) is along the vorticity axis: Group 1.
+    /// Default 30.
+    pub spin_lambda: f64,
+    /// From this hook on (degrees) the ends turn back: a U- or S-turn rather than a springy
+    /// rotation. Default 150: the paper sees pure S-turns give way to springy rotations as k(B)*
+    /// rises from 50 to 70 in C = ∞ orbits, where this model's hooks are 163° and 138°.
+    pub turn_hook: f64,
+    /// From this parity on, the turn is an S; below it a U (or J). Default 0.5.
+    pub s_parity: f64,
+}
+
+impl Default for ClassRule {
+    fn default() -> Self {
+        ClassRule { rigid_hook: 5.0, spin_turns: 0.5, spin_lambda: 30.0, turn_hook: 150.0, s_parity: 0.5 }
+    }
+}
+
+impl ClassRule {
+    /// The thresholds' names, as the sweep file's `[classify]` keys and the results file's attributes.
+    pub const KEYS: [&'static str; 5] = ["rigid_hook", "spin_turns", "spin_lambda", "turn_hook", "s_parity"];
+
+    pub fn get(&self, key: &str) -> Option<f64> {
+        let mut rule = *self;
+        rule.slot(key).map(|v| *v)
+    }
+
+    pub fn slot(&mut self, key: &str) -> Option<&mut f64> {
+        match key {
+            "rigid_hook" => Some(&mut self.rigid_hook),
+            "spin_turns" => Some(&mut self.spin_turns),
+            "spin_lambda" => Some(&mut self.spin_lambda),
+            "turn_hook" => Some(&mut self.turn_hook),
+            "s_parity" => Some(&mut self.s_parity),
+            _ => None,
+        }
+    }
+
+    pub fn classify(&self, h: &HalfRotation) -> Class {
+        if h.hook < self.rigid_hook {
+            Class::Rigid
+        } else if h.spin.abs() >= self.spin_turns {
+            if h.lambda_xz < self.spin_lambda {
+                Class::FlexibleSpin
+            } else {
+                Class::SpinRotation
+            }
+        } else if h.hook < self.turn_hook {
+            Class::Springy
+        } else if h.parity < self.s_parity {
+            Class::UTurn
+        } else if h.xz_loop {
+            Class::SLoopTurn
+        } else {
+            Class::PureSTurn
+        }
+    }
+}
+
+/// Angle between two unit vectors, degrees.
+fn angle(a: Vec3, b: Vec3) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b)).to_degrees()
+}
+
+/// Signed turn from `a` to `b` about Z in the XY view, degrees.
+fn turn_about_z(a: Vec3, b: Vec3) -> f64 {
+    (a.x * b.y - a.y * b.x).atan2(a.x * b.x + a.y * b.y).to_degrees()
+}
+
+/// φ_small/φ_large (0 when neither end turned).
+pub fn parity(phi0: f64, phi1: f64) -> f64 {
+    let (small, large) = if phi0.abs() <= phi1.abs() { (phi0, phi1) } else { (phi1, phi0) };
+    if large == 0.0 {
+        0.0
+    } else {
+        small / large
+    }
+}
+
+/// The parity of a chain of bead axes in the XY view: the turns from the middle bead to each end,
+/// summed joint by joint.
+pub fn parity_of(axes: &[Vec3]) -> f64 {
+    let middle = axes.len() / 2;
+    let turn = |range: &mut dyn Iterator<Item = usize>, step: isize| range.map(|k| turn_about_z(axes[k], axes[(k as isize + step) as usize])).sum::<f64>();
+    parity(turn(&mut (1..=middle).rev(), -1), turn(&mut (middle..axes.len() - 1), 1))
+}
+
+/// Whether the polyline through `points`, projected on the XZ plane, crosses itself (segments
+/// that share no bead and cross properly; touching or collinear overlap does not count, so a
+/// fiber lying in the XY plane, whose XZ view is a line, has no loop).
+pub fn xz_loop(points: &[Vec3]) -> bool {
+    let p = |k: usize| (points[k].x, points[k].z);
+    // Twice the signed area of (a, b, c), relative to the segment lengths so the test is scale-free.
+    let side = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0);
+    let segments = points.len().saturating_sub(1);
+    let eps = 1e-9 * points.first().zip(points.last()).map_or(1.0, |(a, b)| (*b - *a).norm().max(1.0)).powi(2);
+    (0..segments).any(|i| {
+        let (a, b) = (p(i), p(i + 1));
+        (i + 2..segments).any(|j| {
+            let (c, d) = (p(j), p(j + 1));
+            side(a, b, c) * side(a, b, d) < -eps * eps && side(c, d, a) * side(c, d, b) < -eps * eps
+        })
+    })
+}
+
+/// Follows the shape through each half rotation; the observer closes a half rotation at each
+/// confirmed crossing. Per step it reads three bead axes; the bead centres are rebuilt once per
+/// half rotation, from the state kept at its largest hook.
+pub struct ShapeWatch {
+    topology: ChainTopology,
+    config: Configuration,
+    /// The half rotation so far: its largest hook and the state then.
+    hook: f64,
+    state: Vec<f64>,
+    pub half_rotations: Vec<HalfRotation>,
+}
+
+impl ShapeWatch {
+    pub fn new(topology: &ChainTopology) -> Self {
+        ShapeWatch { topology: topology.clone(), config: Configuration::new(topology.n), hook: 0.0, state: Vec::new(), half_rotations: Vec::new() }
+    }
+
+    /// Take in one state: `base`, `middle`, `tip` are the axes of the first, middle and last bead.
+    pub fn observe(&mut self, base: Vec3, middle: Vec3, tip: Vec3, y: &[f64]) {
+        let hook = angle(middle, base).max(angle(middle, tip));
+        if hook > self.hook || self.state.is_empty() {
+            self.hook = hook;
+            self.state.clear();
+            self.state.extend_from_slice(y);
+        }
+    }
+
+    /// End the half rotation at a crossing with rock angle `lambda_xz`, the middle bead having
+    /// spun `spin` turns since the previous crossing.
+    pub fn close(&mut self, lambda_xz: f64, spin: f64) {
+        self.config.update(&self.topology, &self.state);
+        let (parity, xz_loop) = (parity_of(&self.config.axis), xz_loop(&self.config.position));
+        self.half_rotations.push(HalfRotation { hook: self.hook, parity, xz_loop, spin, lambda_xz });
+        self.restart();
+    }
+
+    /// Forget the shape so far: the first crossing starts the first half rotation.
+    pub fn restart(&mut self) {
+        self.hook = 0.0;
+        self.state.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bead centres along a planar curve in the XY plane, with tangent angle `theta(s)`, s ∈ [−1, 1].
+    fn curve(theta: impl Fn(f64) -> f64) -> Vec<Vec3> {
+        let mut p = vec![Vec3::ZERO];
+        for k in 0..14 {
+            let s = -1.0 + (k as f64 + 0.5) / 7.0;
+            let t = theta(s);
+            p.push(p[k] + Vec3::new(t.cos(), t.sin(), 0.0));
+        }
+        p
+    }
+
+    /// The axes of 15 beads along a curve of tangent angle θ(s), s ∈ [−1, 1], in the XY plane.
+    fn axes(theta: impl Fn(f64) -> f64) -> Vec<Vec3> {
+        (0..15).map(|k| theta(-1.0 + k as f64 / 7.0)).map(|t| Vec3::new(t.cos(), t.sin(), 0.0)).collect()
+    }
+
+    #[test]
+    fn the_end_turns_tell_s_from_u_from_j() {
+        // A curve is point-symmetric (an S) when θ is even, mirror-symmetric (a U) when θ is odd.
+        assert!((parity_of(&axes(|s| 2.5 * s * s)) - 1.0).abs() < 1e-12, "S");
+        assert!((parity_of(&axes(|s| 2.5 * s)) + 1.0).abs() < 1e-12, "U");
+        assert_eq!(parity_of(&axes(|s| 2.5 * s.max(0.0).powi(2))), 0.0, "J: only the tip turned");
+        // Ends curled past 180° (θ(±1) = 3.5 rad = 200°) keep their sense: still an S, still a U.
+        assert!((parity_of(&axes(|s| 3.5 * s * s)) - 1.0).abs() < 1e-12);
+        assert!((parity_of(&axes(|s| 3.5 * s)) + 1.0).abs() < 1e-12);
+        // Unequal ends: the smaller turn over the larger; a straight fiber has none.
+        assert!((parity(-120.0, -150.0) - 0.8).abs() < 1e-15 && (parity(-150.0, 120.0) + 0.8).abs() < 1e-15);
+        assert_eq!(parity_of(&axes(|_| 0.3)), 0.0);
+    }
+
+    #[test]
+    fn a_helical_loop_is_seen_in_the_xz_view_and_a_planar_s_is_not() {
+        // A planar S in the XY plane: its XZ view is a line, no loop.
+        let s = curve(|x| 2.5 * x * x);
+        assert!(!xz_loop(&s));
+        // The same S tilted 10° out of the XY plane about X: an affine image of a simple curve, no loop.
+        let (c, sn) = (10f64.to_radians().cos(), 10f64.to_radians().sin());
+        let tilted: Vec<Vec3> = s.iter().map(|p| Vec3::new(p.x, c * p.y, sn * p.y)).collect();
+        assert!(!xz_loop(&tilted));
+        // One turn of a helix about Y, seen along Y: a circle, which crosses itself once wound past 2π.
+        let helix: Vec<Vec3> = (0..15)
+            .map(|k| {
+                let a = 2.4 * std::f64::consts::PI * k as f64 / 14.0;
+                Vec3::new(3.0 * a.cos(), 0.8 * k as f64, 3.0 * a.sin())
+            })
+            .collect();
+        assert!(xz_loop(&helix));
+        assert!(!xz_loop(&helix[..12]), "under one turn the view does not close");
+    }
+
+    #[test]
+    fn the_rule_takes_its_questions_in_order() {
+        let rule = ClassRule::default();
+        let h = HalfRotation { hook: 170.0, parity: 1.0, xz_loop: false, spin: 0.0, lambda_xz: 90.0 };
+        assert_eq!(rule.classify(&h), Class::PureSTurn);
+        assert_eq!(rule.classify(&HalfRotation { xz_loop: true, ..h }), Class::SLoopTurn);
+        assert_eq!(rule.classify(&HalfRotation { parity: -0.9, ..h }), Class::UTurn);
+        assert_eq!(rule.classify(&HalfRotation { parity: 0.1, ..h }), Class::UTurn);
+        assert_eq!(rule.classify(&HalfRotation { hook: 130.0, ..h }), Class::Springy);
+        assert_eq!(rule.classify(&HalfRotation { spin: -0.9, ..h }), Class::SpinRotation);
+        assert_eq!(rule.classify(&HalfRotation { spin: 0.9, lambda_xz: 10.0, ..h }), Class::FlexibleSpin);
+        assert_eq!(rule.classify(&HalfRotation { hook: 1.0, spin: 0.9, ..h }), Class::Rigid);
+        for c in Class::ALL {
+            assert_eq!(Class::of_code(c.code()), Some(c));
+        }
+        assert_eq!(Class::of_code(0), None);
+    }
+}
