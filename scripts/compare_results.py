@@ -9,22 +9,21 @@ import sys
 import h5py
 import numpy as np
 
-SKIP = {"wall_time", "check_wall_time", "crossing_offset", "rotation_offset"}
-CROSSING = ("t_cross", "lambda_xz", "d_cm")
-ROTATION = ("period", "spins")
+from fibersweep_results import GROUP
+
+SKIP = {"wall_time", "check_wall_time"} | {f"{group}_offset" for group in GROUP.values()}
 
 
 def by_job(path):
     with h5py.File(path, "r") as f:
         jobs = f["jobs"][:]
         messages = f["messages"].asstr()[:]
-        series = {name: f["series"][name][:] for name in CROSSING + ROTATION}
+        series = {name: f["series"][name][:] for name in GROUP}
     out = {}
     for row, message in zip(jobs, messages):
-        c = slice(int(row["crossing_offset"]), int(row["crossing_offset"] + row["crossing_count"]))
-        r = slice(int(row["rotation_offset"]), int(row["rotation_offset"] + row["rotation_count"]))
+        part = {g: slice(int(row[f"{g}_offset"]), int(row[f"{g}_offset"] + row[f"{g}_count"])) for g in set(GROUP.values())}
         fields = {k: row[k] for k in jobs.dtype.names if k not in SKIP}
-        parts = {name: series[name][c if name in CROSSING else r] for name in CROSSING + ROTATION}
+        parts = {name: series[name][part[group]] for name, group in GROUP.items()}
         out[int(row["job_id"])] = (fields, message, parts)
     return out
 

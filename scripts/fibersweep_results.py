@@ -3,13 +3,19 @@
     from fibersweep_results import load, series, to_xarray
     jobs = load("results/table2.h5")          # numpy structured array, sorted by job_id
     t, lam = series("results/table2.h5", jobs[0], "t_cross", "lambda_xz")
+    t, xyz = snapshots("results/figs13-17.h5", jobs[0])   # xyz: (snapshots, beads, 3)
     ds = to_xarray("results/table2.h5")       # needs xarray: dims are the sweep's axes
 """
 import h5py
 import numpy as np
 
-CROSSING = ("t_cross", "lambda_xz")
-ROTATION = ("period", "spins")
+# Which row offset and count select each series (results-schema/README.md).
+GROUP = {
+    **{name: "crossing" for name in ("t_cross", "lambda_xz", "d_cm", "class", "hook", "parity", "half_spin", "xz_loop")},
+    **{name: "rotation" for name in ("period", "spins")},
+    "snapshot_t": "snapshot",
+    "snapshot_xyz": "xyz",
+}
 
 
 def load(path):
@@ -27,14 +33,20 @@ def messages(path):
 
 
 def series(path, row, *names):
-    """One job's series by name (t_cross, lambda_xz: per crossing; period, spins: per rotation)."""
+    """One job's series by name (per crossing, per rotation, per snapshot: GROUP says which)."""
     out = []
     with h5py.File(path, "r") as f:
         for name in names:
-            key = "crossing" if name in CROSSING else "rotation"
+            key = GROUP[name]
             off, cnt = int(row[f"{key}_offset"]), int(row[f"{key}_count"])
             out.append(f["series/" + name][off:off + cnt])
     return out[0] if len(out) == 1 else out
+
+
+def snapshots(path, row):
+    """One job's snapshots of its last rotation: times (M,) and bead centres (M, n_beads, 3)."""
+    t, xyz = series(path, row, "snapshot_t", "snapshot_xyz")
+    return t, xyz.reshape(len(t), int(row["n_beads"]), 3)
 
 
 def axes(path):

@@ -22,9 +22,9 @@ SIMPLE, PARABOLIC = 0, 1
 OK, FAILED, UNCONVERGED = 0, 1, 2
 
 
-def paper_cells():
-    """The paper's cells by (k_bend, c0, flow), and the fiber they are for."""
-    table = tomllib.loads((ROOT / "docs" / "paper-table2.toml").read_text())
+def paper_cells(name="paper-table2.toml"):
+    """The paper's cells (of docs/NAME) by (k_bend, c0, flow), and the fiber they are for."""
+    table = tomllib.loads((ROOT / "docs" / name).read_text())
     cells = {}
     for row in table["row"]:
         for k, cell in zip(table["k_bend"], row["cells"]):
@@ -40,11 +40,11 @@ def ours(row):
     return {OK: ARROW[int(row["drift"])], UNCONVERGED: "?", FAILED: "!"}[int(row["status"])]
 
 
-def print_table(rows, paper):
+def print_table(rows, paper, ours=ours, width=16):
     ks = sorted(set(rows["k_bend"].tolist()))
     c0s = sorted(set(rows["c0"].tolist()), reverse=True)
     agree = {SIMPLE: [0, 0], PARABOLIC: [0, 0]}
-    print(f"{'C0':<8}" + "".join(f"{k:<16g}" for k in ks))
+    print(f"{'C0':<8}" + "".join(f"{k:<{width}g}" for k in ks))
     for c in c0s:
         line = f"{'∞' if np.isinf(c) else f'{c:g}':<8}"
         for k in ks:
@@ -61,25 +61,23 @@ def print_table(rows, paper):
                     mark = "=" if mine == theirs else "≠"
                 text = f"{mine}{mark}/{theirs or '-'}"
                 cell += f"({text})" if flow == PARABOLIC else text
-            line += f"{cell:<16}"
+            line += f"{cell:<{width}}"
         print(line)
     for flow, name in ((SIMPLE, "simple shear"), (PARABOLIC, "parabolic")):
         if agree[flow][1]:
             print(f"{name}: {agree[flow][0]} of {agree[flow][1]} compared cells agree with the paper")
 
 
-def main():
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("results")
-    a = p.parse_args()
-    rows, (paper, fiber) = load(a.results), paper_cells()
+def show(path, paper_file="paper-table2.toml", ours=ours, width=16):
+    """Print the table of `path` (one per combination of extra axes) beside docs/PAPER_FILE."""
+    rows, (paper, fiber) = load(path), paper_cells(paper_file)
     if not all(np.all(rows[key] == value) for key, value in fiber.items()):
         print("not the paper's fiber (" + ", ".join(f"{k} = {v}" for k, v in fiber.items()) + "): nothing to compare with")
         paper = {}
-    others = [x for x in axes(a.results) if x not in ("k_bend", "c0", "flow")]
+    others = [x for x in axes(path) if x not in ("k_bend", "c0", "flow")]
     print("cells: ours=/≠ against the paper's, then the paper's; ? unconverged, ! failed")
     groups = sorted(set(tuple(r[x].item() for x in others) for r in rows)) if others else [()]
-    with h5py.File(a.results, "r") as f:  # enum axes by name (twist_reading=axial, not =1)
+    with h5py.File(path, "r") as f:  # enum axes by name (twist_reading=axial, not =1)
         mappings = {x: h5py.check_enum_dtype(f["jobs"].dtype[x]) or {} for x in others}
     names = {x: {code: name.lower() for name, code in m.items()} for x, m in mappings.items()}
     for g in groups:
@@ -88,7 +86,13 @@ def main():
             sel &= rows[x] == v
         if others:
             print("\n" + " ".join(f"{x}={names[x].get(v, v)}" for x, v in zip(others, g)))
-        print_table(rows[sel], paper)
+        print_table(rows[sel], paper, ours, width)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("results")
+    show(p.parse_args().results)
 
 
 if __name__ == "__main__":

@@ -30,6 +30,15 @@ fn one_fiber_json_has_the_documented_fields() {
     assert!(v["t_end"].as_f64().unwrap() >= t_cross[2]);
     assert!(v["steps"].as_u64().unwrap() > 1000);
     assert_eq!(v["status"], "ok");
+    // One half rotation between successive crossings, each with its class and what decided it.
+    let halves = v["half_rotations"].as_array().unwrap();
+    assert_eq!(halves.len(), lambda.len() - 1);
+    let labels: Vec<&str> = Class::ALL.iter().map(|c| c.label()).collect();
+    for (h, lam) in halves.iter().zip(&lambda[1..]) {
+        assert!(labels.contains(&h["class"].as_str().unwrap()), "{h}");
+        assert!(h["hook"].as_f64().unwrap() > 0.0 && h["parity"].as_f64().unwrap().abs() <= 1.0);
+        assert_eq!(h["lambda_xz"].as_f64().unwrap(), *lam);
+    }
 }
 
 #[test]
@@ -77,9 +86,10 @@ fn a_failed_run_reports_its_step_and_time() {
 // ---- sweeps ----
 
 use fiber_core::params::Value;
+use fiber_core::Class;
 use std::path::{Path, PathBuf};
 use sweep_runner::row::JobRow;
-use sweep_runner::store::{Contents, DriftCode, Record, Results, StatusCode};
+use sweep_runner::store::{series_index, Contents, DriftCode, Record, Results, StatusCode};
 
 fn workspace() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().parent().unwrap()
@@ -801,4 +811,64 @@ fn a_slurm_shard_comes_from_the_array_or_says_what_is_missing() {
         let out = run_sweep(&sweep, &dir.join("bad.h5"), &["--shard", bad]);
         assert!(!out.status.success() && stderr_of(&out).contains("expected I/N"), "{bad}: {}", stderr_of(&out));
     }
+}
+
+#[test]
+fn a_sweep_keeps_each_job_s_classes_and_on_request_its_last_rotation() {
+    let dir = scratch("classes");
+    let sweep = |extra: &str| {
+        format!(
+            "[sweep]\nrecord = \"last_rotation\"\n{extra}[fixed]\nn_beads = 15\nk1 = 0.1\nk2 = 0.1\nc0 = inf\nperiods = 3\nintegrator = \"bs32\"\ntol = 1e-6\nsolver = \"chain\"\n[grid]\nk_bend = [20, 70]\n"
+        )
+    };
+    let out = run_sweep_text(&dir, "classes", &sweep(""));
+    let records = Contents::read(&out).unwrap().records;
+    let by_k = |k: f64| records.iter().find(|r| r.row.number("k_bend") == k).unwrap();
+    let t_cross = series_index("series/t_cross");
+    for (k, class) in [(20.0, Class::PureSTurn), (70.0, Class::Springy)] {
+        let r = by_k(k);
+        let o = &r.row.outcome;
+        // Figs. 14 and 13: every half rotation in the flow-gradient plane is of the one class.
+        assert_eq!(o.class_last.class(), Some(class), "k(B)* = {k}");
+        assert_eq!((o.count_of(class), o.class_last_streak), (6, 6), "k(B)* = {k}: 3 rotations, 6 half rotations");
+        let codes = &r.series[series_index("series/class")];
+        assert_eq!(codes[0], 0.0, "the start ends no half rotation");
+        assert!(codes[1..].iter().all(|c| *c == class.code() as f64));
+        // The last rotation's snapshots: between its first and last crossing, every bead's x, y, z.
+        let crossings = &r.series[t_cross];
+        let times = &r.series[series_index("series/snapshot_t")];
+        assert!(o.snapshot_count > 100 && o.xyz_count == 3 * 15 * o.snapshot_count, "{} snapshots", o.snapshot_count);
+        assert!(times.iter().all(|t| (crossings[crossings.len() - 3]..=crossings[crossings.len() - 1]).contains(t)));
+        let xyz = &r.series[series_index("series/snapshot_xyz")];
+        // C = ∞: the fiber stays in the XY plane (to round-off, grown to under 10⁻⁷σ in three rotations).
+        assert!(xyz.chunks(3).all(|p| p[2].abs() < 1e-6), "C = ∞: the fiber stays in the XY plane");
+    }
+    let table = fibersweep(&["table", &out.display().to_string()]);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(text.contains("Table III") && text.contains("3C2=") && text.contains("3A="), "{text}");
+    // h5py reads the enum series and the snapshots: the schema, Table III and a Figs. 13–17 plot.
+    for (script, args) in [("validate_results.py", vec!["--complete"]), ("table3.py", vec!["--counts"]), ("figs13_17.py", vec!["--job", "1", "-o"])] {
+        let mut args: Vec<String> = args.into_iter().map(str::to_string).collect();
+        if script == "figs13_17.py" {
+            args.push(dir.join("job1.png").display().to_string());
+        }
+        let done = Command::new("python3").arg(workspace().join("scripts").join(script)).arg(&out).args(&args).output().expect("python3 runs");
+        assert!(done.status.success(), "{script}: {}{}", String::from_utf8_lossy(&done.stdout), String::from_utf8_lossy(&done.stderr));
+        if script == "table3.py" {
+            let text = String::from_utf8_lossy(&done.stdout);
+            assert!(text.contains("3C2=") && text.contains("last 3A x6"), "{text}");
+        }
+    }
+    assert!(std::fs::metadata(dir.join("job1.png")).unwrap().len() > 1000);
+    // The thresholds are the sweep's: at a turn hook of 100°, k(B)* = 70's 138° bend is an S-turn.
+    let lowered = run_sweep_text(&dir, "lowered", &sweep("[classify]\nturn_hook = 100\n"));
+    let rows = sorted_rows(&lowered);
+    assert!(rows.iter().all(|r| r.outcome.class_last.class() == Some(Class::PureSTurn)));
+    let attr: f64 = hdf5::File::open(&lowered).unwrap().attr("classify_turn_hook").unwrap().read_scalar().unwrap();
+    assert_eq!(attr, 100.0);
+    // An ordinary sweep keeps no snapshots.
+    let plain = run_sweep_text(&dir, "plain", &sweep("").replace("record = \"last_rotation\"\n", ""));
+    assert!(sorted_rows(&plain)
+        .iter()
+        .all(|r| r.outcome.snapshot_count == 0 && r.outcome.xyz_count == 0 && r.outcome.count_of(Class::PureSTurn) + r.outcome.count_of(Class::Springy) == 6));
 }

@@ -1,5 +1,7 @@
 //! Cost of one explicit step, split into assembly (configuration, torques, Z and t) and the LU
-//! factor + solve, beside a bare faer LU factor + solve of a matrix of the same size.
+//! factor + solve, beside a bare faer LU factor + solve of a matrix of the same size. `observe`
+//! prices what the run loop watches after each step (crossings, spin, and the shape the
+//! configurational classes are read from) against one evaluation with the chain solver.
 //! The `scene` group prices each effect at N = 15: one evaluation without bead–bead excluded
 //! volume, unbounded (the default scene), with the wall's repulsion, and with its resistance.
 //! `lu_recursion` tries faer's LU recursion threshold on the matrices of N = 15 and 84. The two
@@ -11,6 +13,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::{Mat, Par};
 use fiber_core::model::Model;
+use fiber_core::observe::Observer;
 use fiber_core::{Flow, Scene, Solver, Wall};
 use std::hint::black_box;
 
@@ -76,6 +79,24 @@ fn scenes(c: &mut Criterion) {
     group.finish();
 }
 
+fn observe(c: &mut Criterion) {
+    let mut group = c.benchmark_group("observe");
+    for n in [15, 84] {
+        let (mut model, y) = warmed_up(n, Solver::Chain);
+        let mut dydt = vec![0.0; y.len()];
+        group.bench_with_input(BenchmarkId::new("chain_rates", n), &n, |b, _| b.iter(|| model.rates(black_box(&y), &mut dydt)));
+        let mut observer = Observer::new(&model.topology, 0);
+        let mut t = 0.0;
+        group.bench_with_input(BenchmarkId::new("observe_step", n), &n, |b, _| {
+            b.iter(|| {
+                t += 1e-3;
+                observer.observe(t, black_box(&y), None);
+            })
+        });
+    }
+    group.finish();
+}
+
 fn lu_recursion(c: &mut Criterion) {
     let mut group = c.benchmark_group("lu_recursion");
     for n in [15, 84] {
@@ -101,5 +122,5 @@ fn lu_recursion(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, scenes, lu_recursion);
+criterion_group!(benches, bench, scenes, observe, lu_recursion);
 criterion_main!(benches);

@@ -26,7 +26,7 @@
 
 use crate::geometry::{ChainTopology, Configuration};
 use crate::math::Vec3;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 /// What a fiber's shape did in one half rotation (crossing k − 1 to crossing k).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -89,16 +89,16 @@ impl Class {
 }
 
 /// Thresholds of the classification rule (defaults and why: `docs/model.md`, Configurational dynamics).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClassRule {
-    /// Below this hook (degrees) the fiber rotated as a rigid body. Default 5.
+    /// Below this hook (degrees) the fiber rotated as a rigid body. Default 1: the paper calls
+    /// fibers at small C, bent by 2–3°, flexible spin-rotations "with minimal deformation".
     pub rigid_hook: f64,
     /// At least this many turns of spin in a half rotation make a flexible spin (Groups 1, 2).
     /// Default 0.5: the bend has been carried to the fiber's other side.
     pub spin_turns: f64,
-    /// A spinning fiber whose λxz stays below this (degrees) is along the vorticity axis: Group 1.
-    /// Default 30.
+    /// A spinning fiber whose λxz stays below this (degrees) is nominally along the vorticity axis:
+    /// Group 1 (C ≲ 0.014 for the paper's fiber). Default 10.
     pub spin_lambda: f64,
     /// From this hook on (degrees) the ends turn back: a U- or S-turn rather than a springy
     /// rotation. Default 150: the paper sees pure S-turns give way to springy rotations as k(B)*
@@ -110,7 +110,7 @@ pub struct ClassRule {
 
 impl Default for ClassRule {
     fn default() -> Self {
-        ClassRule { rigid_hook: 5.0, spin_turns: 0.5, spin_lambda: 30.0, turn_hook: 150.0, s_parity: 0.5 }
+        ClassRule { rigid_hook: 1.0, spin_turns: 0.5, spin_lambda: 10.0, turn_hook: 150.0, s_parity: 0.5 }
     }
 }
 
@@ -308,8 +308,8 @@ mod tests {
         assert_eq!(rule.classify(&HalfRotation { parity: 0.1, ..h }), Class::UTurn);
         assert_eq!(rule.classify(&HalfRotation { hook: 130.0, ..h }), Class::Springy);
         assert_eq!(rule.classify(&HalfRotation { spin: -0.9, ..h }), Class::SpinRotation);
-        assert_eq!(rule.classify(&HalfRotation { spin: 0.9, lambda_xz: 10.0, ..h }), Class::FlexibleSpin);
-        assert_eq!(rule.classify(&HalfRotation { hook: 1.0, spin: 0.9, ..h }), Class::Rigid);
+        assert_eq!(rule.classify(&HalfRotation { spin: 0.9, lambda_xz: 5.0, ..h }), Class::FlexibleSpin);
+        assert_eq!(rule.classify(&HalfRotation { hook: 0.5, spin: 0.9, ..h }), Class::Rigid);
         for c in Class::ALL {
             assert_eq!(Class::of_code(c.code()), Some(c));
         }

@@ -155,7 +155,7 @@ pub fn read(path: &Path) -> Result<(Header, Vec<Record>, usize)> {
     File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).with_context(|| format!("{}: cannot read the journal", path.display()))?;
     let Some(rest) = bytes.strip_prefix(MAGIC) else {
         if bytes.starts_with(&MAGIC[..MAGIC.len() - 2]) {
-            bail!("{}: a journal of another fibersweep version (its records are laid out otherwise): rerun the sweep without --resume", path.display())
+            bail!("{}: a journal of another fibersweep version (its records are laid out otherwise): start the sweep over with --force", path.display())
         }
         bail!("{}: not a fibersweep journal", path.display())
     };
@@ -171,4 +171,22 @@ pub fn read(path: &Path) -> Result<(Header, Vec<Record>, usize)> {
         valid = bytes.len() - c.0.len();
     }
     Ok((header, records, valid))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_journal_of_another_version_is_named_as_such() {
+        let dir = std::env::temp_dir().join(format!("fibersweep-journal-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (old, junk) = (dir.join("old.journal"), dir.join("junk.journal"));
+        std::fs::write(&old, b"fibersweep journal 1\n\x04\0\0\0abcd").unwrap();
+        std::fs::write(&junk, b"not a journal at all").unwrap();
+        let old_err = read(&old).err().expect("refused").to_string();
+        assert!(old_err.contains("another fibersweep version") && old_err.contains("--force"), "{old_err}");
+        assert!(read(&junk).err().expect("refused").to_string().contains("not a fibersweep journal"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

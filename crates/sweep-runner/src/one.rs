@@ -5,7 +5,7 @@ use crate::point::{self, values_of, Point};
 use crate::sweep::Sweep;
 use anyhow::{anyhow, bail, Context, Result};
 use fiber_core::params::{param_of, Value, PARAMS};
-use fiber_core::{simulate, DriftRule, Recording, Run, Snapshots, Stop};
+use fiber_core::{simulate, ClassRule, DriftRule, Recording, Run, Snapshots, Stop};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -35,8 +35,8 @@ pub struct Args {
     last_rotation: bool,
 }
 
-/// The run the arguments name, the drift rule to judge it by, and the job id it reruns.
-fn setup(args: &Args) -> Result<(Run, DriftRule, Option<u64>)> {
+/// The run the arguments name, the rules to judge it by, and the job id it reruns.
+fn setup(args: &Args) -> Result<(Run, Rules, Option<u64>)> {
     if let Some([sweep_file, id]) = args.job.as_deref() {
         if let Some((key, _)) = args.params.given.first() {
             bail!("`{key}`: --job reruns a job exactly: expected no parameter options with it (vary one with --sweep-point)");
@@ -44,7 +44,7 @@ fn setup(args: &Args) -> Result<(Run, DriftRule, Option<u64>)> {
         let sweep = Sweep::load(Path::new(sweep_file))?;
         let id: u64 = id.parse().map_err(|_| anyhow!("{sweep_file}: job `{id}`: expected a job id, an integer"))?;
         let job = sweep.jobs.iter().find(|j| j.id == id).ok_or_else(|| anyhow!("{sweep_file}: job {id}: expected an id below {}", sweep.jobs.len()))?;
-        return Ok((job.run.clone(), sweep.drift, Some(id)));
+        return Ok((job.run.clone(), Rules { drift: sweep.drift, classify: sweep.classify }, Some(id)));
     }
     let mut point = match &args.sweep_point {
         Some(file) => read_point(file)?,
@@ -55,7 +55,13 @@ fn setup(args: &Args) -> Result<(Run, DriftRule, Option<u64>)> {
         bail!("`{key}`: missing: expected --{} <{}>, or a --sweep-point or --job that sets it", flag(param_of(key).expect("declared")), key.to_uppercase());
     }
     let run = point::spec_of(&point).map_err(|e| anyhow!(e))?.validate()?;
-    Ok((run, DriftRule::default(), None))
+    Ok((run, Rules { drift: DriftRule::default(), classify: ClassRule::default() }, None))
+}
+
+/// What a run is judged by: a sweep's rules for a job of it, else the defaults.
+struct Rules {
+    drift: DriftRule,
+    classify: ClassRule,
 }
 
 fn read_point(file: &Path) -> Result<Point> {
@@ -75,7 +81,7 @@ fn json_of(value: &Value) -> serde_json::Value {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let (run, drift_rule, job_id) = setup(&args)?;
+    let (run, rules, job_id) = setup(&args)?;
     crate::resources::check_memory(&run, "")?;
     let started = std::time::Instant::now();
     let snapshots = match (args.last_rotation, args.snapshots) {
@@ -90,7 +96,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
         _ => None,
     };
     if args.json {
-        let drift = outcome.drift(&drift_rule);
+        let drift = outcome.drift(&rules.drift);
+        let classes = outcome.classes(&rules.classify);
+        let half_rotations: Vec<serde_json::Value> = outcome
+            .half_rotations
+            .iter()
+            .zip(&classes)
+            .map(|(h, c)| serde_json::json!({ "class": c.label(), "hook": h.hook, "parity": h.parity, "xz_loop": h.xz_loop, "spin": h.spin, "lambda_xz": h.lambda_xz }))
+            .collect();
         let mut json = serde_json::json!({
             "job_id": job_id,
             "period_mean": finite_or_null(outcome.period_mean()),
@@ -99,6 +112,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "t_cross": outcome.crossings.iter().map(|c| c.t).collect::<Vec<_>>(),
             "c_apparent": outcome.apparent_orbit_constants().into_iter().map(finite_or_null).collect::<Vec<_>>(),
             "spins": outcome.spins,
+            "half_rotations": half_rotations,
             "rigid_ar_e": outcome.rigid_ar_e, "theta0_deg": outcome.theta0,
             "t_end": outcome.t_end, "steps": outcome.stats.steps, "rejected": outcome.stats.rejected, "solves": outcome.stats.solves,
             "wall_time_s": wall,
@@ -119,7 +133,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        print_table(&run, &outcome, wall);
+        print_table(&run, &outcome, &rules.classify, wall);
     }
     Ok(if failure.is_some() { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
@@ -132,18 +146,26 @@ fn finite_or_null(x: f64) -> serde_json::Value {
     }
 }
 
-fn print_table(run: &Run, outcome: &fiber_core::Outcome, wall: f64) {
+fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall: f64) {
     let values = PARAMS.iter().zip(values_of(run)).map(|(p, v)| format!("{} = {v}", p.key));
     println!("{}", values.collect::<Vec<_>>().join(", "));
     println!("start: straight in the XZ plane at θ0 = {:.4}° from Z (tan θ0 = C0·ar_e, rigid ar_e = {:.5})", outcome.theta0, outcome.rigid_ar_e);
-    println!("{:>9} {:>12} {:>10} {:>10} {:>10} {:>10}", "crossing", "t", "λxz (°)", "C (Eq. 4)", "T γ̇", "d_cm (σ)");
+    println!(
+        "{:>9} {:>12} {:>10} {:>10} {:>10} {:>10}   {:<5} {:>7} {:>7} {:>7} loop",
+        "crossing", "t", "λxz (°)", "C (Eq. 4)", "T γ̇", "d_cm (σ)", "class", "hook", "parity", "spin"
+    );
     let apparent = outcome.apparent_orbit_constants();
+    // The half rotation ending at crossing i ≥ 1 (Sec. III C 3).
+    let half = |i: usize| match i.checked_sub(1).and_then(|h| outcome.half_rotations.get(h)) {
+        Some(h) => format!("{:<5} {:>7.1} {:>+7.3} {:>+7.3} {}", rule.classify(h).label(), h.hook, h.parity, h.spin, if h.xz_loop { "yes" } else { "no" }),
+        None => String::new(),
+    };
     for (i, c) in outcome.crossings.iter().enumerate() {
         // The rotation ending at crossing i (i even, ≥ 2) is rotation i/2.
         let period = if i >= 2 && i % 2 == 0 { format!("{:.4}", outcome.periods[i / 2 - 1]) } else { String::new() };
         // At λxz = 90° (to round-off) the apparent orbit constant is infinite.
         let orbit = if apparent[i] > 1e12 { "inf".to_string() } else { format!("{:.4}", apparent[i]) };
-        println!("{:>9} {:>12.4} {:>10.4} {:>10} {:>10} {:>10.4}", i, c.t, c.lambda_xz, orbit, period, outcome.d_cm[i]);
+        println!("{:>9} {:>12.4} {:>10.4} {:>10} {:>10} {:>10.4}   {}", i, c.t, c.lambda_xz, orbit, period, outcome.d_cm[i], half(i));
     }
     println!(
         "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {}, wall time = {:.2} s",

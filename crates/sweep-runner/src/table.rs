@@ -1,5 +1,6 @@
-//! `fibersweep table`: a results file as Table II (k(B)* across, C0 down, simple shear with
-//! parabolic in parentheses) beside the paper's cells, each agreement marked.
+//! `fibersweep table`: a results file as Table II (the drift of λxz) and Table III (the
+//! configurational class of the last half rotation), k(B)* across, C0 down, simple shear with
+//! parabolic in parentheses, beside the paper's cells, each agreement marked.
 
 use crate::row::JobRow;
 use crate::store::{Results, StatusCode};
@@ -15,7 +16,8 @@ pub struct Args {
     results: PathBuf,
 }
 
-/// The paper's Table II, from the one copy of it in `docs/paper-table2.toml`.
+/// One of the paper's tables, from the one copy of it in `docs/`: a cell per k(B)* and C0, written
+/// `simple(parabolic)`, a lone entry for simple shear only, `-` for none.
 #[derive(serde::Deserialize)]
 struct PaperTable {
     /// The fiber of the paper's table: only a job of this fiber is compared with it.
@@ -43,29 +45,53 @@ struct PaperRow {
     cells: Vec<String>,
 }
 
-fn paper() -> &'static PaperTable {
+impl PaperTable {
+    /// The paper's entry for a cell and flow, if it gives one.
+    fn cell(&self, k_bend: f64, c0: f64, flow: Flow) -> Option<&str> {
+        let col = self.k_bend.iter().position(|k| *k == k_bend)?;
+        let cell = self.row.iter().find(|r| r.c0 == c0)?.cells.get(col)?;
+        let mut parts = cell.split(['(', ')']).filter(|s| !s.is_empty());
+        let simple = parts.next().filter(|s| *s != "-");
+        match flow {
+            Flow::Simple => simple,
+            Flow::Parabolic => parts.next(),
+            Flow::Quiescent => None,
+        }
+    }
+}
+
+/// Table II, the drift of λxz.
+fn table2() -> &'static PaperTable {
     static PAPER: std::sync::OnceLock<PaperTable> = std::sync::OnceLock::new();
     PAPER.get_or_init(|| toml::from_str(include_str!("../../../docs/paper-table2.toml")).expect("docs/paper-table2.toml is checked by a unit test"))
 }
 
-/// The paper's arrow for a cell and flow, if it gives one.
-fn paper_arrow(k_bend: f64, c0: f64, flow: Flow) -> Option<&'static str> {
-    let table = paper();
-    let col = table.k_bend.iter().position(|k| *k == k_bend)?;
-    let cell = table.row.iter().find(|r| r.c0 == c0)?.cells.get(col)?;
-    let mut parts = cell.split(['(', ')']).filter(|s| !s.is_empty());
-    let simple = parts.next().filter(|s| *s != "-");
-    match flow {
-        Flow::Simple => simple,
-        Flow::Parabolic => parts.next(),
-        Flow::Quiescent => None,
-    }
+/// Table III, the configurational classes, as far as the text recovers it.
+fn table3() -> &'static PaperTable {
+    static PAPER: std::sync::OnceLock<PaperTable> = std::sync::OnceLock::new();
+    PAPER.get_or_init(|| toml::from_str(include_str!("../../../docs/paper-table3.toml")).expect("docs/paper-table3.toml is checked by a unit test"))
 }
 
-/// Our entry for one flow: the arrow if the job is a result, else why not.
+fn paper_arrow(k_bend: f64, c0: f64, flow: Flow) -> Option<&'static str> {
+    table2().cell(k_bend, c0, flow)
+}
+
+/// Fewer half rotations than this in the last class at the end of a run: not settled.
+const SETTLED: u32 = 4;
+
+/// Our Table II entry for one flow: the arrow if the job is a result, else why not.
 fn our_arrow(row: &JobRow) -> &'static str {
     match row.outcome.status {
         StatusCode::Ok => row.outcome.drift.symbol(),
+        StatusCode::Unconverged => "?",
+        StatusCode::Failed => "!",
+    }
+}
+
+/// Our Table III entry: the class of the last half rotation if the job is a result.
+fn our_class(row: &JobRow) -> &'static str {
+    match row.outcome.status {
+        StatusCode::Ok => row.outcome.class_last.label(),
         StatusCode::Unconverged => "?",
         StatusCode::Failed => "!",
     }
@@ -121,7 +147,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
 /// reading axis: how sensitive each cell is to the reading).
 fn print_side_by_side(groups: &[(String, Vec<&JobRow>)], tallies: &[[Tally; 2]], rows: &[JobRow]) {
     let (k_bends, c0s) = grid(rows.iter());
-    let comparable = rows.iter().all(|r| paper().fiber.is(r));
+    let comparable = rows.iter().all(|r| table2().fiber.is(r));
     let arrow = |g: usize, k: f64, c: f64, flow: Flow| {
         groups[g].1.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow)).map_or("-", |r| our_arrow(r))
     };
@@ -171,46 +197,92 @@ fn grid<'a>(rows: impl Iterator<Item = &'a JobRow> + Clone) -> (Vec<f64>, Vec<f6
     (k_bends, c0s)
 }
 
-/// One group's table; returns its agreement with the paper (simple, parabolic).
+/// One group's Tables II and III; returns its Table II agreement with the paper (simple, parabolic).
 fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
     let (k_bends, c0s) = grid(rows.iter().copied());
     let find = |k: f64, c: f64, flow: Flow| rows.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow));
-    let mut tally = [Tally::default(), Tally::default()];
-    let fiber = &paper().fiber;
+    let fiber = &table2().fiber;
     let comparable = rows.iter().all(|r| fiber.is(r));
-
-    println!();
-    println!("Table II: drift of λxz (↑ toward larger C, ↓ smaller, × none), simple shear (parabolic)");
-    if !group.is_empty() {
-        println!("{group}");
-    }
-    if comparable {
-        println!("fibersweep, each arrow marked = (agrees) or ≠ (differs) against the paper's; ? unconverged, ! failed");
-    } else {
-        println!(
-            "fibersweep; ? unconverged, ! failed. Not the paper's fiber (N = {}, k1 = {}, k2 = {}): nothing to compare with",
-            fiber.n_beads, fiber.k1, fiber.k2
-        );
-    }
-    let width = 14;
-    let header = |title: &str| {
-        let mut s = format!("{title:<10}");
-        for k in &k_bends {
-            s += &format!("{:<width$}", format!("{k}"));
+    let heading = |title: &str| {
+        println!();
+        println!("{title}");
+        if !group.is_empty() {
+            println!("{group}");
         }
-        s
+        if comparable {
+            println!("fibersweep, each entry marked = (agrees) or ≠ (differs) against the paper's; ? unconverged, ! failed");
+        } else {
+            println!(
+                "fibersweep; ? unconverged, ! failed. Not the paper's fiber (N = {}, k1 = {}, k2 = {}): nothing to compare with",
+                fiber.n_beads, fiber.k1, fiber.k2
+            );
+        }
     };
-    println!("{}   | paper", header("C0\\k(B)*"));
+
+    heading("Table II: drift of λxz (↑ toward larger C, ↓ smaller, × none), simple shear (parabolic)");
+    let width = 14;
+    let tally = print_cells(rows, comparable.then(table2), our_arrow, width);
+    println!("drift rate of λxz, degrees per rotation (fitted slope; its standard error is in the file), simple shear / parabolic:");
+    for &c in &c0s {
+        let mut line = format!("{:<10}", c0_text(c));
+        for &k in &k_bends {
+            let rate = |flow| find(k, c, flow).map_or("-".to_string(), |r| format!("{:+.2}", r.outcome.drift_rate));
+            line += &pad(&format!("{}/{}", rate(Flow::Simple), rate(Flow::Parabolic)), width);
+        }
+        println!("{line}");
+    }
+    print_agreement(&tally);
+    let disagreements: usize = tally.iter().map(|t| t.compared - t.agree).sum();
+    let checked = rows.iter().all(|r| r.outcome.converged == 1);
+    match (disagreements, checked) {
+        (0, _) => {}
+        (n, true) => println!(
+            "{n} converged cells differ from the paper. The paper integrated with explicit Euler at a step it does \
+             not state, and its step error makes drift of its own (docs/reproduction.md)."
+        ),
+        (n, false) => println!(
+            "{n} cells differ from the paper. These runs were not all checked for convergence (set `converge = true` \
+             in [sweep]): a difference may be step error, not physics."
+        ),
+    }
+
+    heading(
+        "Table III: class of the last half rotation (rigid; 1 flexible spin; 2 flexible spin-rotation; 3A springy; 3B U-turn; 3C1 S-loopturn; 3C2 pure S-turn)",
+    );
+    let classes = print_cells(rows, comparable.then(table3), our_class, width + 4);
+    print_agreement(&classes);
+    let unsettled: Vec<String> = rows
+        .iter()
+        .filter(|r| r.outcome.status == StatusCode::Ok && r.outcome.class_last_streak < SETTLED)
+        .map(|r| format!("k(B)* = {}, C0 = {} {}", r.number("k_bend"), c0_text(r.number("c0")), r.param("flow")))
+        .collect();
+    if !unsettled.is_empty() {
+        println!("not settled (the last class held for under {SETTLED} half rotations; the counts are in the file): {}", unsettled.join("; "));
+    }
+    if classes.iter().any(|t| t.compared > t.agree) {
+        println!("Where this model's class differs from the paper's, docs/reproduction.md (Table III) says why.");
+    }
+    tally
+}
+
+/// The cells of one table, `entry` of each job beside `paper`'s (when the jobs are its fiber's);
+/// returns the agreement (simple, parabolic).
+fn print_cells(rows: &[&JobRow], paper: Option<&PaperTable>, entry: fn(&JobRow) -> &'static str, width: usize) -> [Tally; 2] {
+    let (k_bends, c0s) = grid(rows.iter().copied());
+    let find = |k: f64, c: f64, flow: Flow| rows.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow));
+    let mut tally = [Tally::default(), Tally::default()];
+    let paper_width = if width > 14 { 12 } else { 8 };
+    println!("{:<10}{}   | paper", "C0\\k(B)*", k_bends.iter().map(|k| pad(&k.to_string(), width)).collect::<String>());
     for &c in &c0s {
         let mut ours = format!("{:<10}", c0_text(c));
-        let mut paper = String::new();
+        let mut theirs_line = String::new();
         for &k in &k_bends {
             let mut cell = String::new();
             let mut paper_cell = String::new();
             for (i, flow) in [Flow::Simple, Flow::Parabolic].into_iter().enumerate() {
                 let Some(row) = find(k, c, flow) else { continue };
-                let ours = our_arrow(row);
-                let theirs = paper_arrow(k, c, flow).filter(|_| comparable);
+                let ours = entry(row);
+                let theirs = paper.and_then(|p| p.cell(k, c, flow));
                 let mark = match theirs {
                     Some(p) if row.outcome.status == StatusCode::Ok => {
                         tally[i].paper_cells += 1;
@@ -238,20 +310,15 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
                 };
             }
             ours += &pad(&cell, width);
-            paper += &pad(&paper_cell, 8);
+            theirs_line += &pad(&paper_cell, paper_width);
         }
-        println!("{ours}   | {paper}");
+        println!("{ours}   | {}", if paper.is_some() { theirs_line } else { String::new() });
     }
-    println!("drift rate of λxz, degrees per rotation (fitted slope; its standard error is in the file), simple shear / parabolic:");
-    for &c in &c0s {
-        let mut line = format!("{:<10}", c0_text(c));
-        for &k in &k_bends {
-            let rate = |flow| find(k, c, flow).map_or("-".to_string(), |r| format!("{:+.2}", r.outcome.drift_rate));
-            line += &pad(&format!("{}/{}", rate(Flow::Simple), rate(Flow::Parabolic)), width);
-        }
-        println!("{line}");
-    }
-    for (name, t) in ["simple shear", "parabolic"].iter().zip(&tally) {
+    tally
+}
+
+fn print_agreement(tally: &[Tally; 2]) {
+    for (name, t) in ["simple shear", "parabolic"].iter().zip(tally) {
         if t.paper_cells > 0 {
             println!(
                 "{name}: agrees with the paper in {} of the {} cells compared ({} cells the paper fills here; {} not results: unconverged or failed)",
@@ -259,20 +326,6 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
             );
         }
     }
-    let disagreements: usize = tally.iter().map(|t| t.compared - t.agree).sum();
-    let checked = rows.iter().all(|r| r.outcome.converged == 1);
-    match (disagreements, checked) {
-        (0, _) => {}
-        (n, true) => println!(
-            "{n} converged cells differ from the paper. The paper integrated with explicit Euler at a step it does \
-             not state, and its step error makes drift of its own (docs/reproduction.md)."
-        ),
-        (n, false) => println!(
-            "{n} cells differ from the paper. These runs were not all checked for convergence (set `converge = true` \
-             in [sweep]): a difference may be step error, not physics."
-        ),
-    }
-    tally
 }
 
 /// Pad to a width in characters (arrows are multi-byte).
@@ -295,11 +348,31 @@ mod tests {
         assert_eq!(paper_arrow(10.0, 0.06, Flow::Simple), None);
         assert_eq!(paper_arrow(15.0, 0.1, Flow::Simple), None);
         // Every row is complete and every filled cell is an arrow.
-        for row in &paper().row {
-            assert_eq!(row.cells.len(), paper().k_bend.len());
+        for row in &table2().row {
+            assert_eq!(row.cells.len(), table2().k_bend.len());
             for cell in &row.cells {
                 assert!(cell.chars().all(|ch| "↑↓×()-".contains(ch)), "{cell}");
             }
         }
+    }
+
+    #[test]
+    fn paper_classes_are_labels_of_classes() {
+        assert_eq!(table3().cell(10.0, 0.5, Flow::Simple), Some("3C1"));
+        assert_eq!(table3().cell(10.0, 0.5, Flow::Parabolic), Some("3C2"));
+        assert_eq!(table3().cell(50.0, 0.5, Flow::Parabolic), None);
+        assert_eq!(table3().cell(70.0, f64::INFINITY, Flow::Parabolic), Some("3A"));
+        let labels: Vec<&str> = fiber_core::Class::ALL.iter().map(|c| c.label()).collect();
+        for row in &table3().row {
+            assert_eq!(row.cells.len(), table3().k_bend.len());
+            for flow in [Flow::Simple, Flow::Parabolic] {
+                for k in &table3().k_bend {
+                    if let Some(class) = table3().cell(*k, row.c0, flow) {
+                        assert!(labels.contains(&class), "{class} at k(B)* = {k}, C0 = {}", row.c0);
+                    }
+                }
+            }
+        }
+        assert_eq!(table3().fiber.n_beads, table2().fiber.n_beads);
     }
 }
