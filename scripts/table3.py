@@ -5,7 +5,7 @@ rotation (simple shear, parabolic in parentheses) beside the paper's, as far as 
     python3 scripts/table3.py results/table2.h5 [--counts]
 
 The same grid as `fibersweep table`, from the file alone (h5py); the paper's cells come from
-docs/paper-table3.toml. With --counts, each job's half rotations per class over the whole run.
+docs/paper-table3.toml; `?` where the job is unconverged or its finer run ends in another class. With --counts, each job's half rotations per class over the whole run.
 Classes: rigid; 1 flexible spin; 2 flexible spin-rotation; 3A springy rotation; 3B U-turn;
 3C1 S-loopturn; 3C2 pure S-turn (the rule: results-schema/README.md).
 """
@@ -34,7 +34,9 @@ def main():
     names = class_names(a.results)
 
     def ours(row):
-        return {OK: names[int(row["class_last"])], UNCONVERGED: "?", FAILED: "!"}[int(row["status"])]
+        # A class is unconverged too where the finer run (converge = true) ends in another.
+        moved = row["converged"] == 1 and row["check_class_last"] != row["class_last"]
+        return {OK: "?" if moved else names[int(row["class_last"])], UNCONVERGED: "?", FAILED: "!"}[int(row["status"])]
 
     show(a.results, "paper-table3.toml", ours, width=18)
     if a.counts:

@@ -89,7 +89,7 @@ use fiber_core::params::Value;
 use fiber_core::Class;
 use std::path::{Path, PathBuf};
 use sweep_runner::row::JobRow;
-use sweep_runner::store::{series_index, Contents, DriftCode, Record, Results, StatusCode};
+use sweep_runner::store::{series_index, ClassCode, Contents, DriftCode, Record, Results, StatusCode};
 
 fn workspace() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().parent().unwrap()
@@ -159,6 +159,7 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
             assert_eq!(row.outcome.drift, DriftCode::None, "an orbit in the flow-gradient plane cannot rise");
         }
         assert!(row.outcome.steps > 0 && row.outcome.check_steps > row.outcome.steps, "the check halves dt");
+        assert!(row.outcome.class_last.class().is_some() && row.outcome.check_class_last.class().is_some(), "both runs classify their half rotations");
         assert!((row.number("dt") - 0.02).abs() < 1e-15 && row.number("tol").is_nan());
     }
     // The same sweep read by h5py against the machine-checkable schema.
@@ -831,6 +832,7 @@ fn a_sweep_keeps_each_job_s_classes_and_on_request_its_last_rotation() {
         // Figs. 14 and 13: every half rotation in the flow-gradient plane is of the one class.
         assert_eq!(o.class_last.class(), Some(class), "k(B)* = {k}");
         assert_eq!((o.count_of(class), o.class_last_streak), (6, 6), "k(B)* = {k}: 3 rotations, 6 half rotations");
+        assert_eq!(o.check_class_last, ClassCode::NONE, "not checked");
         let codes = &r.series[series_index("series/class")];
         assert_eq!(codes[0], 0.0, "the start ends no half rotation");
         assert!(codes[1..].iter().all(|c| *c == class.code() as f64));

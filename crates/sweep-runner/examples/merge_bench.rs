@@ -42,6 +42,7 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         period_ratio: f64::NAN,
         class_last: ClassCode(Class::PureSTurn.code()),
         class_last_streak: (crossings - 1) as u32,
+        check_class_last: ClassCode::NONE,
         count_rigid: 0,
         count_1: 0,
         count_2: 0,

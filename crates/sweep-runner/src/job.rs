@@ -32,6 +32,8 @@ pub struct JobResult {
     pub period_ratio: f64,
     /// The class of each half rotation, by the sweep's rule.
     pub classes: Vec<Class>,
+    /// The finer run's class of its last half rotation, when checked.
+    pub check_class_last: Option<Class>,
 }
 
 /// Run `work`, turning a panic into the failure message a job records.
@@ -69,18 +71,41 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
                 check: None,
                 period_ratio: f64::NAN,
                 classes: Vec::new(),
+                check_class_last: None,
             }
         }
     };
     let drift = Some(outcome.drift(&sweep.drift));
     let classes = outcome.classes(&sweep.classify);
     if let Some(message) = failure(&outcome) {
-        return JobResult { job, status: Status::Failed, message, outcome: Some(outcome), drift, wall_time, check: None, period_ratio: f64::NAN, classes };
+        return JobResult {
+            job,
+            status: Status::Failed,
+            message,
+            outcome: Some(outcome),
+            drift,
+            wall_time,
+            check: None,
+            period_ratio: f64::NAN,
+            classes,
+            check_class_last: None,
+        };
     }
     // Near a wall, the same fiber unbounded is the period's reference (a second, cheaper run).
     let period_ratio = guarded(|| fiber_core::run::period_ratio(&job.run, &outcome)).unwrap_or(f64::NAN);
     if !sweep.converge {
-        return JobResult { job, status: Status::Ok, message: String::new(), outcome: Some(outcome), drift, wall_time, check: None, period_ratio, classes };
+        return JobResult {
+            job,
+            status: Status::Ok,
+            message: String::new(),
+            outcome: Some(outcome),
+            drift,
+            wall_time,
+            check: None,
+            period_ratio,
+            classes,
+            check_class_last: None,
+        };
     }
     let finer = converge::refined(&job.run);
     let (status, message, check) = match timed(&finer, Recording::default()) {
@@ -104,7 +129,8 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
             }
         },
     };
-    JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check, period_ratio, classes }
+    let check_class_last = check.as_ref().and_then(|(_, fine, _)| fine.half_rotations.last()).map(|h| sweep.classify.classify(h));
+    JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check, period_ratio, classes, check_class_last }
 }
 
 #[cfg(test)]

@@ -117,6 +117,8 @@ pub struct JobOutcome {
     /// The class of the last half rotation, and how many half rotations in a row end the run in it.
     pub class_last: ClassCode,
     pub class_last_streak: u32,
+    /// The finer run's `class_last` (none when not checked).
+    pub check_class_last: ClassCode,
     /// Half rotations of each class over the whole run.
     pub count_rigid: u32,
     pub count_1: u32,
@@ -445,6 +447,7 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         period_ratio: result.period_ratio,
         class_last: ClassCode::of(result.classes.last().copied()),
         class_last_streak: result.classes.iter().rev().take_while(|c| Some(*c) == result.classes.last()).count() as u32,
+        check_class_last: ClassCode::of(result.check_class_last),
         count_rigid: 0,
         count_1: 0,
         count_2: 0,

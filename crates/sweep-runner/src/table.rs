@@ -88,13 +88,20 @@ fn our_arrow(row: &JobRow) -> &'static str {
     }
 }
 
-/// Our Table III entry: the class of the last half rotation if the job is a result.
+/// Our Table III entry: the class of the last half rotation if the job is a result, and if checked,
+/// the finer run's class is the same.
 fn our_class(row: &JobRow) -> &'static str {
-    match row.outcome.status {
-        StatusCode::Ok => row.outcome.class_last.label(),
-        StatusCode::Unconverged => "?",
+    let o = &row.outcome;
+    match o.status {
+        StatusCode::Ok if class_converged(row) => o.class_last.label(),
+        StatusCode::Ok | StatusCode::Unconverged => "?",
         StatusCode::Failed => "!",
     }
+}
+
+/// Unchecked, or checked and the finer run ends in the same class.
+fn class_converged(row: &JobRow) -> bool {
+    row.outcome.converged != 1 || row.outcome.check_class_last == row.outcome.class_last
 }
 
 fn flow_of(row: &JobRow) -> Option<Flow> {
@@ -249,6 +256,7 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
     heading(
         "Table III: class of the last half rotation (rigid; 1 flexible spin; 2 flexible spin-rotation; 3A springy; 3B U-turn; 3C1 S-loopturn; 3C2 pure S-turn)",
     );
+    println!("? also where the finer run ends in another class");
     let classes = print_cells(rows, comparable.then(table3), our_class, width + 4);
     print_agreement(&classes);
     let unsettled: Vec<String> = rows
@@ -257,7 +265,11 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
         .map(|r| format!("k(B)* = {}, C0 = {} {}", r.number("k_bend"), c0_text(r.number("c0")), r.param("flow")))
         .collect();
     if !unsettled.is_empty() {
-        println!("not settled (the last class held for under {SETTLED} half rotations; the counts are in the file): {}", unsettled.join("; "));
+        let more = if unsettled.len() > 12 { format!(" and {} more", unsettled.len() - 12) } else { String::new() };
+        println!(
+            "not settled (the last class held for under {SETTLED} half rotations; the counts are in the file): {}{more}",
+            unsettled[..unsettled.len().min(12)].join("; ")
+        );
     }
     if classes.iter().any(|t| t.compared > t.agree) {
         println!("Where this model's class differs from the paper's, docs/reproduction.md (Table III) says why.");
@@ -284,7 +296,7 @@ fn print_cells(rows: &[&JobRow], paper: Option<&PaperTable>, entry: fn(&JobRow) 
                 let ours = entry(row);
                 let theirs = paper.and_then(|p| p.cell(k, c, flow));
                 let mark = match theirs {
-                    Some(p) if row.outcome.status == StatusCode::Ok => {
+                    Some(p) if row.outcome.status == StatusCode::Ok && ours != "?" => {
                         tally[i].paper_cells += 1;
                         tally[i].compared += 1;
                         if p == ours {
