@@ -13,8 +13,9 @@
 //!   parity = φ_small/φ_large ∈ [−1, 1]. +1: the ends turned the same way, a point-symmetric S;
 //!   −1: opposite ways, a mirror-symmetric U or C; near 0: one end bent, a J (a U-turn's bend on
 //!   its way along the fiber).
-//! - `xz_loop`, at the same instant: the bead centres projected on the XZ plane (the view along Y)
-//!   cross themselves, the loop of an S-loopturn.
+//! - `xz_loop`, at the same instant: the size of the loop the bead centres make projected on the
+//!   XZ plane (the view along Y), the loop of an S-loopturn: where the view crosses itself, the
+//!   smaller of the X and Z extents of the beads between the crossing segments, σ; 0 without one.
 //! - `spin`: turns of the middle bead about its own axis over the half rotation.
 //!
 //! The rule ([`ClassRule::classify`]), in this order:
@@ -22,7 +23,7 @@
 //! spin-rotation (Group 2) if |spin| ≥ `spin_turns` (the bend is carried round the fiber's axis);
 //! else Group 3 (nominally aligned with X through the XZ plane): a springy rotation (3A) if
 //! hook < `turn_hook` (the ends bend but do not turn back), a U-turn (3B) if parity < `s_parity`,
-//! an S-loopturn (3C1) if the XZ view loops, else a pure S-turn (3C2).
+//! an S-loopturn (3C1) if the XZ view loops by at least `loop_size`, else a pure S-turn (3C2).
 
 use crate::geometry::{ChainTopology, Configuration};
 use crate::math::Vec3;
@@ -35,8 +36,8 @@ pub struct HalfRotation {
     pub hook: f64,
     /// φ_small/φ_large of the end turns in the XY view at the largest hook: +1 S, −1 U, 0 J.
     pub parity: f64,
-    /// Whether the XZ view of the bead centres crosses itself at the largest hook.
-    pub xz_loop: bool,
+    /// Size of the loop the XZ view of the bead centres makes at the largest hook, σ (0: none).
+    pub xz_loop: f64,
     /// Turns of the middle bead about its axis, signed.
     pub spin: f64,
     /// λxz at the crossing that ends the half rotation, degrees.
@@ -106,17 +107,20 @@ pub struct ClassRule {
     pub turn_hook: f64,
     /// From this parity on, the turn is an S; below it a U (or J). Default 0.5.
     pub s_parity: f64,
+    /// A loop in the XZ view at least this size (σ) makes an S-turn an S-loopturn. Default 1, a
+    /// bead across: a fiber a hundredth of σ out of the XY plane crosses itself in that view too.
+    pub loop_size: f64,
 }
 
 impl Default for ClassRule {
     fn default() -> Self {
-        ClassRule { rigid_hook: 1.0, spin_turns: 0.5, spin_lambda: 10.0, turn_hook: 150.0, s_parity: 0.5 }
+        ClassRule { rigid_hook: 1.0, spin_turns: 0.5, spin_lambda: 10.0, turn_hook: 150.0, s_parity: 0.5, loop_size: 1.0 }
     }
 }
 
 impl ClassRule {
     /// The thresholds' names, as the sweep file's `[classify]` keys and the results file's attributes.
-    pub const KEYS: [&'static str; 5] = ["rigid_hook", "spin_turns", "spin_lambda", "turn_hook", "s_parity"];
+    pub const KEYS: [&'static str; 6] = ["rigid_hook", "spin_turns", "spin_lambda", "turn_hook", "s_parity", "loop_size"];
 
     pub fn get(&self, key: &str) -> Option<f64> {
         let mut rule = *self;
@@ -130,6 +134,7 @@ impl ClassRule {
             "spin_lambda" => Some(&mut self.spin_lambda),
             "turn_hook" => Some(&mut self.turn_hook),
             "s_parity" => Some(&mut self.s_parity),
+            "loop_size" => Some(&mut self.loop_size),
             _ => None,
         }
     }
@@ -147,7 +152,7 @@ impl ClassRule {
             Class::Springy
         } else if h.parity < self.s_parity {
             Class::UTurn
-        } else if h.xz_loop {
+        } else if h.xz_loop >= self.loop_size {
             Class::SLoopTurn
         } else {
             Class::PureSTurn
@@ -183,22 +188,32 @@ pub fn parity_of(axes: &[Vec3]) -> f64 {
     parity(turn(&mut (1..=middle).rev(), -1), turn(&mut (middle..axes.len() - 1), 1))
 }
 
-/// Whether the polyline through `points`, projected on the XZ plane, crosses itself (segments
-/// that share no bead and cross properly; touching or collinear overlap does not count, so a
-/// fiber lying in the XY plane, whose XZ view is a line, has no loop).
-pub fn xz_loop(points: &[Vec3]) -> bool {
+/// The size of the loop the polyline through `points` makes projected on the XZ plane: over its
+/// self-crossings (segments that share no bead and cross properly), the largest of the smaller of
+/// the X and Z extents of the beads from the one segment to the other, σ; 0 without a crossing.
+/// Touching or collinear overlap is no crossing, so a fiber in the XY plane, whose XZ view is a
+/// line, has none; a fiber barely out of it may cross, with a loop of that barely's size.
+pub fn xz_loop(points: &[Vec3]) -> f64 {
     let p = |k: usize| (points[k].x, points[k].z);
-    // Twice the signed area of (a, b, c), relative to the segment lengths so the test is scale-free.
+    // Twice the signed area of (a, b, c).
     let side = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0);
+    let extent = |beads: &[Vec3], f: fn(&Vec3) -> f64| {
+        let (lo, hi) = beads.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        hi - lo
+    };
     let segments = points.len().saturating_sub(1);
-    let eps = 1e-9 * points.first().zip(points.last()).map_or(1.0, |(a, b)| (*b - *a).norm().max(1.0)).powi(2);
-    (0..segments).any(|i| {
+    let mut size: f64 = 0.0;
+    for i in 0..segments {
         let (a, b) = (p(i), p(i + 1));
-        (i + 2..segments).any(|j| {
+        for j in i + 2..segments {
             let (c, d) = (p(j), p(j + 1));
-            side(a, b, c) * side(a, b, d) < -eps * eps && side(c, d, a) * side(c, d, b) < -eps * eps
-        })
-    })
+            if side(a, b, c) * side(a, b, d) < 0.0 && side(c, d, a) * side(c, d, b) < 0.0 {
+                let looped = &points[i..=j + 1];
+                size = size.max(extent(looped, |v| v.x).min(extent(looped, |v| v.z)));
+            }
+        }
+    }
+    size
 }
 
 /// Follows the shape through each half rotation; the observer closes a half rotation at each
@@ -282,11 +297,11 @@ mod tests {
     fn a_helical_loop_is_seen_in_the_xz_view_and_a_planar_s_is_not() {
         // A planar S in the XY plane: its XZ view is a line, no loop.
         let s = curve(|x| 2.5 * x * x);
-        assert!(!xz_loop(&s));
+        assert_eq!(xz_loop(&s), 0.0);
         // The same S tilted 10° out of the XY plane about X: an affine image of a simple curve, no loop.
         let (c, sn) = (10f64.to_radians().cos(), 10f64.to_radians().sin());
         let tilted: Vec<Vec3> = s.iter().map(|p| Vec3::new(p.x, c * p.y, sn * p.y)).collect();
-        assert!(!xz_loop(&tilted));
+        assert_eq!(xz_loop(&tilted), 0.0);
         // One turn of a helix about Y, seen along Y: a circle, which crosses itself once wound past 2π.
         let helix: Vec<Vec3> = (0..15)
             .map(|k| {
@@ -294,16 +309,21 @@ mod tests {
                 Vec3::new(3.0 * a.cos(), 0.8 * k as f64, 3.0 * a.sin())
             })
             .collect();
-        assert!(xz_loop(&helix));
-        assert!(!xz_loop(&helix[..12]), "under one turn the view does not close");
+        assert!((5.0..6.01).contains(&xz_loop(&helix)), "about the circle's diameter: {}", xz_loop(&helix));
+        assert_eq!(xz_loop(&helix[..12]), 0.0, "under one turn the view does not close");
+        // The same turn squashed to 0.003 of its height (a fiber barely out of the XY plane): its
+        // XZ view still crosses, in a loop that small.
+        let squashed: Vec<Vec3> = helix.iter().map(|p| Vec3::new(p.x, p.y, 0.003 * p.z)).collect();
+        assert!((0.0001..0.02).contains(&xz_loop(&squashed)), "{}", xz_loop(&squashed));
     }
 
     #[test]
     fn the_rule_takes_its_questions_in_order() {
         let rule = ClassRule::default();
-        let h = HalfRotation { hook: 170.0, parity: 1.0, xz_loop: false, spin: 0.0, lambda_xz: 90.0 };
+        let h = HalfRotation { hook: 170.0, parity: 1.0, xz_loop: 0.0, spin: 0.0, lambda_xz: 90.0 };
         assert_eq!(rule.classify(&h), Class::PureSTurn);
-        assert_eq!(rule.classify(&HalfRotation { xz_loop: true, ..h }), Class::SLoopTurn);
+        assert_eq!(rule.classify(&HalfRotation { xz_loop: 2.0, ..h }), Class::SLoopTurn);
+        assert_eq!(rule.classify(&HalfRotation { xz_loop: 0.01, ..h }), Class::PureSTurn, "a loop too small to see");
         assert_eq!(rule.classify(&HalfRotation { parity: -0.9, ..h }), Class::UTurn);
         assert_eq!(rule.classify(&HalfRotation { parity: 0.1, ..h }), Class::UTurn);
         assert_eq!(rule.classify(&HalfRotation { hook: 130.0, ..h }), Class::Springy);

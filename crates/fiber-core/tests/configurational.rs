@@ -46,7 +46,7 @@ fn a_stiff_fiber_in_the_flow_gradient_plane_rotates_springily_and_a_flexible_one
     // What separates them is how far the ends turn back: the hook against the default 150°.
     let hook = |o: &Outcome| o.half_rotations.iter().map(|h| h.hook).fold(0.0, f64::max);
     assert!((130.0..145.0).contains(&hook(&stiff)) && hook(&flexible) > 175.0, "hooks {} {}", hook(&stiff), hook(&flexible));
-    assert!(flexible.half_rotations.iter().all(|h| h.spin.abs() < 1e-6 && !h.xz_loop));
+    assert!(flexible.half_rotations.iter().all(|h| h.spin.abs() < 1e-6 && h.xz_loop == 0.0));
 }
 
 #[test]
@@ -55,7 +55,7 @@ fn a_very_flexible_fiber_drifting_up_in_simple_shear_ends_in_pure_s_turns_keepin
     let out = run(10.0, 0.5, Flow::Simple, 24.0, Snapshots::LastRotation);
     assert!(last(&out, 20).iter().all(|c| *c == "3C2"), "{:?}", classes(&out));
     assert!(out.lambda_last() > 89.99, "drifted into the XY plane: λxz = {}", out.lambda_last());
-    assert!(out.half_rotations.iter().all(|h| !h.xz_loop), "no half rotation loops in the XZ view");
+    assert!(out.half_rotations.iter().all(|h| h.xz_loop < 0.01), "no half rotation loops visibly in the XZ view");
     // The first half rotation, out of the XY plane, still spins with the orbit: Group 2.
     assert_eq!(classes(&out)[0], "2");
     // The point symmetry, every half rotation and every snapshot of the last rotation.

@@ -157,7 +157,7 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall:
     let apparent = outcome.apparent_orbit_constants();
     // The half rotation ending at crossing i ≥ 1 (Sec. III C 3).
     let half = |i: usize| match i.checked_sub(1).and_then(|h| outcome.half_rotations.get(h)) {
-        Some(h) => format!("{:<5} {:>7.1} {:>+7.3} {:>+7.3} {}", rule.classify(h).label(), h.hook, h.parity, h.spin, if h.xz_loop { "yes" } else { "no" }),
+        Some(h) => format!("{:<5} {:>7.1} {:>+7.3} {:>+7.3} {:.3}", rule.classify(h).label(), h.hook, h.parity, h.spin, h.xz_loop),
         None => String::new(),
     };
     for (i, c) in outcome.crossings.iter().enumerate() {

@@ -211,8 +211,6 @@ pub enum Element {
     F64,
     /// A [`ClassCode`] (kept as its code in a [`Record`]).
     Class,
-    /// 0 or 1, as uint8.
-    Flag,
 }
 
 pub struct SeriesDecl {
@@ -234,7 +232,7 @@ pub const SERIES: [SeriesDecl; 12] = [
     series("series/hook", Per::Crossing, Element::F64),
     series("series/parity", Per::Crossing, Element::F64),
     series("series/half_spin", Per::Crossing, Element::F64),
-    series("series/xz_loop", Per::Crossing, Element::Flag),
+    series("series/xz_loop", Per::Crossing, Element::F64),
     series("series/period", Per::Rotation, Element::F64),
     series("series/spins", Per::Rotation, Element::F64),
     series("series/snapshot_t", Per::Snapshot, Element::F64),
@@ -311,7 +309,6 @@ impl Writer {
                 .map(|d| match d.element {
                     Element::F64 => extendable::<f64>(&file, d.name, 4096),
                     Element::Class => extendable::<ClassCode>(&file, d.name, 4096),
-                    Element::Flag => extendable::<u8>(&file, d.name, 4096),
                 })
                 .collect::<hdf5::Result<Vec<_>>>()?;
             file.flush()?;
@@ -345,7 +342,6 @@ impl Writer {
                 match decl.element {
                     Element::F64 => append(ds, at, &values.collect::<Vec<f64>>())?,
                     Element::Class => append(ds, at, &values.map(|x| ClassCode(x as u8)).collect::<Vec<_>>())?,
-                    Element::Flag => append(ds, at, &values.map(|x| x as u8).collect::<Vec<u8>>())?,
                 }
             }
             append(&self.messages, self.rows, &messages)?;
@@ -364,7 +360,7 @@ impl Writer {
 }
 
 /// What the results file keeps of one finished job: its row, its message and its series (in
-/// [`SERIES`] order; classes and flags as their codes). The journal keeps the same.
+/// [`SERIES`] order; classes as their codes). The journal keeps the same.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Record {
     pub row: JobRow,
@@ -388,7 +384,7 @@ impl Record {
                     half(|h| h.hook),
                     half(|h| h.parity),
                     half(|h| h.spin),
-                    std::iter::once(0.0).chain(o.half_rotations.iter().map(|h| h.xz_loop as u8 as f64)).take(o.crossings.len()).collect(),
+                    half(|h| h.xz_loop),
                     o.periods.clone(),
                     o.spins.clone(),
                     o.snapshots.iter().map(|s| s.t).collect(),
@@ -515,7 +511,6 @@ fn read_series(file: &File, decl: &SeriesDecl) -> hdf5::Result<Vec<f64>> {
     Ok(match decl.element {
         Element::F64 => ds.read_raw::<f64>()?,
         Element::Class => ds.read_raw::<ClassCode>()?.into_iter().map(|c| c.0 as f64).collect(),
-        Element::Flag => ds.read_raw::<u8>()?.into_iter().map(f64::from).collect(),
     })
 }
 

@@ -133,9 +133,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         bail!("{}: no finished jobs yet", args.results.display());
     }
     let others: Vec<&String> = results.axes.iter().filter(|a| !matches!(a.as_str(), "k_bend" | "c0" | "flow")).collect();
-    // Each row's group once, the groups in the order they first appear.
+    // Each row's group once, the groups in job-id order (rows are in the order jobs finished).
+    let mut rows: Vec<&JobRow> = results.rows.iter().collect();
+    rows.sort_by_key(|r| r.job_id);
     let mut groups: Vec<(String, Vec<&JobRow>)> = Vec::new();
-    for row in &results.rows {
+    for row in rows {
         let g = group_of(row, &others);
         match groups.iter_mut().find(|(name, _)| *name == g) {
             Some((_, rows)) => rows.push(row),
