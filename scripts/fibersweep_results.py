@@ -6,16 +6,15 @@
     t, xyz = snapshots("results/figs13-17.h5", jobs[0])   # xyz: (snapshots, beads, 3)
     ds = to_xarray("results/table2.h5")       # needs xarray: dims are the sweep's axes
 """
+import json
+import pathlib
+
 import h5py
 import numpy as np
 
-# Which row offset and count select each series (results-schema/README.md).
-GROUP = {
-    **{name: "crossing" for name in ("t_cross", "lambda_xz", "d_cm", "class", "hook", "parity", "half_spin", "xz_loop")},
-    **{name: "rotation" for name in ("period", "spins")},
-    "snapshot_t": "snapshot",
-    "snapshot_xyz": "xyz",
-}
+# Which row offset and count (`<group>_offset`, `<group>_count`) select each series, from the schema.
+SCHEMA = pathlib.Path(__file__).resolve().parent.parent / "results-schema" / "schema.json"
+GROUP = {path.split("/", 1)[1]: d["index"] for path, d in json.loads(SCHEMA.read_text())["datasets"].items() if "index" in d}
 
 
 def load(path):

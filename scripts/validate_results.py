@@ -9,14 +9,12 @@ codes. With --complete, also that every job of the sweep has a row. Exit status 
 """
 import argparse
 import json
-import math
-import pathlib
 import sys
 
 import h5py
 import numpy as np
 
-SCHEMA = pathlib.Path(__file__).resolve().parent.parent / "results-schema" / "schema.json"
+from fibersweep_results import GROUP, SCHEMA
 
 
 def validate(path, complete=False):
@@ -67,8 +65,7 @@ def validate(path, complete=False):
             need(n == job_count, f"{n} rows of {job_count} jobs")
 
         series = schema["datasets"]
-        groups = ("crossing", "rotation", "snapshot", "xyz")
-        by_index = {key: [name for name, d in series.items() if d.get("index") == key] for key in groups}
+        by_index = {key: [name for name, d in series.items() if d.get("index") == key] for key in set(GROUP.values())}
         for key, index in by_index.items():
             off, cnt = rows[f"{key}_offset"].astype(np.int64), rows[f"{key}_count"].astype(np.int64)
             order = np.argsort(off, kind="stable")

@@ -161,19 +161,20 @@ impl Observer {
         let y_cm = 4 * self.end_coef.len() + 1;
         let mut abs = Quat::IDENTITY;
         let mut r = Vec3::ZERO;
-        let (mut middle, mut base) = (Quat::IDENTITY, Vec3::X);
+        let (mut middle, mut axes) = (Quat::IDENTITY, [Vec3::X; 3]); // base, middle, tip
         for (b, c) in self.end_coef.iter().enumerate() {
             abs = abs * Quat::from_slice(&y[4 * b..4 * b + 4]);
             let axis = abs.rotate(Vec3::X);
             r += *c * axis;
             if b == 0 {
-                base = axis;
+                axes[0] = axis;
             }
             if b == self.middle {
-                middle = abs;
+                (middle, axes[1]) = (abs, axis);
             }
+            axes[2] = axis;
         }
-        self.shape.observe(base, middle.rotate(Vec3::X), abs.rotate(Vec3::X), y);
+        self.shape.observe(axes[0], axes[1], axes[2], y);
         let length = r.norm();
         self.min_length = self.min_length.min(length);
         self.max_length = self.max_length.max(length);

@@ -136,15 +136,8 @@ pub struct JobOutcome {
 impl JobOutcome {
     /// The half rotations counted in `class`.
     pub fn count_of(&self, class: Class) -> u32 {
-        match class {
-            Class::Rigid => self.count_rigid,
-            Class::FlexibleSpin => self.count_1,
-            Class::SpinRotation => self.count_2,
-            Class::Springy => self.count_3a,
-            Class::UTurn => self.count_3b,
-            Class::SLoopTurn => self.count_3c1,
-            Class::PureSTurn => self.count_3c2,
-        }
+        let mut o = *self;
+        *o.count_mut(class)
     }
 
     fn count_mut(&mut self, class: Class) -> &mut u32 {
@@ -161,20 +154,18 @@ impl JobOutcome {
 
     /// Where the series of group `per` start and how many entries they have.
     pub fn span(&self, per: Per) -> (u64, u64) {
-        match per {
-            Per::Crossing => (self.crossing_offset, self.crossing_count),
-            Per::Rotation => (self.rotation_offset, self.rotation_count),
-            Per::Snapshot => (self.snapshot_offset, self.snapshot_count),
-            Per::Coordinate => (self.xyz_offset, self.xyz_count),
-        }
+        let mut o = *self;
+        let (offset, count) = o.group_mut(per);
+        (*offset, *count)
     }
 
-    fn set_offset(&mut self, per: Per, offset: u64) {
+    /// The offset and count of group `per`.
+    fn group_mut(&mut self, per: Per) -> (&mut u64, &mut u64) {
         match per {
-            Per::Crossing => self.crossing_offset = offset,
-            Per::Rotation => self.rotation_offset = offset,
-            Per::Snapshot => self.snapshot_offset = offset,
-            Per::Coordinate => self.xyz_offset = offset,
+            Per::Crossing => (&mut self.crossing_offset, &mut self.crossing_count),
+            Per::Rotation => (&mut self.rotation_offset, &mut self.rotation_count),
+            Per::Snapshot => (&mut self.snapshot_offset, &mut self.snapshot_count),
+            Per::Coordinate => (&mut self.xyz_offset, &mut self.xyz_count),
         }
     }
 
@@ -182,7 +173,7 @@ impl JobOutcome {
     /// what two runs of the same job must agree on.
     pub fn placed_nowhere(self) -> JobOutcome {
         let mut o = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, ..self };
-        Per::ALL.into_iter().for_each(|per| o.set_offset(per, 0));
+        Per::ALL.into_iter().for_each(|per| *o.group_mut(per).0 = 0);
         o
     }
 }
@@ -329,7 +320,7 @@ impl Writer {
         for record in records {
             let mut row = record.row.clone();
             for (g, per) in Per::ALL.into_iter().enumerate() {
-                row.outcome.set_offset(per, written[g] as u64);
+                *row.outcome.group_mut(per).0 = written[g] as u64;
                 written[g] += row.outcome.span(per).1 as usize;
             }
             rows.push(row.encode());
@@ -407,7 +398,7 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
     let stats = o.map(|o| o.stats).unwrap_or_default();
     let drift = result.drift;
     let check = result.check.as_ref();
-    let outcome = JobOutcome {
+    let mut outcome = JobOutcome {
         status: match result.status {
             Status::Ok => StatusCode::Ok,
             Status::Failed => StatusCode::Failed,
@@ -456,7 +447,6 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         xyz_offset: 0,
         xyz_count: xyz_count as u64,
     };
-    let mut outcome = outcome;
     result.classes.iter().for_each(|c| *outcome.count_mut(*c) += 1);
     JobRow { job_id: result.job.id, params: values_of(run), outcome }
 }

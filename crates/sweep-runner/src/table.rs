@@ -157,9 +157,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
 fn print_side_by_side(groups: &[(String, Vec<&JobRow>)], tallies: &[[Tally; 2]], rows: &[JobRow]) {
     let (k_bends, c0s) = grid(rows.iter());
     let comparable = rows.iter().all(|r| table2().fiber.is(r));
-    let arrow = |g: usize, k: f64, c: f64, flow: Flow| {
-        groups[g].1.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow)).map_or("-", |r| our_arrow(r))
-    };
+    let arrow = |g: usize, k: f64, c: f64, flow: Flow| job_at(&groups[g].1, k, c, flow).map_or("-", our_arrow);
     let names: Vec<&str> = groups.iter().map(|(name, _)| name.as_str()).collect();
     println!();
     println!("Side by side, in each cell the arrow of {}{}:", names.join(" | "), if comparable { ", then the paper's" } else { "" });
@@ -195,6 +193,11 @@ fn group_of(row: &JobRow, others: &[&String]) -> String {
     others.iter().map(|k| format!("{k}={}", row.param(k))).collect::<Vec<_>>().join(" ")
 }
 
+/// The job of a cell: its k(B)*, C0 and flow.
+fn job_at<'a>(rows: &[&'a JobRow], k_bend: f64, c0: f64, flow: Flow) -> Option<&'a JobRow> {
+    rows.iter().copied().find(|r| r.number("k_bend") == k_bend && r.number("c0") == c0 && flow_of(r) == Some(flow))
+}
+
 /// The table's columns (k(B)*, ascending) and rows (C0, descending) among `rows`.
 fn grid<'a>(rows: impl Iterator<Item = &'a JobRow> + Clone) -> (Vec<f64>, Vec<f64>) {
     let mut k_bends: Vec<f64> = rows.clone().map(|r| r.number("k_bend")).collect();
@@ -208,8 +211,8 @@ fn grid<'a>(rows: impl Iterator<Item = &'a JobRow> + Clone) -> (Vec<f64>, Vec<f6
 
 /// One group's Tables II and III; returns its Table II agreement with the paper (simple, parabolic).
 fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
-    let (k_bends, c0s) = grid(rows.iter().copied());
-    let find = |k: f64, c: f64, flow: Flow| rows.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow));
+    let cells = grid(rows.iter().copied());
+    let (k_bends, c0s) = &cells;
     let fiber = &table2().fiber;
     let comparable = rows.iter().all(|r| fiber.is(r));
     let heading = |title: &str| {
@@ -230,12 +233,12 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
 
     heading("Table II: drift of λxz (↑ toward larger C, ↓ smaller, × none), simple shear (parabolic)");
     let width = 14;
-    let tally = print_cells(rows, comparable.then(table2), our_arrow, width);
+    let tally = print_cells(rows, &cells, comparable.then(table2), our_arrow, width);
     println!("drift rate of λxz, degrees per rotation (fitted slope; its standard error is in the file), simple shear / parabolic:");
-    for &c in &c0s {
+    for &c in c0s {
         let mut line = format!("{:<10}", c0_text(c));
-        for &k in &k_bends {
-            let rate = |flow| find(k, c, flow).map_or("-".to_string(), |r| format!("{:+.2}", r.outcome.drift_rate));
+        for &k in k_bends {
+            let rate = |flow| job_at(rows, k, c, flow).map_or("-".to_string(), |r| format!("{:+.2}", r.outcome.drift_rate));
             line += &pad(&format!("{}/{}", rate(Flow::Simple), rate(Flow::Parabolic)), width);
         }
         println!("{line}");
@@ -259,7 +262,7 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
         "Table III: class of the last half rotation (rigid; 1 flexible spin; 2 flexible spin-rotation; 3A springy; 3B U-turn; 3C1 S-loopturn; 3C2 pure S-turn)",
     );
     println!("? also where the finer run ends in another class");
-    let classes = print_cells(rows, comparable.then(table3), our_class, width + 4);
+    let classes = print_cells(rows, &cells, comparable.then(table3), our_class, width + 4);
     print_agreement(&classes);
     let unsettled: Vec<String> = rows
         .iter()
@@ -279,22 +282,26 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
     tally
 }
 
-/// The cells of one table, `entry` of each job beside `paper`'s (when the jobs are its fiber's);
-/// returns the agreement (simple, parabolic).
-fn print_cells(rows: &[&JobRow], paper: Option<&PaperTable>, entry: fn(&JobRow) -> &'static str, width: usize) -> [Tally; 2] {
-    let (k_bends, c0s) = grid(rows.iter().copied());
-    let find = |k: f64, c: f64, flow: Flow| rows.iter().find(|r| r.number("k_bend") == k && r.number("c0") == c && flow_of(r) == Some(flow));
+/// The cells of one table over `(k_bends, c0s)`, `entry` of each job beside `paper`'s (when the
+/// jobs are its fiber's); returns the agreement (simple, parabolic).
+fn print_cells(
+    rows: &[&JobRow],
+    (k_bends, c0s): &(Vec<f64>, Vec<f64>),
+    paper: Option<&PaperTable>,
+    entry: fn(&JobRow) -> &'static str,
+    width: usize,
+) -> [Tally; 2] {
     let mut tally = [Tally::default(), Tally::default()];
-    let paper_width = if width > 14 { 12 } else { 8 };
+    let paper_width = paper.map_or(0, |p| p.row.iter().flat_map(|r| &r.cells).map(|c| c.chars().count()).max().unwrap_or(0) + 4);
     println!("{:<10}{}   | paper", "C0\\k(B)*", k_bends.iter().map(|k| pad(&k.to_string(), width)).collect::<String>());
-    for &c in &c0s {
+    for &c in c0s {
         let mut ours = format!("{:<10}", c0_text(c));
         let mut theirs_line = String::new();
-        for &k in &k_bends {
+        for &k in k_bends {
             let mut cell = String::new();
             let mut paper_cell = String::new();
             for (i, flow) in [Flow::Simple, Flow::Parabolic].into_iter().enumerate() {
-                let Some(row) = find(k, c, flow) else { continue };
+                let Some(row) = job_at(rows, k, c, flow) else { continue };
                 let ours = entry(row);
                 let theirs = paper.and_then(|p| p.cell(k, c, flow));
                 let mark = match theirs {
