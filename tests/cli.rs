@@ -88,8 +88,9 @@ fn a_failed_run_reports_its_step_and_time() {
 use fiber_core::params::Value;
 use fiber_core::Class;
 use std::path::{Path, PathBuf};
-use sweep_runner::row::JobRow;
-use sweep_runner::store::{series_index, ClassCode, Contents, DriftCode, Record, Results, StatusCode};
+use sweep_runner::job::Status as StatusCode;
+use sweep_runner::results::JobRow;
+use sweep_runner::results::{series_index, ClassCode, Contents, DriftCode, Record, Results};
 
 fn workspace() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().parent().unwrap()
@@ -156,7 +157,7 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
         assert_eq!(*lambda.last().unwrap(), row.outcome.lambda_last);
         if c0.is_infinite() {
             assert!((row.outcome.lambda_first - 90.0).abs() < 1e-9);
-            assert_eq!(row.outcome.drift, DriftCode::None, "an orbit in the flow-gradient plane cannot rise");
+            assert_eq!(row.outcome.drift, DriftCode::NONE, "an orbit in the flow-gradient plane cannot rise");
         }
         assert!(row.outcome.steps > 0 && row.outcome.check_steps > row.outcome.steps, "the check halves dt");
         assert!(row.outcome.class_last.class().is_some() && row.outcome.check_class_last.class().is_some(), "both runs classify their half rotations");
@@ -336,7 +337,7 @@ fn stored_periods_of_stiff_fibers_match_the_rigid_chain() {
     for row in rows {
         let fiber =
             fiber_core::FiberSpec::uniform(row.number("n_beads") as usize, row.number("k1"), row.number("k2"), row.number("k_bend")).validate().unwrap();
-        let analytic = fiber_core::rigid::RigidChain::of(&fiber).period();
+        let analytic = fiber_core::physics::rigid::RigidChain::of(&fiber).period();
         let rel = (row.outcome.period_mean_last - analytic) / analytic;
         assert!(
             rel.abs() < 1e-4,
@@ -611,7 +612,7 @@ fn a_corrupt_results_file_is_rebuilt_from_its_journal_and_a_corrupt_journal_is_n
 }
 
 fn fiber_journal(results: &Path) -> PathBuf {
-    sweep_runner::journal::path_for(results)
+    sweep_runner::results::journal::path_for(results)
 }
 
 #[test]

@@ -109,7 +109,7 @@ proptest! {
             bytes[at] ^= flip.1;
         }
         std::fs::write(&path, &bytes).unwrap();
-        let read = sweep_runner::journal::read(&path);
+        let read = sweep_runner::results::journal::read(&path);
         let _ = std::fs::remove_file(&path);
         if let Err(e) = read {
             let message = format!("{e:#}");
@@ -132,7 +132,7 @@ fn journal_bytes() -> Vec<u8> {
                 .output()
                 .unwrap();
             assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
-            std::fs::read(sweep_runner::journal::path_for(&out)).unwrap()
+            std::fs::read(sweep_runner::results::journal::path_for(&out)).unwrap()
         })
         .clone()
 }

@@ -7,9 +7,9 @@ use clap::Args as _;
 use fiber_core::params::{ParamDefault, Value, PARAMS};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use sweep_runner::options::ParamOptions;
-use sweep_runner::point::values_of;
-use sweep_runner::store::Results;
+use sweep_runner::cli::options::ParamOptions;
+use sweep_runner::results::Results;
+use sweep_runner::sweep::point::values_of;
 use sweep_runner::sweep::Sweep;
 
 fn workspace() -> &'static Path {
@@ -106,7 +106,7 @@ fn the_schema_lists_the_parameter_columns_and_their_enums() {
     let text = std::fs::read_to_string(workspace().join("results-schema/schema.json")).unwrap();
     let schema: serde_json::Value = serde_json::from_str(&text).unwrap();
     let fields = schema["jobs"]["fields"].as_array().unwrap();
-    let (declared, enums) = sweep_runner::vocabulary::schema();
+    let (declared, enums) = sweep_runner::cli::params::schema();
     assert_eq!(fields[0]["name"], "job_id");
     for (i, want) in declared.iter().enumerate() {
         assert_eq!(&fields[1 + i], want, "results-schema/schema.json: /jobs field {} (`fibersweep params --schema` prints it)", 1 + i);
@@ -119,6 +119,6 @@ fn the_schema_lists_the_parameter_columns_and_their_enums() {
 #[test]
 fn the_readme_table_is_the_declaration() {
     let readme = std::fs::read_to_string(workspace().join("README.md")).unwrap();
-    let table = sweep_runner::vocabulary::markdown_table();
+    let table = sweep_runner::cli::params::markdown_table();
     assert!(readme.contains(&table), "README.md lacks the parameter table; `fibersweep params` prints it:\n{table}");
 }

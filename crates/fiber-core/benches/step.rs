@@ -12,8 +12,8 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::{Mat, Par};
-use fiber_core::model::Model;
-use fiber_core::observe::Observer;
+use fiber_core::Model;
+use fiber_core::Observer;
 use fiber_core::{Flow, Scene, Solver, Wall};
 use std::hint::black_box;
 
@@ -65,12 +65,12 @@ fn scenes(c: &mut Criterion) {
     let n = 15;
     let (warm, y) = warmed_up(n, Solver::Lu);
     // The wall 0.1σ below the lowest bead: the near field, the repulsion acting.
-    let lowest = warm.config.position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    let lowest = warm.config().position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
     let height = 2.0 * (0.1 + 0.5 - lowest);
     for (name, f0, wall) in
         [("no_excluded_volume", 0.0, Wall::None), ("unbounded", 1.0, Wall::None), ("wall_repulsion", 1.0, Wall::Repulsion), ("wall_hydro", 1.0, Wall::Hydro)]
     {
-        let mut fiber = warm.fiber.clone();
+        let mut fiber = warm.fiber().clone();
         fiber.f0 = f0;
         let mut model = Model::new(fiber, Scene { wall, ..Scene::unbounded(Flow::Simple, height) });
         let mut dydt = vec![0.0; y.len()];
@@ -85,7 +85,7 @@ fn observe(c: &mut Criterion) {
         let (mut model, y) = warmed_up(n, Solver::Chain);
         let mut dydt = vec![0.0; y.len()];
         group.bench_with_input(BenchmarkId::new("chain_rates", n), &n, |b, _| b.iter(|| model.rates(black_box(&y), &mut dydt)));
-        let mut observer = Observer::new(&model.topology, 0);
+        let mut observer = Observer::new(model.topology(), 0);
         let mut t = 0.0;
         group.bench_with_input(BenchmarkId::new("observe_step", n), &n, |b, _| {
             b.iter(|| {

@@ -6,7 +6,7 @@
 //! Run: `cargo run --release -p fiber-core --example solver_cost -- docs/solver_cost.csv`
 //! (about 1 min), then `python3 scripts/solver_cost.py docs/solver_cost.csv docs/solver_cost.png`.
 
-use fiber_core::model::Model;
+use fiber_core::Model;
 use fiber_core::Solver;
 use std::hint::black_box;
 use std::io::Write;
@@ -37,7 +37,7 @@ fn main() {
     println!("{:>5} {:>12} {:>12} {:>9}", "N", "lu (µs)", "chain (µs)", "lu/chain");
     for n in SIZES {
         let (mut chain, y) = warmed_up(n, Solver::Chain);
-        let mut dense = (n <= LARGEST_DENSE).then(|| Model::with_solver(chain.fiber.clone(), chain.scene, Solver::Lu));
+        let mut dense = (n <= LARGEST_DENSE).then(|| Model::with_solver(chain.fiber().clone(), *chain.scene(), Solver::Lu));
         let mut dydt = vec![0.0; y.len()];
         // Batches of about a millisecond each.
         let mut size = |model: &mut Model| (1e-3 / batch(model, &y, &mut dydt, 3)).ceil() as usize;

@@ -3,48 +3,55 @@
 //! The bead-chain fiber model of Skjetne, Ross & Klingenberg, J. Chem. Phys. 107, 2108 (1997):
 //! N rigid spheres joined by ball-and-socket joints with bending and twisting stiffness, moving
 //! without inertia in simple or parabolic shear flow. Each evaluation solves the 3N×3N system
-//! Z ω = t for the beads' angular velocities: densely with faer's LU ([`system`]), or in O(N)
-//! through the chain's hinge forces ([`chain`]).
+//! Z ω = t for the beads' angular velocities: densely with faer's LU, or in O(N) through the
+//! chain's hinge forces (`solver = "chain"`).
 //!
 //! Units: length σ (bead diameter), time 1/γ̇, force πσ²ηγ̇. This crate never prints.
 //!
-//! Modules follow one evaluation of the equations of motion:
-//! [`geometry`] (state → bead axes and positions), [`joints`] (elastic torques),
-//! [`excluded_volume`], [`flow`], [`resistance`], [`system`] (Z, t and the LU), [`chain`] (the same
-//! instant in O(N)), [`model`]
-//! (state → rates), [`integrate`] (steppers), [`observe`] (crossings, periods, spins),
-//! [`run`] (one fiber from its start to its outcome); [`rigid`] holds the analytic references,
-//! [`drift`] the Table II drift rule, [`configurational`] the classes of each half rotation and [`converge`] the check of an outcome against a finer run.
+//! The crate is in layers, each a folder that uses only the layers before it (the workspace's
+//! `tests/layers.rs` holds every import to this order and refuses a circle):
+//!
+//! 1. [`params`]: the vocabulary, every parameter and choice declared once ([`error`] and
+//!    [`math`] sit beside it, below everything);
+//! 2. [`physics`]: geometry, joints, excluded volume, flow, wall, resistance, the scene, the rigid
+//!    chain's closed forms;
+//! 3. `solve`: how an instant Z ω = t is solved (the dense LU, the chain's hinge forces);
+//! 4. `model`: state → rates, the one interface integrators see ([`Model`]);
+//! 5. `integrate`: the time steppers ([`Stepper`]);
+//! 6. `observe`: what a run measures (crossings, periods, spins, the shape of each half rotation);
+//! 7. `outcome`: what it concludes (the drift arrow, the configurational class, the near-wall verdict);
+//! 8. `run`: a run checked from its description ([`Run`]), one fiber from start to [`Outcome`],
+//!    and the converged check against a finer run.
 
-pub mod chain;
-pub mod configurational;
-pub mod converge;
-pub mod drift;
+#![warn(missing_docs)]
+
 pub mod error;
-pub mod excluded_volume;
-pub mod flow;
-pub mod geometry;
-pub mod integrate;
-pub mod joints;
 pub mod math;
-pub mod model;
-pub mod near_wall;
-pub mod observe;
 pub mod params;
-pub mod resistance;
-pub mod rigid;
-pub mod run;
-pub mod scene;
-pub mod setup;
-pub mod system;
-pub mod wall;
+pub mod physics;
 
-pub use configurational::{Class, ClassRule, HalfRotation};
-pub use converge::{ConvergenceRule, Verdict};
-pub use drift::{Arrow, Drift, DriftRule};
+mod solve;
+
+mod model;
+
+mod integrate;
+
+mod observe;
+
+mod outcome;
+
+mod run;
+
 pub use error::{Error, Result};
-pub use integrate::StepStats;
+pub use integrate::{StepStats, Stepper};
+pub use model::Model;
+pub use observe::shape::HalfRotation;
+pub use observe::{Crossing, Observer};
+pub use outcome::class::{Class, ClassRule};
+pub use outcome::drift::{Arrow, Drift, DriftRule};
 pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Integrator, PerJoint, RunSpec, Solver, TwistReading, Wall};
-pub use run::{simulate, simulate_from, unbounded_twin, Outcome, Recording, Snapshot, Snapshots, Stop};
-pub use scene::Scene;
-pub use setup::Run;
+pub use physics::scene::Scene;
+pub use run::converge::{refined, ConvergenceRule, Verdict};
+pub use run::setup::Run;
+pub use run::simulate::{initial_state, period_ratio, simulate, simulate_from, unbounded_twin, Outcome, Recording, Snapshot, Snapshots, Stop};
+pub use solve::dense::AngularVelocitySystem;

@@ -6,32 +6,49 @@ use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 /// A 3-vector in the laboratory (or a body) frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Vec3 {
+    /// The x component.
     pub x: f64,
+    /// The y component.
     pub y: f64,
+    /// The z component.
     pub z: f64,
 }
 
 impl Vec3 {
+    /// The zero vector.
     pub const ZERO: Vec3 = Vec3 { x: 0.0, y: 0.0, z: 0.0 };
+    /// The unit vector along X (the flow).
     pub const X: Vec3 = Vec3 { x: 1.0, y: 0.0, z: 0.0 };
+    /// The unit vector along Y (the gradient).
     pub const Y: Vec3 = Vec3 { x: 0.0, y: 1.0, z: 0.0 };
+    /// The unit vector along Z (the vorticity).
     pub const Z: Vec3 = Vec3 { x: 0.0, y: 0.0, z: 1.0 };
 
+    /// The vector (x, y, z).
     pub const fn new(x: f64, y: f64, z: f64) -> Self {
         Vec3 { x, y, z }
     }
+    /// The dot product.
     pub fn dot(self, o: Vec3) -> f64 {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
+    /// The cross product self × o.
     pub fn cross(self, o: Vec3) -> Vec3 {
         Vec3::new(self.y * o.z - self.z * o.y, self.z * o.x - self.x * o.z, self.x * o.y - self.y * o.x)
     }
+    /// The cross-product matrix [e]× of e = self, by rows: [e]× v = e × v.
+    pub fn cross_matrix(self) -> [[f64; 3]; 3] {
+        [[0.0, -self.z, self.y], [self.z, 0.0, -self.x], [-self.y, self.x, 0.0]]
+    }
+    /// The Euclidean length.
     pub fn norm(self) -> f64 {
         self.dot(self).sqrt()
     }
+    /// This vector scaled to unit length.
     pub fn normalized(self) -> Vec3 {
         (1.0 / self.norm()) * self
     }
+    /// Whether every component is finite.
     pub fn is_finite(self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
     }
@@ -39,6 +56,7 @@ impl Vec3 {
     pub fn scaled(self, d: Vec3) -> Vec3 {
         Vec3::new(self.x * d.x, self.y * d.y, self.z * d.z)
     }
+    /// The components as an array.
     pub fn to_array(self) -> [f64; 3] {
         [self.x, self.y, self.z]
     }
@@ -82,7 +100,9 @@ impl SubAssign for Vec3 {
 /// A quaternion `w + v` used as Euler parameters of a rotation (unit norm).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Quat {
+    /// The scalar part.
     pub w: f64,
+    /// The vector part.
     pub v: Vec3,
 }
 
@@ -95,6 +115,7 @@ impl Mul for Quat {
 }
 
 impl Quat {
+    /// No rotation.
     pub const IDENTITY: Quat = Quat { w: 1.0, v: Vec3::ZERO };
 
     /// Rotation by `angle` (radians, right-handed) about the unit vector `axis`.
@@ -102,9 +123,11 @@ impl Quat {
         let (s, c) = (0.5 * angle).sin_cos();
         Quat { w: c, v: s * axis }
     }
+    /// The quaternion's norm.
     pub fn norm(self) -> f64 {
         (self.w * self.w + self.v.dot(self.v)).sqrt()
     }
+    /// This quaternion scaled to unit norm.
     pub fn normalized(self) -> Quat {
         let s = 1.0 / self.norm();
         Quat { w: s * self.w, v: s * self.v }
@@ -119,9 +142,11 @@ impl Quat {
     pub fn rotate_inv(self, x: Vec3) -> Vec3 {
         Quat { w: self.w, v: -self.v }.rotate(x)
     }
+    /// The components (w, x, y, z).
     pub fn to_array(self) -> [f64; 4] {
         [self.w, self.v.x, self.v.y, self.v.z]
     }
+    /// The quaternion of four components (w, x, y, z).
     pub fn from_slice(s: &[f64]) -> Quat {
         Quat { w: s[0], v: Vec3::new(s[1], s[2], s[3]) }
     }

@@ -1,18 +1,22 @@
 //! The fiber's equations of motion: state y → rates ẏ. One evaluation rebuilds the configuration,
-//! gathers the joint torques, excluded-volume forces and flow, solves Z ω = t (densely, or through
-//! the hinge forces: [`Solver`]), and turns ω into Euler-parameter rates (Eq. 30) and the
+//! gathers the joint torques, excluded-volume forces and flow, solves Z ω = t (the way the run's
+//! `solver` names, [`crate::solve`]), and turns ω into Euler-parameter rates (Eq. 30) and the
 //! centre-of-mass velocity (Eq. 21).
+//!
+//! Layer: the one interface between the problem and the integrators. [`Model`] offers what a
+//! method needs (the rates of a state; for stiffness-aware methods a solve with Z + γhK; the error
+//! norm and the wall check of a proposed step) and hides how it solves. It uses
+//! [`crate::physics`] and [`crate::solve`]; [`crate::integrate`] and the layers above use it.
 
-use crate::chain::ChainSystem;
-use crate::excluded_volume;
-use crate::geometry::{ChainTopology, Configuration};
-use crate::joints;
 use crate::math::{Quat, Vec3};
 use crate::params::{Fiber, Solver, Wall};
-use crate::resistance::{ZETA_R, ZETA_T};
-use crate::scene::Scene;
-use crate::system::{AngularVelocitySystem, ResistanceSums};
-use crate::wall;
+use crate::physics::geometry::{ChainTopology, Configuration};
+use crate::physics::resistance::{ZETA_R, ZETA_T};
+use crate::physics::scene::Scene;
+use crate::physics::{excluded_volume, joints, wall};
+use crate::solve::block_tridiagonal::Block;
+use crate::solve::dense::{AngularVelocitySystem, ResistanceSums};
+use crate::solve::Instant;
 
 /// Gaps (σ) below which a step's relative gap error is controlled: the near-field range of the
 /// wall's resistance (ε < 1) and of its repulsion (F0·e⁻¹⁰ at 1σ).
@@ -20,41 +24,61 @@ const NEAR_WALL: f64 = 1.0;
 
 /// A fiber in a flow, with every buffer an evaluation needs allocated once.
 pub struct Model {
-    pub fiber: Fiber,
-    /// The effects computed besides the joints: flow, wall (see [`crate::scene`]).
-    pub scene: Scene,
-    pub topology: ChainTopology,
+    fiber: Fiber,
+    /// The effects computed besides the joints: flow, wall (see [`crate::physics::scene`]).
+    scene: Scene,
+    topology: ChainTopology,
     /// Configuration of the last evaluated state.
-    pub config: Configuration,
-    /// How Z ω = t is solved, with its storage.
-    pub linear: Linear,
+    config: Configuration,
+    /// How Z ω = t (and Z + γhK) is solved, with its storage.
+    instant: Instant,
     /// Joint torques M^p per bead at the last evaluated state.
-    pub joint_torque: Vec<Vec3>,
+    joint_torque: Vec<Vec3>,
     /// Excluded-volume forces F^p per bead at the last evaluated state.
-    pub force: Vec<Vec3>,
+    force: Vec<Vec3>,
     /// Each bead's drive ζt U^∞ + F^p and torque ζr Ω^∞ + M^p at the last evaluated state: the
     /// right-hand side of the instant in maximal coordinates.
-    pub drive: Vec<Vec3>,
-    pub torque: Vec<Vec3>,
+    drive: Vec<Vec3>,
+    torque: Vec<Vec3>,
     /// Diagonals of each bead's resistance tensors ζt_n, ζr_n (isotropic unless the wall resists).
-    pub zeta_t: Vec<Vec3>,
-    pub zeta_r: Vec<Vec3>,
+    zeta_t: Vec<Vec3>,
+    zeta_r: Vec<Vec3>,
     /// Sums of the anisotropic resistances over the chain, with wall resistance only.
     sums: Option<ResistanceSums>,
     /// Scratch configurations and state for checking a proposed step against the wall.
     probe: Configuration,
     probe_other: Configuration,
     probe_state: Vec<f64>,
+    /// What a stiffness-aware step keeps between its two solves with Z + γhK (made at the first).
+    shift: Option<Shift>,
     /// Linear solves done so far.
-    pub solves: u64,
+    solves: u64,
 }
 
-/// The storage of one way of solving Z ω = t.
-pub enum Linear {
-    /// Z assembled (3N×3N) and factored by faer's LU.
-    Lu(AngularVelocitySystem),
-    /// The hinge forces' block-tridiagonal system.
-    Chain(ChainSystem),
+/// A step with Z + γhK between [`Model::shifted_rates`] and [`Model::shifted_correction`].
+struct Shift {
+    /// γhK_j per joint at y_n.
+    stiffness: Vec<Block<3>>,
+    /// The beads' orientations at y_n.
+    orientation: Vec<Quat>,
+    omega: Vec<f64>,
+    p: Vec<f64>,
+    stiff_p: Vec<Vec3>,
+    /// Euler-parameter rates of the correction.
+    rates: Vec<f64>,
+}
+
+impl Shift {
+    fn new(n: usize) -> Self {
+        Shift {
+            stiffness: vec![[[0.0; 3]; 3]; n - 1],
+            orientation: vec![Quat::IDENTITY; n],
+            omega: vec![0.0; 3 * n],
+            p: vec![0.0; 3 * n],
+            stiff_p: vec![Vec3::ZERO; n],
+            rates: vec![0.0; 4 * n],
+        }
+    }
 }
 
 impl Model {
@@ -63,14 +87,12 @@ impl Model {
         Model::with_solver(fiber, scene, Solver::Lu)
     }
 
+    /// A model solving Z ω = t by `solver`.
     pub fn with_solver(fiber: Fiber, scene: Scene, solver: Solver) -> Self {
         let n = fiber.n_beads;
         let topology = ChainTopology::new(&fiber);
         let (zeta_t, zeta_r) = (vec![Vec3::new(ZETA_T, ZETA_T, ZETA_T); n], vec![Vec3::new(ZETA_R, ZETA_R, ZETA_R); n]);
-        let linear = match solver {
-            Solver::Lu => Linear::Lu(AngularVelocitySystem::new(&topology)),
-            Solver::Chain => Linear::Chain(ChainSystem::new(topology.half_ball, topology.half_socket, &zeta_t, &zeta_r)),
-        };
+        let instant = Instant::new(solver, &topology, &zeta_t, &zeta_r);
         Model {
             zeta_t,
             zeta_r,
@@ -80,23 +102,21 @@ impl Model {
             probe_state: Vec::new(),
             topology,
             config: Configuration::new(n),
-            linear,
+            instant,
             joint_torque: vec![Vec3::ZERO; n],
             force: vec![Vec3::ZERO; n],
             drive: vec![Vec3::ZERO; n],
             torque: vec![Vec3::ZERO; n],
             fiber,
             scene,
+            shift: None,
             solves: 0,
         }
     }
 
     /// The dense system, when Z is solved densely.
     pub fn dense(&self) -> Option<&AngularVelocitySystem> {
-        match &self.linear {
-            Linear::Lu(system) => Some(system),
-            Linear::Chain(_) => None,
-        }
+        self.instant.dense()
     }
 
     /// Rebuild the configuration of `y` and everything Z ω = t needs for it (with the dense
@@ -113,9 +133,7 @@ impl Model {
         if let Some(sums) = &mut self.sums {
             wall::resistance(&self.scene, &self.config.position, &mut self.zeta_t, &mut self.zeta_r);
             sums.update(&self.topology, &self.zeta_t);
-            if let Linear::Chain(chain) = &mut self.linear {
-                chain.set_resistances(&self.zeta_t, &self.zeta_r);
-            }
+            self.instant.set_resistances(&self.zeta_t, &self.zeta_r);
         }
         let (flow, height) = (self.scene.flow, self.scene.height);
         for k in 0..self.fiber.n_beads {
@@ -123,33 +141,18 @@ impl Model {
             self.drive[k] = flow.velocity(r, height).scaled(self.zeta_t[k]) + self.force[k];
             self.torque[k] = flow.half_vorticity(r, height).scaled(self.zeta_r[k]) + self.joint_torque[k];
         }
-        if let Linear::Lu(system) = &mut self.linear {
-            match &self.sums {
-                None => system.assemble_matrix(&self.config.axis),
-                Some(sums) => system.assemble_matrix_anisotropic(&self.config.axis, &self.zeta_r, sums),
-            }
-            system.assemble_rhs(&self.topology, &self.config.axis, &self.drive, &self.torque, self.sums.as_ref());
-        }
+        self.instant.assemble(&self.topology, &self.config.axis, &self.zeta_r, &self.drive, &self.torque, self.sums.as_ref());
     }
 
     /// Solve Z ω = t for the state last assembled; ω is then [`Self::solution`].
     pub fn solve(&mut self) {
         self.solves += 1;
-        match &mut self.linear {
-            Linear::Lu(system) => system.solve(),
-            Linear::Chain(chain) => {
-                chain.factor(&self.config.axis);
-                chain.solve(&self.config.axis, &self.drive, &self.torque);
-            }
-        }
+        self.instant.solve(&self.config.axis, &self.drive, &self.torque);
     }
 
     /// ω of every bead (3N) after [`Self::solve`].
     pub fn solution(&self) -> &[f64] {
-        match &self.linear {
-            Linear::Lu(system) => system.rhs(),
-            Linear::Chain(chain) => chain.omega(),
-        }
+        self.instant.solution()
     }
 
     /// ω of bead `b` after [`Self::solve`].
@@ -165,6 +168,55 @@ impl Model {
         let omega = self.solution();
         orientation_rates(&self.config.orientation, y, omega, dydt);
         self.centre_of_mass_rate(omega, dydt);
+    }
+
+    /// For a stiffness-aware step from `y` = y_n: the rate with the joints' stiffness K taken
+    /// implicitly, from (Z + γhK) ω = t with `gamma_h` = γh, into `dydt` (ROS2's k1). Keeps the
+    /// factors of Z + γhK and the orientations at y_n for [`Self::shifted_correction`].
+    pub fn shifted_rates(&mut self, y: &[f64], gamma_h: f64, dydt: &mut [f64]) {
+        self.assemble(y);
+        let shift = self.shift.get_or_insert_with(|| Shift::new(self.fiber.n_beads));
+        for (j, k) in shift.stiffness.iter_mut().enumerate() {
+            *k = joints::stiffness_block(&self.fiber, &self.config.axis, j, gamma_h);
+        }
+        let (axis, zeta_t, zeta_r) = (&self.config.axis, &self.zeta_t, &self.zeta_r);
+        self.instant.solve_shifted(&self.topology, axis, zeta_t, zeta_r, &self.drive, &self.torque, &shift.stiffness, &mut shift.omega);
+        self.solves += 1;
+        shift.orientation.copy_from_slice(&self.config.orientation);
+        orientation_rates(&shift.orientation, y, &shift.omega, dydt);
+        let shift = self.shift.as_ref().expect("made above");
+        self.centre_of_mass_rate(&shift.omega, dydt);
+    }
+
+    /// The stage correction of the step of the last [`Self::shifted_rates`] from `y`, in place:
+    /// r ← r + Q (u − p), with p = P r the beads' angular velocities of the rate r and
+    /// u − p = −(Z + γhK)⁻¹ γhK p (a Rosenbrock-W stage with the joints' stiffness as its Jacobian,
+    /// [`crate::integrate`]).
+    pub fn shifted_correction(&mut self, y: &[f64], r: &mut [f64]) {
+        let shift = self.shift.as_mut().expect("shifted_rates comes first");
+        angular_velocities(&shift.orientation, y, r, &mut shift.p);
+        joints::apply_stiffness(&shift.stiffness, &shift.p, &mut shift.stiff_p);
+        self.instant.solve_shifted_torques(&shift.stiff_p, &mut shift.omega);
+        shift.omega.iter_mut().for_each(|u| *u = -*u);
+        orientation_rates(&shift.orientation, y, &shift.omega, &mut shift.rates);
+        for (r, q) in r.iter_mut().zip(&shift.rates) {
+            *r += q;
+        }
+    }
+
+    /// Size of a local error estimate `err` at state `y` relative to the tolerance, in a norm that
+    /// respects the geometry: each bead's orientation error in radians (2|δq| for a small
+    /// rotation) and the centre-of-mass error in σ relative to 1 + |r_cm|; the largest of them,
+    /// over `tol`.
+    pub fn error_norm(&self, err: &[f64], y: &[f64], tol: f64) -> f64 {
+        let n = self.fiber.n_beads;
+        let mut worst: f64 = 0.0;
+        for q in err[..4 * n].chunks_exact(4) {
+            worst = worst.max(2.0 * q.iter().map(|c| c * c).sum::<f64>().sqrt());
+        }
+        let cm = (err[4 * n].powi(2) + err[4 * n + 1].powi(2) + err[4 * n + 2].powi(2)).sqrt();
+        let r = (y[4 * n].powi(2) + y[4 * n + 1].powi(2) + y[4 * n + 2].powi(2)).sqrt();
+        worst.max(cm / (1.0 + r)) / tol
     }
 
     /// A proposed state `y` against the wall (nothing to check without one): the first bead whose
@@ -231,11 +283,65 @@ impl Model {
         }
         v
     }
+    /// Number of beads N.
+    pub fn n_beads(&self) -> usize {
+        self.fiber.n_beads
+    }
+    /// Linear solves done so far (with Z and with Z + γhK alike).
+    pub fn solves(&self) -> u64 {
+        self.solves
+    }
+    /// The fiber.
+    pub fn fiber(&self) -> &Fiber {
+        &self.fiber
+    }
+    /// The effects computed besides the joints.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+    /// Move the wall (and the flow profiles, which refer to it) to y = −`height`/2.
+    pub fn set_height(&mut self, height: f64) {
+        self.scene.height = height;
+    }
+    /// The chain's fixed geometry.
+    pub fn topology(&self) -> &ChainTopology {
+        &self.topology
+    }
+    /// The configuration of the last evaluated state.
+    pub fn config(&self) -> &Configuration {
+        &self.config
+    }
+    /// The configuration of state `y`, rebuilt in the model's own buffer (which every evaluation
+    /// rebuilds, so this changes nothing an evaluation reads).
+    pub fn configuration_of(&mut self, y: &[f64]) -> &Configuration {
+        self.config.update(&self.topology, y);
+        &self.config
+    }
+    /// Joint torques M^p per bead at the last evaluated state.
+    pub fn joint_torques(&self) -> &[Vec3] {
+        &self.joint_torque
+    }
+    /// Excluded-volume (and wall repulsion) forces F^p per bead at the last evaluated state.
+    pub fn forces(&self) -> &[Vec3] {
+        &self.force
+    }
+    /// Each bead's drive ζt U^∞ + F^p at the last evaluated state.
+    pub fn drive(&self) -> &[Vec3] {
+        &self.drive
+    }
+    /// Each bead's torque ζr Ω^∞ + M^p at the last evaluated state.
+    pub fn torque(&self) -> &[Vec3] {
+        &self.torque
+    }
+    /// Diagonals of each bead's translational and rotational resistance at the last evaluated state.
+    pub fn resistances(&self) -> (&[Vec3], &[Vec3]) {
+        (&self.zeta_t, &self.zeta_r)
+    }
 }
 
 /// Euler-parameter rates (Eq. 30) for bead angular velocities `omega` (3N, lab frame), given the
 /// beads' absolute `orientation`: q̇_b = ½ q_b ⊗ Ω_b, Ω_b = ω_b − ω_{b−1} in bead b's frame.
-pub fn orientation_rates(orientation: &[Quat], y: &[f64], omega: &[f64], dydt: &mut [f64]) {
+pub(crate) fn orientation_rates(orientation: &[Quat], y: &[f64], omega: &[f64], dydt: &mut [f64]) {
     let mut inboard = Vec3::ZERO;
     for (b, abs) in orientation.iter().enumerate() {
         let w = Vec3::new(omega[3 * b], omega[3 * b + 1], omega[3 * b + 2]);
@@ -248,7 +354,7 @@ pub fn orientation_rates(orientation: &[Quat], y: &[f64], omega: &[f64], dydt: &
 
 /// The inverse of [`orientation_rates`] on its range: bead angular velocities from Euler-parameter
 /// rates (a radial part of a rate, which changes no rotation, is dropped).
-pub fn angular_velocities(orientation: &[Quat], y: &[f64], rates: &[f64], omega: &mut [f64]) {
+pub(crate) fn angular_velocities(orientation: &[Quat], y: &[f64], rates: &[f64], omega: &mut [f64]) {
     let mut w = Vec3::ZERO;
     for (b, abs) in orientation.iter().enumerate() {
         let q = Quat::from_slice(&y[4 * b..4 * b + 4]);

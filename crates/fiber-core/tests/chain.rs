@@ -5,9 +5,9 @@
 mod common;
 
 use common::*;
-use fiber_core::geometry::state_len;
-use fiber_core::integrate::Stepper;
-use fiber_core::model::Model;
+use fiber_core::physics::geometry::state_len;
+use fiber_core::Model;
+use fiber_core::Stepper;
 use fiber_core::{simulate, FiberSpec, Flow, Integrator, Recording, RunSpec, Scene, Solver, Stop, Wall};
 
 const FLOWS: [Flow; 2] = [Flow::Simple, Flow::Parabolic];
@@ -70,8 +70,8 @@ fn chain_gives_the_dense_lu_s_omega_near_a_resisting_wall() {
             for gap in [1e-4, 0.01, 0.2, 2.0] {
                 let y = random_bent_state(&mut rng, n, 0.9);
                 near_the_wall(&mut dense, &y, gap);
-                chain.scene.height = dense.scene.height;
-                let anisotropy = dense.zeta_t.iter().map(|z| z.y / z.x).fold(0.0, f64::max);
+                chain.set_height(dense.scene().height);
+                let anisotropy = dense.resistances().0.iter().map(|z| z.y / z.x).fold(0.0, f64::max);
                 assert!(anisotropy > 1.0, "the wall makes the beads anisotropic");
                 let (omega, rates) = both(&mut dense, &mut chain, &y);
                 let what = format!("{flow:?}, N = {n}, gap {gap}");
@@ -98,7 +98,7 @@ fn a_ros2_step_is_the_same_with_either_solver() {
         let y0 = random_bent_state(&mut rng, n, 0.2);
         let (mut dense, mut chain) = pair(&fiber, Scene { wall, ..Scene::unbounded(Flow::Simple, 25.0) });
         near_the_wall(&mut dense, &y0, 0.05);
-        chain.scene.height = dense.scene.height;
+        chain.set_height(dense.scene().height);
         let mut ends = Vec::new();
         for model in [&mut dense, &mut chain] {
             let mut stepper = Stepper::new(Integrator::Ros2, 0.01, Some(1e-3), state_len(n));

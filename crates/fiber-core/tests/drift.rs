@@ -3,7 +3,7 @@
 //! and a flexible one at k(B)* = 10, C0 = 0.1 in simple shear loses about 30° of λxz in 10
 //! rotations in converged runs of an independent implementation of this model (the accuracy issue).
 
-use fiber_core::{converge, simulate, Arrow, ConvergenceRule, DriftRule, FiberSpec, Flow, Integrator, Recording, RunSpec};
+use fiber_core::{refined, simulate, Arrow, ConvergenceRule, DriftRule, FiberSpec, Flow, Integrator, Recording, RunSpec};
 
 fn table2_run(k_bend: f64, c0: f64, integrator: Integrator, dt: Option<f64>, tol: Option<f64>) -> fiber_core::Run {
     RunSpec { periods: 10.0, integrator, dt, tol, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, k_bend), Flow::Simple, c0) }.validate().unwrap()
@@ -25,7 +25,7 @@ fn a_flexible_fiber_at_c0_0_1_drifts_down_and_the_answer_is_converged() {
     );
     assert_eq!(drift.arrow, Arrow::Down);
     assert!((25.0..45.0).contains(&fall), "λxz fell {fall}°; an independent implementation finds about 30°");
-    let finer = simulate(&converge::refined(&run), Recording::default()).into_result().unwrap();
+    let finer = simulate(&refined(&run), Recording::default()).into_result().unwrap();
     let verdict = ConvergenceRule::default().compare(&rule, &outcome, &finer);
     assert!(verdict.converged, "{verdict:?}");
     assert!((verdict.check_lambda_last - outcome.lambda_last()).abs() < 0.01);
@@ -43,7 +43,7 @@ fn a_rigid_like_fiber_shows_no_drift_and_a_coarse_euler_step_is_caught_unconverg
     let mut coarse = table2_run(100.0, 0.2, Integrator::Euler, Some(0.005), None);
     coarse.periods = 3.0;
     let a = simulate(&coarse, Recording::default()).into_result().unwrap();
-    let b = simulate(&converge::refined(&coarse), Recording::default()).into_result().unwrap();
+    let b = simulate(&refined(&coarse), Recording::default()).into_result().unwrap();
     let verdict = ConvergenceRule::default().compare(&rule, &a, &b);
     println!("Euler dt = 0.005 against 0.0025: λxz {:.3}° against {:.3}°", a.lambda_last(), verdict.check_lambda_last);
     assert!(!verdict.converged, "{verdict:?}");

@@ -3,9 +3,9 @@
 //! parameters over 10⁶ steps, the centre of mass on its streamline over a run, and a step above
 //! explicit Euler's stability limit reported as an error naming the step and time.
 
-use fiber_core::geometry::state_len;
-use fiber_core::integrate::Stepper;
-use fiber_core::model::Model;
+use fiber_core::physics::geometry::state_len;
+use fiber_core::Model;
+use fiber_core::Stepper;
 use fiber_core::{simulate, Error, FiberSpec, Flow, Integrator, Recording, RunSpec, Stop};
 
 fn spec(k_bend: f64, flow: Flow, c0: f64, periods: f64, dt: f64) -> RunSpec {
@@ -63,7 +63,7 @@ fn centre_of_mass_stays_on_its_streamline_over_a_flexible_run() {
 fn euler_parameters_stay_unit_over_a_million_steps() {
     let fiber = FiberSpec::uniform(4, 0.1, 0.1, 20.0).validate().unwrap();
     let run = RunSpec { dt: Some(0.004), ..RunSpec::new(FiberSpec::uniform(4, 0.1, 0.1, 20.0), Flow::Simple, 0.3) }.validate().unwrap();
-    let mut y = fiber_core::run::initial_state(&run);
+    let mut y = fiber_core::initial_state(&run);
     let mut model = Model::new(fiber, fiber_core::Scene::unbounded(Flow::Simple, 25.0));
     let mut stepper = Stepper::new(Integrator::Euler, 0.004, None, state_len(4));
     let mut t = 0.0;

@@ -3,16 +3,16 @@
 //! fiber of k(B)* = 10⁵ at steps 10³× above explicit Euler's limit with its invariants intact,
 //! with either solver of Z + γhK (dense LU, or the chain's hinge forces).
 
-use fiber_core::geometry::state_len;
-use fiber_core::integrate::Stepper;
-use fiber_core::model::Model;
-use fiber_core::rigid::RigidChain;
+use fiber_core::physics::geometry::state_len;
+use fiber_core::physics::rigid::RigidChain;
+use fiber_core::Model;
+use fiber_core::Stepper;
 use fiber_core::{simulate, FiberSpec, Flow, Integrator, Recording, RunSpec, Solver, Stop};
 
 /// A flexible fiber (N = 8, k(B)* = 10) bending in simple shear from its straight start: the state at t = 4.
 fn smooth_end_state(integrator: Integrator, solver: Solver, dt: f64) -> Vec<f64> {
     let run = RunSpec { dt: Some(dt), ..RunSpec::new(FiberSpec::uniform(8, 0.1, 0.1, 10.0), Flow::Simple, 0.3) }.validate().unwrap();
-    let mut y = fiber_core::run::initial_state(&run);
+    let mut y = fiber_core::initial_state(&run);
     let mut model = Model::with_solver(run.fiber.clone(), fiber_core::Scene::unbounded(run.flow, run.height), solver);
     let mut stepper = Stepper::new(integrator, dt, None, state_len(8));
     let mut t = 0.0;

@@ -6,10 +6,11 @@
 mod common;
 
 use common::*;
-use fiber_core::geometry::Configuration;
 use fiber_core::math::{Quat, Vec3};
-use fiber_core::model::Model;
-use fiber_core::{excluded_volume, joints, FiberSpec, Flow, PerJoint};
+use fiber_core::physics::geometry::Configuration;
+use fiber_core::physics::{excluded_volume, joints};
+use fiber_core::Model;
+use fiber_core::{FiberSpec, Flow, PerJoint};
 
 #[test]
 fn joint_torques_are_minus_the_energy_gradient() {
@@ -28,7 +29,7 @@ fn joint_torques_are_minus_the_energy_gradient() {
         let abs = absolute_orientations(&y, n);
         let energy = |yy: &[f64]| {
             let mut c = Configuration::new(n);
-            c.update(&model.topology, yy);
+            c.update(model.topology(), yy);
             joints::elastic_energy(&fiber, &c, yy)
         };
         let h = 1e-6;
@@ -40,7 +41,7 @@ fn joint_torques_are_minus_the_energy_gradient() {
                     energy(&state_from_absolute(&a, &y))
                 };
                 let gradient = (turned(1.0) - turned(-1.0)) / (2.0 * h);
-                let torque = model.joint_torque[b].dot(axis);
+                let torque = model.joint_torques()[b].dot(axis);
                 assert!((torque + gradient).abs() < 1e-6 * (1.0 + gradient.abs()), "bead {b}: torque {torque} vs −∂E/∂φ {}", -gradient);
             }
         }
@@ -51,9 +52,9 @@ fn joint_torques_are_minus_the_energy_gradient() {
 fn straight_fiber_has_zero_finite_torque() {
     let fiber = FiberSpec::uniform(5, 0.1, 0.1, 100.0).validate().unwrap();
     let mut model = Model::new(fiber, fiber_core::Scene::unbounded(Flow::Quiescent, 25.0));
-    let y = fiber_core::geometry::straight_state(5, Vec3::new(0.0, 0.6, 0.8), Vec3::ZERO);
+    let y = fiber_core::physics::geometry::straight_state(5, Vec3::new(0.0, 0.6, 0.8), Vec3::ZERO);
     model.assemble(&y);
-    for t in &model.joint_torque {
+    for t in model.joint_torques() {
         assert!(t.is_finite() && t.norm() == 0.0, "{t:?}");
     }
 }
@@ -78,16 +79,16 @@ fn relax(f0: f64) -> (Vec<f64>, Vec<joints::JointAngles>) {
     let mut model = Model::new(fiber.clone(), fiber_core::Scene::unbounded(Flow::Quiescent, 25.0));
     let mut y = random_bent_state(&mut rng(5), n, 0.8);
     let dt = 0.2 / (3.9 * 20.0);
-    let mut stepper = fiber_core::integrate::Stepper::new(fiber_core::Integrator::Euler, dt, None, y.len());
+    let mut stepper = fiber_core::Stepper::new(fiber_core::Integrator::Euler, dt, None, y.len());
     let mut t = 0.0;
     let mut energies = Vec::new();
     let mut c = Configuration::new(n);
     while t < 60.0 {
-        c.update(&model.topology, &y);
+        c.update(model.topology(), &y);
         energies.push(joints::elastic_energy(&fiber, &c, &y) + excluded_volume::energy(&fiber, &c.position));
         stepper.step(&mut model, &mut t, &mut y).unwrap();
     }
-    c.update(&model.topology, &y);
+    c.update(model.topology(), &y);
     (energies, joints::angles(&c, &y).collect())
 }
 

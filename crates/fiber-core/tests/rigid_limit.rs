@@ -7,7 +7,7 @@
 //! time-step error is second order here: over one orbit of the autonomous rotation the first-order
 //! errors cancel (halving dt changes T γ̇ by < 1e-9), so what remains is finite stiffness.
 
-use fiber_core::rigid::{equivalent_aspect_ratio_from_period, jeffery_spins_per_period, jeffery_theta, RigidChain};
+use fiber_core::physics::rigid::{equivalent_aspect_ratio_from_period, jeffery_spins_per_period, jeffery_theta, RigidChain};
 use fiber_core::{simulate, FiberSpec, Flow, Integrator, Outcome, Recording, RunSpec, Stop};
 
 const DT: f64 = 1.5e-4;

@@ -7,8 +7,8 @@ use common::*;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 use fiber_core::math::Vec3;
-use fiber_core::model::Model;
-use fiber_core::resistance::ZETA_R;
+use fiber_core::physics::resistance::ZETA_R;
+use fiber_core::Model;
 use fiber_core::{FiberSpec, Flow, Scene, Wall};
 
 const FLOWS: [Flow; 2] = [Flow::Simple, Flow::Parabolic];
@@ -41,9 +41,9 @@ fn assert_spd(model: &Model, what: &str) {
 /// per bead, force and torque balance; per hinge, the two bodies' hinge points move together.
 /// Returns (v, ω).
 fn maximal_coordinates(model: &Model) -> (Vec<Vec3>, Vec<Vec3>) {
-    let n = model.fiber.n_beads;
-    let c = &model.config;
-    let (half_ball, half_socket) = (0.5 + model.fiber.k1, 0.5 + model.fiber.k2);
+    let n = model.fiber().n_beads;
+    let c = model.config();
+    let (half_ball, half_socket) = (0.5 + model.fiber().k1, 0.5 + model.fiber().k2);
     let dim = 9 * n - 3;
     let (vi, wi, fi) = (|k: usize| 3 * k, |k: usize| 3 * n + 3 * k, |a: usize| 6 * n + 3 * a);
     let mut a = Mat::<f64>::zeros(dim, dim);
@@ -58,16 +58,16 @@ fn maximal_coordinates(model: &Model) -> (Vec<Vec3>, Vec<Vec3>) {
     };
     for k in 0..n {
         let r = c.position[k];
-        let u = model.scene.flow.velocity(r, model.scene.height);
-        let omega_flow = model.scene.flow.half_vorticity(r, model.scene.height);
+        let u = model.scene().flow.velocity(r, model.scene().height);
+        let omega_flow = model.scene().flow.half_vorticity(r, model.scene().height);
         // The bead's resistance tensors (diagonal in the lab frame; isotropic without a wall).
-        let (zt, zr) = (model.zeta_t[k], model.zeta_r[k]);
+        let (zt, zr) = (model.resistances().0[k], model.resistances().1[k]);
         // Force balance: ζt (U − v) + F^p + Σ constraint forces = 0.
         put(&mut a, vi(k), vi(k), &|x| x.scaled(zt));
-        let rhs_f = u.scaled(zt) + model.force[k];
+        let rhs_f = u.scaled(zt) + model.forces()[k];
         // Torque balance: ζr (Ω^∞ − ω) + M^p + Σ lever × constraint force = 0.
         put(&mut a, wi(k), wi(k), &|x| x.scaled(zr));
-        let rhs_t = omega_flow.scaled(zr) + model.joint_torque[k];
+        let rhs_t = omega_flow.scaled(zr) + model.joint_torques()[k];
         for (i, v) in rhs_f.to_array().into_iter().chain(rhs_t.to_array()).enumerate() {
             let row = if i < 3 { vi(k) + i } else { wi(k) + i - 3 };
             b[(row, 0)] = v;
@@ -95,7 +95,7 @@ fn maximal_coordinates(model: &Model) -> (Vec<Vec3>, Vec<Vec3>) {
 
 /// ω and the bead velocities of the model's evaluation at `y` equal the maximal-coordinate solve.
 fn assert_matches_maximal_coordinates(model: &mut Model, y: &[f64], what: &str) {
-    let n = model.fiber.n_beads;
+    let n = model.fiber().n_beads;
     let mut dydt = vec![0.0; y.len()];
     model.rates(y, &mut dydt);
     let (v, w) = maximal_coordinates(model);
@@ -139,7 +139,7 @@ fn with_wall_resistance_z_stays_spd_and_matches_the_maximal_coordinate_solve() {
                 near_the_wall(&mut model, &y, gap);
                 model.assemble(&y);
                 assert_spd(&model, &format!("N = {n}, gap {gap}"));
-                let anisotropy = model.zeta_t.iter().map(|z| z.y / z.x).fold(0.0, f64::max);
+                let anisotropy = model.resistances().0.iter().map(|z| z.y / z.x).fold(0.0, f64::max);
                 assert!(anisotropy > 1.0, "the wall makes the beads anisotropic");
                 assert_matches_maximal_coordinates(&mut model, &y, &format!("{flow:?}, wall gap {gap}"));
             }

@@ -5,10 +5,11 @@
 mod common;
 
 use common::*;
-use fiber_core::geometry::{straight_state, Configuration};
 use fiber_core::math::{Quat, Vec3};
-use fiber_core::model::Model;
-use fiber_core::{joints, simulate, FiberSpec, Flow, Integrator, Recording, RunSpec, Scene, Solver, Stop, TwistReading};
+use fiber_core::physics::geometry::{straight_state, Configuration};
+use fiber_core::physics::joints;
+use fiber_core::Model;
+use fiber_core::{simulate, FiberSpec, Flow, Integrator, Recording, RunSpec, Scene, Solver, Stop, TwistReading};
 
 fn fiber(n: usize, k_bend: f64, k_twist: f64, reading: TwistReading) -> fiber_core::Fiber {
     let mut spec = FiberSpec::uniform(n, 0.1, 0.1, k_bend);
@@ -22,7 +23,7 @@ fn fiber(n: usize, k_bend: f64, k_twist: f64, reading: TwistReading) -> fiber_co
 fn torques(n: usize, reading: TwistReading, y: &[f64]) -> Vec<Vec3> {
     let mut model = Model::new(fiber(n, 10.0, 4.0, reading), Scene::unbounded(Flow::Quiescent, 25.0));
     model.assemble(y);
-    model.joint_torque.clone()
+    model.joint_torques().to_vec()
 }
 
 /// A straight fiber along `axis` with joint 1 (beads 1 → 2) twisted by `phi` about the axis.
@@ -63,13 +64,13 @@ fn on_a_bent_twisted_joint_axial_is_along_the_inboard_axis_and_gradient_is_not()
         let fiber = fiber(5, 0.0, 4.0, TwistReading::Axial); // twist only
         let mut model = Model::new(fiber, Scene::unbounded(Flow::Quiescent, 25.0));
         model.assemble(&y);
-        let axis = &model.config.axis;
+        let axis = &model.config().axis;
         // With one twisting joint per bead pair, the tip bead's torque is its last joint's.
-        let tip = model.joint_torque[4];
+        let tip = model.joint_torques()[4];
         assert!(tip.norm() > 1e-3 && tip.cross(axis[3]).norm() < 1e-12 * tip.norm(), "axial: along the inboard axis");
         let mut gradient = Model::new(self::fiber(5, 0.0, 4.0, TwistReading::Gradient), Scene::unbounded(Flow::Quiescent, 25.0));
         gradient.assemble(&y);
-        let g = gradient.joint_torque[4];
+        let g = gradient.joint_torques()[4];
         assert!(g.cross(axis[3]).norm() > 1e-6 * g.norm(), "gradient: an off-axis part on a bent joint, {g:?}");
     }
 }
@@ -102,9 +103,9 @@ fn relaxed_twist(reading: TwistReading, phi0: f64) -> (f64, f64) {
     let fiber = fiber(4, 20.0, 5.0, reading);
     let mut model = Model::new(fiber, Scene::unbounded(Flow::Quiescent, 25.0));
     let mut y = twisted_straight(Vec3::new(0.0, 0.6, 0.8), phi0);
-    let mut stepper = fiber_core::integrate::Stepper::new(Integrator::Rk4, 0.01, None, y.len());
+    let mut stepper = fiber_core::Stepper::new(Integrator::Rk4, 0.01, None, y.len());
     let (mut t, mut largest) = (0.0, 0.0f64);
-    let (topology, mut c) = (model.topology.clone(), Configuration::new(4));
+    let (topology, mut c) = (model.topology().clone(), Configuration::new(4));
     let mut twist = |y: &[f64]| {
         c.update(&topology, y);
         let phi = joints::angles(&c, y).nth(1).unwrap().phi;

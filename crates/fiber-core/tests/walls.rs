@@ -33,7 +33,7 @@ fn run(spec: &RunSpec) -> (Outcome, bool, f64) {
     let out = simulate(&run, Recording::default());
     assert!(!matches!(out.stop, Stop::Failed(_)), "{:?}", out.stop);
     let vaulted = out.pole_vault(&run).expect("a wall acts");
-    let ratio = fiber_core::run::period_ratio(&run, &out);
+    let ratio = fiber_core::period_ratio(&run, &out);
     eprintln!("{:?} d_shift {} eps_min {}: d_cm {:.3?}, pole-vault {vaulted}, period ratio {ratio:.4}", spec.wall, spec.d_shift, spec.eps_min, out.d_cm);
     (out, vaulted, ratio)
 }
@@ -107,9 +107,9 @@ fn no_step_puts_a_bead_through_the_wall() {
 fn a_bead_overlapping_the_wall_gets_finite_rates() {
     // A straight fiber along X with its centre line 0.4σ from the wall: every bead overlaps it by
     // 0.1σ (ε = −0.2). The resistance is taken at ε_min, the repulsion on the true gap.
-    use fiber_core::geometry::{state_len, straight_state};
     use fiber_core::math::Vec3;
-    use fiber_core::model::Model;
+    use fiber_core::physics::geometry::{state_len, straight_state};
+    use fiber_core::Model;
     use fiber_core::Scene;
     let fiber = FiberSpec::uniform(15, 0.0, 0.1, 2500.0).validate().unwrap();
     let mut model = Model::new(fiber, Scene { wall: Wall::Hydro, ..Scene::unbounded(Flow::Simple, 50.0) });

@@ -7,16 +7,17 @@
 use fiber_core::Class;
 use std::path::PathBuf;
 use std::time::Instant;
-use sweep_runner::point::values_of;
-use sweep_runner::row::JobRow;
-use sweep_runner::shard::{self, Shard};
-use sweep_runner::store::{ClassCode, DriftCode, JobOutcome, Per, Record, StatusCode, Writer, SERIES};
-use sweep_runner::sweep::Sweep;
+use sweep_runner::job::Status as StatusCode;
+use sweep_runner::results::JobRow;
+use sweep_runner::results::{ClassCode, DriftCode, JobOutcome, Per, Record, Writer, SERIES};
+use sweep_runner::sweep::point::values_of;
+use sweep_runner::sweep::shard::{self, Shard};
+use sweep_runner::sweep::{costs, Sweep};
 
 fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
     JobOutcome {
         status: StatusCode::Ok,
-        drift: DriftCode::Down,
+        drift: DriftCode::of(fiber_core::Arrow::Down),
         drift_rate: -0.5,
         drift_rate_stderr: 0.01,
         lambda_first: 60.0,
@@ -29,7 +30,7 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         solves: 300_000,
         wall_time: 1.0,
         converged: -1,
-        check_drift: DriftCode::None,
+        check_drift: DriftCode::NONE,
         check_lambda_last: f64::NAN,
         check_steps: 0,
         check_wall_time: f64::NAN,
@@ -90,7 +91,7 @@ fn main() -> anyhow::Result<()> {
     println!("{} jobs: parsed and checked in {:.2} s", sweep.jobs.len(), started.elapsed().as_secs_f64());
 
     let started = Instant::now();
-    let (shard_of, _) = shard::assign(&sweep.jobs, shards, sweep.converge);
+    let (shard_of, _) = shard::assign(&costs(&sweep.jobs, sweep.converge), shards);
     println!("assigned to {shards} shards in {:.3} s", started.elapsed().as_secs_f64());
 
     let started = Instant::now();
@@ -115,14 +116,14 @@ fn main() -> anyhow::Result<()> {
 
     let out: PathBuf = dir.join("merged.h5");
     let started = Instant::now();
-    let merged = sweep_runner::merge::merge(&out, &paths, false, false)?;
-    let size = std::fs::metadata(&out)?.len() as f64 + std::fs::metadata(sweep_runner::journal::path_for(&out))?.len() as f64;
+    let merged = sweep_runner::cli::merge::merge(&out, &paths, false, false)?;
+    let size = std::fs::metadata(&out)?.len() as f64 + std::fs::metadata(sweep_runner::results::journal::path_for(&out))?.len() as f64;
     println!("merged {} jobs from {shards} shards in {:.2} s (file and journal {:.0} MB)", merged.jobs, started.elapsed().as_secs_f64(), size / 1e6);
     std::fs::remove_dir_all(&dir)?;
 
     // The balance of the shipped Table II sweep split 4 ways, by the estimates every shard computes.
     let table2 = Sweep::load(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../sweeps/table2.toml")))?;
-    let (_, load) = shard::assign(&table2.jobs, 4, table2.converge);
+    let (_, load) = shard::assign(&costs(&table2.jobs, table2.converge), 4);
     let mean = load.iter().sum::<f64>() / load.len() as f64;
     println!(
         "Table II in 4 shards: estimates {:?} CPU-s, largest over mean {:.4}",

@@ -3,12 +3,14 @@
 //! failed result with its reason.
 
 use crate::sweep::{Job, Sweep};
-use fiber_core::{converge, simulate, Class, Drift, Outcome, Recording, Stop, Verdict};
+use fiber_core::{refined, simulate, Class, Drift, Outcome, Recording, Verdict};
+use hdf5::H5Type;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 
-/// How a job ended, with the integer codes the results file stores.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How a job ended, with the integer codes the results file stores (an HDF5 enum of int8).
+#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i8)]
 pub enum Status {
     /// Completed (and, if checked, converged) (code 0).
     Ok = 0,
@@ -20,15 +22,21 @@ pub enum Status {
 
 /// Everything a job produced.
 pub struct JobResult {
+    /// The job.
     pub job: Job,
+    /// How it ended.
     pub status: Status,
+    /// Why it failed (empty otherwise).
     pub message: String,
+    /// What the run observed (none if it panicked).
     pub outcome: Option<Outcome>,
+    /// Its drift by the sweep's rule.
     pub drift: Option<Drift>,
+    /// Seconds the run took.
     pub wall_time: f64,
     /// The finer run's verdict and cost, when the sweep checks convergence and the job completed.
     pub check: Option<(Verdict, Outcome, f64)>,
-    /// Near a wall: the period against the same fiber's unbounded ([`fiber_core::run::period_ratio`]).
+    /// Near a wall: the period against the same fiber's unbounded ([`fiber_core::period_ratio`]).
     pub period_ratio: f64,
     /// The class of each half rotation, by the sweep's rule.
     pub classes: Vec<Class>,
@@ -50,13 +58,7 @@ fn timed(run: &fiber_core::Run, recording: Recording) -> Result<(Outcome, f64), 
     Ok((outcome, started.elapsed().as_secs_f64()))
 }
 
-fn failure(outcome: &Outcome) -> Option<String> {
-    match &outcome.stop {
-        Stop::Failed(e) => Some(e.to_string()),
-        _ => None,
-    }
-}
-
+/// Run one job of `sweep`: simulate, judge, and (with `converge`) check against the finer run.
 pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
     let (outcome, wall_time) = match timed(&job.run, Recording { snapshots: sweep.record, ..Recording::default() }) {
         Ok(done) => done,
@@ -75,9 +77,9 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
             }
         }
     };
-    let drift = Some(outcome.drift(&sweep.drift));
-    let classes = outcome.classes(&sweep.classify);
-    if let Some(message) = failure(&outcome) {
+    let drift = Some(outcome.drift(&sweep.rules.drift));
+    let classes = outcome.classes(&sweep.rules.classify);
+    if let Some(message) = outcome.failure() {
         return JobResult {
             job,
             status: Status::Failed,
@@ -92,7 +94,7 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
         };
     }
     // Near a wall, the same fiber unbounded is the period's reference (a second, cheaper run).
-    let period_ratio = guarded(|| fiber_core::run::period_ratio(&job.run, &outcome)).unwrap_or(f64::NAN);
+    let period_ratio = guarded(|| fiber_core::period_ratio(&job.run, &outcome)).unwrap_or(f64::NAN);
     if !sweep.converge {
         return JobResult {
             job,
@@ -107,13 +109,13 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
             check_class_last: None,
         };
     }
-    let finer = converge::refined(&job.run);
+    let finer = refined(&job.run);
     let (status, message, check) = match timed(&finer, Recording::default()) {
         Err(message) => (Status::Unconverged, format!("the finer run (dt = {}, tol = {:?}) {message}", finer.dt, finer.tol), None),
-        Ok((fine, fine_wall)) => match failure(&fine) {
+        Ok((fine, fine_wall)) => match fine.failure() {
             Some(e) => (Status::Unconverged, format!("the finer run failed: {e}"), None),
             None => {
-                let verdict = sweep.convergence.compare(&sweep.drift, &outcome, &fine);
+                let verdict = sweep.rules.convergence.compare(&sweep.rules.drift, &outcome, &fine);
                 let message = if verdict.converged {
                     String::new()
                 } else {
@@ -129,7 +131,7 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
             }
         },
     };
-    let check_class_last = check.as_ref().and_then(|(_, fine, _)| fine.half_rotations.last()).map(|h| sweep.classify.classify(h));
+    let check_class_last = check.as_ref().and_then(|(_, fine, _)| fine.half_rotations.last()).map(|h| sweep.rules.classify.classify(h));
     JobResult { job, status, message, outcome: Some(outcome), drift, wall_time, check, period_ratio, classes, check_class_last }
 }
 

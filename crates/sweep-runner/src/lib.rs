@@ -1,23 +1,27 @@
-//! fibersweep's runner: sweep files ([`sweep`]) expanded into jobs ([`job`]) run on a rayon pool
-//! ([`run_sweep`]) and streamed into HDF5 ([`store`]), optionally one [`shard`] of them per cluster
-//! task, merged afterwards ([`merge`]); [`cost`] estimates what a job takes; [`table`] prints a
-//! results file as Table II; [`one`] runs a single fiber. The binary `fibersweep` is the command
-//! line over these.
+//! fibersweep's runner, in layers, each a folder that uses only the layers before it (a test,
+//! `tests/layers.rs`, holds every import to this order):
+//!
+//! 1. [`sweep`]: sweep files → checked jobs (the point of each, the rules, the identity's text),
+//!    the estimated cost of a job and the split of a sweep into shards;
+//! 2. [`job`]: one job run, checked and judged, never taking the sweep down;
+//! 3. [`results`]: the HDF5 results file and its journal: rows, series, the writer, the reader,
+//!    opening an output (fresh or resumed);
+//! 4. [`cli`]: the `fibersweep` commands (run, one, merge, status, table, params) over these.
+//!
+//! The binary `fibersweep` is [`cli`]'s command line.
 
-pub mod cost;
+#![warn(missing_docs)]
+
+pub mod cli;
 pub mod job;
-pub mod journal;
-pub mod merge;
-pub mod one;
-pub mod options;
-pub mod point;
-pub mod resources;
-pub mod resume;
-pub mod row;
-pub mod run_sweep;
-pub mod shard;
-pub mod status;
-pub mod store;
+pub mod results;
 pub mod sweep;
-pub mod table;
-pub mod vocabulary;
+
+/// Version of the results file's layout; bump on any change a reader could notice. Part of a
+/// sweep's identity (the journal's records are packed in the layout), so it sits below every layer.
+pub const SCHEMA_VERSION: &str = "1.3";
+
+/// FNV-1a, 64 bits: the journal records' checksum and the sweep identity's hash.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ *b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+}

@@ -1,6 +1,6 @@
 //! `fibersweep`: the command-line front end. The physics lives in `fiber-core`; this is glue.
 
-use sweep_runner::{merge, one, run_sweep, status, table, vocabulary};
+use sweep_runner::cli::{merge, one, params as vocabulary, run as run_sweep, status, table};
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

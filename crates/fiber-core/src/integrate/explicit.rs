@@ -5,11 +5,11 @@ use crate::model::Model;
 
 /// A Butcher tableau; `error` holds b − b̂ of an embedded pair. `fsal`: the last stage is
 /// evaluated at the new state, so it is the next step's first rate.
-pub struct Tableau {
-    pub a: &'static [&'static [f64]],
-    pub b: &'static [f64],
-    pub error: Option<&'static [f64]>,
-    pub fsal: bool,
+pub(crate) struct Tableau {
+    a: &'static [&'static [f64]],
+    b: &'static [f64],
+    error: Option<&'static [f64]>,
+    fsal: bool,
 }
 
 const EULER: Tableau = Tableau { a: &[&[]], b: &[1.0], error: None, fsal: false };
@@ -23,18 +23,19 @@ const BS32: Tableau = Tableau {
     fsal: true,
 };
 
-pub fn tableau(method: Integrator) -> &'static Tableau {
+/// The tableau of an explicit method (`None`: the method is not explicit Runge–Kutta).
+pub(crate) fn tableau(method: Integrator) -> Option<&'static Tableau> {
     match method {
-        Integrator::Euler => &EULER,
-        Integrator::Heun => &HEUN,
-        Integrator::Rk4 => &RK4,
-        Integrator::Bs32 => &BS32,
-        Integrator::Ros2 => unreachable!("ROS2 is not an explicit tableau"),
+        Integrator::Euler => Some(&EULER),
+        Integrator::Heun => Some(&HEUN),
+        Integrator::Rk4 => Some(&RK4),
+        Integrator::Bs32 => Some(&BS32),
+        Integrator::Ros2 => None,
     }
 }
 
 /// Stage rates and the proposed state.
-pub struct Work {
+pub(crate) struct Work {
     k: [Vec<f64>; 4],
     /// k[0] = f(y) of the current state.
     rate_valid: bool,
@@ -46,7 +47,7 @@ pub struct Work {
 }
 
 impl Work {
-    pub fn new(len: usize) -> Self {
+    pub(crate) fn new(len: usize) -> Self {
         Work {
             k: std::array::from_fn(|_| vec![0.0; len]),
             rate_valid: false,
@@ -57,28 +58,28 @@ impl Work {
         }
     }
 
-    pub fn ensure_rate(&mut self, model: &mut Model, y: &[f64]) {
+    pub(crate) fn ensure_rate(&mut self, model: &mut Model, y: &[f64]) {
         if !self.rate_valid {
             model.rates(y, &mut self.k[0]);
             self.rate_valid = true;
         }
     }
 
-    pub fn rate(&self) -> &[f64] {
+    pub(crate) fn rate(&self) -> &[f64] {
         &self.k[0]
     }
 
-    pub fn error(&self) -> &[f64] {
+    pub(crate) fn error(&self) -> &[f64] {
         &self.error
     }
 
     /// The state the last step proposed.
-    pub fn proposal(&self) -> &[f64] {
+    pub(crate) fn proposal(&self) -> &[f64] {
         &self.proposal
     }
 
     /// Propose y + h Σ b_i k_i (and the error estimate h Σ e_i k_i); k[0] must be valid.
-    pub fn step(&mut self, model: &mut Model, y: &[f64], h: f64, tableau: &Tableau, estimate: bool) {
+    pub(crate) fn step(&mut self, model: &mut Model, y: &[f64], h: f64, tableau: &Tableau, estimate: bool) {
         for (i, row) in tableau.a.iter().enumerate().skip(1) {
             self.stage.copy_from_slice(y);
             for (j, a) in row.iter().enumerate() {
@@ -112,7 +113,7 @@ impl Work {
     }
 
     /// Accept the proposal into `y`; the rate at the new state is known only for FSAL methods.
-    pub fn accept(&mut self, y: &mut [f64]) {
+    pub(crate) fn accept(&mut self, y: &mut [f64]) {
         y.copy_from_slice(&self.proposal);
         match self.fsal_pending.take() {
             Some(last) => {

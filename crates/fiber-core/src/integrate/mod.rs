@@ -4,14 +4,17 @@
 //!
 //! Methods: explicit Runge–Kutta ([`explicit`]: Euler, Heun, RK4, Bogacki–Shampine 3(2)) and a
 //! linearly implicit Rosenbrock-W method for stiff fibers ([`rosenbrock`]).
+//!
+//! Layer: above [`crate::model`], which is all a method sees of the problem (rates, the solve
+//! with Z + γhK, the error norm, the wall check); no method names a solver.
 
-pub mod explicit;
-pub mod rosenbrock;
+mod explicit;
+mod rosenbrock;
 
 use crate::error::{Error, Result};
-use crate::geometry::renormalize;
 use crate::model::Model;
 use crate::params::Integrator;
+use crate::physics::geometry::renormalize;
 use serde::Serialize;
 
 impl Integrator {
@@ -125,19 +128,6 @@ fn check_rate(rate: &[f64], n: usize, dt: f64, step: u64, t: f64) -> Result<()> 
     Ok(())
 }
 
-/// Size of a local error estimate `err` relative to the tolerance, in a norm that respects the
-/// geometry: each bead's orientation error in radians (2|δq| for a small rotation) and the
-/// centre-of-mass error in σ relative to 1 + |r_cm|; the largest of them, over `tol`.
-pub fn error_norm(err: &[f64], y: &[f64], n: usize, tol: f64) -> f64 {
-    let mut worst: f64 = 0.0;
-    for q in err[..4 * n].chunks_exact(4) {
-        worst = worst.max(2.0 * q.iter().map(|c| c * c).sum::<f64>().sqrt());
-    }
-    let cm = (err[4 * n].powi(2) + err[4 * n + 1].powi(2) + err[4 * n + 2].powi(2)).sqrt();
-    let r = (y[4 * n].powi(2) + y[4 * n + 1].powi(2) + y[4 * n + 2].powi(2)).sqrt();
-    worst.max(cm / (1.0 + r)) / tol
-}
-
 /// The next step size from an error norm (≤ 1 accepted) for an estimate of order `p` (local error
 /// O(h^{p+1})): the classic controller with safety 0.9, growth at most 5×, shrink at most 5×.
 fn next_step(h: f64, norm: f64, p: u32) -> f64 {
@@ -147,67 +137,74 @@ fn next_step(h: f64, norm: f64, p: u32) -> f64 {
 
 /// Advances a state, holding the integrator's scratch vectors.
 pub struct Stepper {
+    /// The method.
     pub integrator: Integrator,
     /// The current step size (the fixed one, or the adaptive one to try next).
     pub dt: f64,
-    /// Tolerance of the error norm ([`error_norm`]); `None`: fixed steps.
+    /// Tolerance of the error norm ([`Model::error_norm`]); `None`: fixed steps.
     pub tol: Option<f64>,
-    explicit: explicit::Work,
-    rosenbrock: Option<rosenbrock::Work>,
-    watch: Option<InstabilityWatch>,
+    method: Method,
+    /// Work done so far.
     pub stats: StepStats,
 }
 
+/// A method's scratch.
+enum Method {
+    /// An explicit Runge–Kutta tableau; fixed steps watch for the signature of instability.
+    Explicit {
+        tableau: &'static explicit::Tableau,
+        work: explicit::Work,
+        watch: Option<InstabilityWatch>,
+    },
+    Rosenbrock(rosenbrock::Work),
+}
+
 impl Stepper {
+    /// A stepper of `integrator` from step `dt`, adaptive with `tol`, for states of `state_len`.
     pub fn new(integrator: Integrator, dt: f64, tol: Option<f64>, state_len: usize) -> Self {
-        let fixed_explicit = tol.is_none() && integrator != Integrator::Ros2;
-        Stepper {
-            integrator,
-            dt,
-            tol,
-            explicit: explicit::Work::new(state_len),
-            rosenbrock: (integrator == Integrator::Ros2).then(|| rosenbrock::Work::new(state_len)),
-            watch: fixed_explicit.then(|| InstabilityWatch::new(state_len)),
-            stats: StepStats::default(),
-        }
+        let method = match explicit::tableau(integrator) {
+            Some(tableau) => Method::Explicit { tableau, work: explicit::Work::new(state_len), watch: tol.is_none().then(|| InstabilityWatch::new(state_len)) },
+            None => Method::Rosenbrock(rosenbrock::Work::new(state_len)),
+        };
+        Stepper { integrator, dt, tol, method, stats: StepStats::default() }
     }
 
     /// ẏ at the current state if the method has it at no extra cost (explicit methods evaluate
     /// it first thing; first-same-as-last methods have it from the previous step). Observers use
     /// it for cubic interpolation between steps.
     pub fn rate_at_state(&mut self, model: &mut Model, y: &[f64]) -> Option<&[f64]> {
-        if self.integrator == Integrator::Ros2 {
-            return None;
+        match &mut self.method {
+            Method::Explicit { work, .. } => {
+                work.ensure_rate(model, y);
+                Some(work.rate())
+            }
+            Method::Rosenbrock(_) => None,
         }
-        self.explicit.ensure_rate(model, y);
-        Some(self.explicit.rate())
     }
 
     /// Advance `y` from `t` by one accepted step; on success `t` is the new time.
     pub fn step(&mut self, model: &mut Model, t: &mut f64, y: &mut [f64]) -> Result<()> {
-        let n = model.fiber.n_beads;
+        let n = model.n_beads();
         loop {
             let step = self.stats.steps + 1;
             let h = self.dt;
-            let norm = match self.integrator {
-                Integrator::Ros2 => {
-                    let work = self.rosenbrock.as_mut().expect("ROS2 work allocated in new");
+            let norm = match &mut self.method {
+                Method::Rosenbrock(work) => {
                     work.step(model, y, h, self.tol.is_some());
                     check_rate(work.first_rate(), n, h, step, *t)?;
-                    self.tol.map(|tol| error_norm(work.error(), y, n, tol))
+                    self.tol.map(|tol| model.error_norm(work.error(), y, tol))
                 }
-                method => {
-                    let tableau = explicit::tableau(method);
-                    self.explicit.ensure_rate(model, y);
-                    check_rate(self.explicit.rate(), n, h, step, *t)?;
-                    if let Some(watch) = &mut self.watch {
-                        watch.check(self.explicit.rate(), n, h, step, *t)?;
+                Method::Explicit { tableau, work, watch } => {
+                    work.ensure_rate(model, y);
+                    check_rate(work.rate(), n, h, step, *t)?;
+                    if let Some(watch) = watch {
+                        watch.check(work.rate(), n, h, step, *t)?;
                     }
-                    self.explicit.step(model, y, h, tableau, self.tol.is_some());
-                    self.tol.map(|tol| error_norm(self.explicit.error(), y, n, tol))
+                    work.step(model, y, h, tableau, self.tol.is_some());
+                    self.tol.map(|tol| model.error_norm(work.error(), y, tol))
                 }
             };
-            self.stats.solves = model.solves;
+            self.stats.solves = model.solves();
             let (proposal, err) = self.proposal();
             // Near a wall a proposal must keep every bead centre on the fluid's side, and for an
             // adaptive step the beads' gaps are part of the error, relative to themselves.
@@ -249,20 +246,17 @@ impl Stepper {
 
     /// The state the last step proposed, and its local error estimate (valid when adaptive).
     fn proposal(&self) -> (&[f64], &[f64]) {
-        match self.integrator {
-            Integrator::Ros2 => {
-                let work = self.rosenbrock.as_ref().expect("allocated");
-                (work.proposal(), work.error())
-            }
-            _ => (self.explicit.proposal(), self.explicit.error()),
+        match &self.method {
+            Method::Rosenbrock(work) => (work.proposal(), work.error()),
+            Method::Explicit { work, .. } => (work.proposal(), work.error()),
         }
     }
 
     /// Take the proposed state as the new one.
     fn accept(&mut self, y: &mut [f64], n: usize) {
-        match self.integrator {
-            Integrator::Ros2 => y.copy_from_slice(self.proposal().0),
-            _ => self.explicit.accept(y),
+        match &mut self.method {
+            Method::Rosenbrock(work) => y.copy_from_slice(work.proposal()),
+            Method::Explicit { work, .. } => work.accept(y),
         }
         renormalize(y, n);
         self.stats.steps += 1;

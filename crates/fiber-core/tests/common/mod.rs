@@ -1,9 +1,9 @@
 //! Helpers shared by the physics tests: seeded random bent configurations.
 #![allow(dead_code)] // each test binary uses its own subset
 
-use fiber_core::geometry::state_len;
 use fiber_core::math::{Quat, Vec3};
-use fiber_core::model::Model;
+use fiber_core::physics::geometry::state_len;
+use fiber_core::Model;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -68,6 +68,6 @@ pub fn state_from_absolute(abs: &[Quat], y: &[f64]) -> Vec<f64> {
 /// puts the wall (at y = −H/2) there.
 pub fn near_the_wall(model: &mut Model, y: &[f64], gap: f64) {
     model.assemble(y);
-    let lowest = model.config.position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
-    model.scene.height = 2.0 * (gap + 0.5 - lowest);
+    let lowest = model.config().position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    model.set_height(2.0 * (gap + 0.5 - lowest));
 }

@@ -1,0 +1,143 @@
+//! The drift of a flexible fiber's orbit (Table II): does the rock angle λxz, read at each XZ-plane
+//! crossing, move toward larger orbit constants (↑), smaller (↓), or neither (×)?
+//!
+//! The rule: fit λxz against the rotation number (crossing k is rotation k/2, the start included)
+//! by least squares. The arrow is ↑ or ↓ by the sign of the slope when the slope is at least
+//! `min_rate` degrees per rotation *and* at least `z` standard errors from zero; otherwise ×
+//! (no drift distinguishable from zero, or an orbit that has settled). The rate and its standard
+//! error are kept beside the arrow, since drift at k(B)* ≥ 50 is slow and its sign can change.
+
+use serde::{Deserialize, Serialize};
+
+/// Thresholds of the drift rule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriftRule {
+    /// Smallest |slope| of λxz that counts as drift, degrees per rotation. Default 0.05
+    /// (0.5° in 10 rotations, above the paper's "under 0.3° in 10 periods" of rigid-like fibers).
+    #[serde(default = "default_min_rate")]
+    pub min_rate: f64,
+    /// The slope must be this many standard errors from zero. Default 3.
+    #[serde(default = "default_z")]
+    pub z: f64,
+}
+
+fn default_min_rate() -> f64 {
+    0.05
+}
+fn default_z() -> f64 {
+    3.0
+}
+
+impl Default for DriftRule {
+    fn default() -> Self {
+        DriftRule { min_rate: default_min_rate(), z: default_z() }
+    }
+}
+
+/// Direction of the drift, with the integer codes the results file stores.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[repr(i8)]
+pub enum Arrow {
+    /// ↑, toward larger C (code +1).
+    Up = 1,
+    /// ×, no distinguishable drift (code 0).
+    None = 0,
+    /// ↓, toward smaller C (code −1).
+    Down = -1,
+}
+
+impl Arrow {
+    /// Every arrow, by code.
+    pub const ALL: [Arrow; 3] = [Arrow::Down, Arrow::None, Arrow::Up];
+
+    /// ↑, × or ↓.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Arrow::Up => "↑",
+            Arrow::None => "×",
+            Arrow::Down => "↓",
+        }
+    }
+}
+
+/// The drift of one run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Drift {
+    /// ↑, × or ↓.
+    pub arrow: Arrow,
+    /// Fitted slope of λxz, degrees per rotation (NaN with fewer than three crossings).
+    pub rate: f64,
+    /// Its standard error (0 for an exact fit; NaN with fewer than three crossings).
+    pub rate_stderr: f64,
+}
+
+impl DriftRule {
+    /// The drift of λxz given at successive crossings (the start first).
+    pub fn classify(&self, lambda_xz: &[f64]) -> Drift {
+        let n = lambda_xz.len();
+        if n < 3 {
+            return Drift { arrow: Arrow::None, rate: f64::NAN, rate_stderr: f64::NAN };
+        }
+        let x = |k: usize| k as f64 / 2.0;
+        let x_mean = (0..n).map(x).sum::<f64>() / n as f64;
+        let y_mean = lambda_xz.iter().sum::<f64>() / n as f64;
+        let sxx: f64 = (0..n).map(|k| (x(k) - x_mean).powi(2)).sum();
+        let sxy: f64 = lambda_xz.iter().enumerate().map(|(k, y)| (x(k) - x_mean) * (y - y_mean)).sum();
+        let rate = sxy / sxx;
+        let residual: f64 = lambda_xz.iter().enumerate().map(|(k, y)| (y - y_mean - rate * (x(k) - x_mean)).powi(2)).sum();
+        let rate_stderr = (residual / (n - 2) as f64 / sxx).sqrt();
+        let significant = rate.abs() >= self.min_rate && rate.abs() >= self.z * rate_stderr;
+        let arrow = match (significant, rate > 0.0) {
+            (false, _) => Arrow::None,
+            (true, true) => Arrow::Up,
+            (true, false) => Arrow::Down,
+        };
+        Drift { arrow, rate, rate_stderr }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_steady_rise_is_up_with_its_slope() {
+        // λ rises 0.5° per crossing = 1° per rotation, exactly.
+        let lambda: Vec<f64> = (0..11).map(|k| 60.0 + 0.5 * k as f64).collect();
+        let d = DriftRule::default().classify(&lambda);
+        assert_eq!(d.arrow, Arrow::Up);
+        assert!((d.rate - 1.0).abs() < 1e-12);
+        assert!(d.rate_stderr < 1e-12);
+    }
+
+    #[test]
+    fn noise_without_trend_is_no_drift() {
+        let lambda = [70.0, 70.3, 69.8, 70.2, 69.9, 70.1, 70.0, 69.7, 70.3];
+        let d = DriftRule::default().classify(&lambda);
+        assert_eq!(d.arrow, Arrow::None, "{d:?}");
+        assert!(d.rate.abs() < d.rate_stderr * 3.0);
+    }
+
+    #[test]
+    fn a_slow_but_clean_fall_below_min_rate_is_no_drift() {
+        let lambda: Vec<f64> = (0..21).map(|k| 45.0 - 0.01 * k as f64).collect();
+        let d = DriftRule::default().classify(&lambda);
+        assert!((d.rate + 0.02).abs() < 1e-12);
+        assert_eq!(d.arrow, Arrow::None);
+        assert_eq!(DriftRule { min_rate: 0.01, z: 3.0 }.classify(&lambda).arrow, Arrow::Down);
+    }
+
+    #[test]
+    fn a_settled_orbit_is_no_drift() {
+        let lambda = [90.0; 9];
+        assert_eq!(DriftRule::default().classify(&lambda).arrow, Arrow::None);
+    }
+
+    #[test]
+    fn too_few_crossings_give_no_rate() {
+        let d = DriftRule::default().classify(&[30.0, 31.0]);
+        assert_eq!(d.arrow, Arrow::None);
+        assert!(d.rate.is_nan());
+    }
+}

@@ -1,0 +1,327 @@
+//! The declaration of every run parameter ([`PARAMS`]): its key, kind, default, range, unit and
+//! documentation, with the checks and defaults read from it.
+
+use super::choices::{ExcludedVolume, Flow, Integrator, Solver, TwistReading, Wall};
+use crate::error::{invalid, Result};
+use std::f64::consts::PI;
+
+/// One parameter value as files and the command line give it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// A non-negative integer.
+    Count(usize),
+    /// A number.
+    Number(f64),
+    /// One of a choice's names.
+    Choice(&'static str),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Count(n) => write!(f, "{n}"),
+            // Tolerances and small steps read better as 1e-7 than as 0.0000001.
+            Value::Number(x) if *x != 0.0 && x.is_finite() && x.abs() < 1e-3 => write!(f, "{x:e}"),
+            Value::Number(x) => write!(f, "{x}"),
+            Value::Choice(s) => f.write_str(s),
+        }
+    }
+}
+
+/// What a parameter's values are.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    /// A non-negative integer (HDF5 uint32).
+    Count,
+    /// A number (float64).
+    Number,
+    /// A number per joint: one value in files and on the command line (stored as that value), or a
+    /// list of N − 1 through the library.
+    PerJoint,
+    /// One of these names (an HDF5 enum of uint8, codes in this order).
+    Choice(&'static [&'static str]),
+}
+
+/// A parameter's default.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamDefault {
+    /// Every run must give it.
+    Required,
+    /// This value.
+    Value(Value),
+    /// Computed from the other parameters, as described.
+    Derived(&'static str),
+}
+
+/// The values a parameter accepts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Range {
+    /// An integer from `min` to `max` (the bound keeps a typo like 10¹² from allocating before
+    /// the memory check can refuse it).
+    Count {
+        /// The smallest.
+        min: usize,
+        /// The largest.
+        max: usize,
+    },
+    /// A finite number ≥ 0.
+    NonNegative,
+    /// A finite number > 0.
+    Positive,
+    /// A number ≥ 0, or +∞.
+    NonNegativeOrInfinite,
+    /// An angle in [0, π) radians.
+    BendAngle,
+    /// An angle in (−π, π] radians.
+    TwistAngle,
+    /// One of the choice's names.
+    Named,
+}
+
+impl Range {
+    /// Whether `x` is in the range.
+    pub fn contains(self, x: f64) -> bool {
+        match self {
+            Range::Count { min, max } => x >= min as f64 && x <= max as f64,
+            Range::NonNegative => x.is_finite() && x >= 0.0,
+            Range::Positive => x.is_finite() && x > 0.0,
+            Range::NonNegativeOrInfinite => x >= 0.0,
+            Range::BendAngle => (0.0..PI).contains(&x),
+            Range::TwistAngle => x > -PI && x <= PI,
+            Range::Named => true,
+        }
+    }
+
+    /// What is expected, for one value or (`per_joint`) for each of a list.
+    pub fn expected(self, per_joint: bool) -> String {
+        let (one, each) = match self {
+            Range::Count { min, max } => return format!("an integer ≥ {min} (and at most {max})"),
+            Range::NonNegative => ("a finite number ≥ 0", "finite numbers ≥ 0"),
+            Range::Positive => ("a finite number > 0", "finite numbers > 0"),
+            Range::NonNegativeOrInfinite => ("a number ≥ 0, or inf", "numbers ≥ 0, or inf"),
+            Range::BendAngle => ("an angle in [0, π) radians", "angles in [0, π) radians"),
+            Range::TwistAngle => ("an angle in (−π, π] radians", "angles in (−π, π] radians"),
+            Range::Named => ("one of the names", "one of the names"),
+        };
+        (if per_joint { each } else { one }).to_string()
+    }
+}
+
+/// The declaration of one parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// The key in sweep files, `/jobs` and (with `-` for `_`) on the command line.
+    pub key: &'static str,
+    /// What its values are.
+    pub kind: Kind,
+    /// Its default.
+    pub default: ParamDefault,
+    /// The values it accepts.
+    pub range: Range,
+    /// Unit in the paper's scales (empty: dimensionless).
+    pub unit: &'static str,
+    /// One line of documentation.
+    pub doc: &'static str,
+}
+
+const fn param(key: &'static str, kind: Kind, default: ParamDefault, range: Range, unit: &'static str, doc: &'static str) -> Param {
+    Param { key, kind, default, range, unit, doc }
+}
+
+use Kind::{Count, Number};
+use ParamDefault::{Derived, Required};
+
+/// A default value.
+const fn is(value: Value) -> ParamDefault {
+    ParamDefault::Value(value)
+}
+
+/// Every run parameter, in the order of the `/jobs` columns (append new ones at the end of their group).
+pub const PARAMS: &[Param] = &[
+    // The fiber.
+    param("n_beads", Count, is(Value::Count(15)), Range::Count { min: 2, max: 10_000_000 }, "", "Number of beads N."),
+    param("k1", Number, is(Value::Number(0.1)), Range::NonNegative, "σ", "Ball length beyond the sphere surface."),
+    param("k2", Number, is(Value::Number(0.1)), Range::NonNegative, "σ", "Socket length beyond the sphere surface."),
+    param("k_bend", Kind::PerJoint, Required, Range::NonNegative, "", "Bending stiffness k(B)* of each joint; k(B) = EI/(2a) for small deflections."),
+    param("k_twist", Kind::PerJoint, Derived("2/3 of k_bend, as in the paper"), Range::NonNegative, "", "Twisting stiffness k(T)* of each joint."),
+    param("theta_eq", Kind::PerJoint, is(Value::Number(0.0)), Range::BendAngle, "rad", "Equilibrium bend angle θ_eq of each joint (permanent deformation)."),
+    param("phi_eq", Kind::PerJoint, is(Value::Number(0.0)), Range::TwistAngle, "rad", "Equilibrium twist angle φ_eq of each joint."),
+    param(
+        "f0",
+        Number,
+        is(Value::Number(1.0)),
+        Range::NonNegative,
+        "",
+        "Strength F0* of the bead–bead excluded volume (Eq. 19) and of the wall repulsion (Eq. 20); 0 switches both off.",
+    ),
+    param(
+        "excluded_volume",
+        Kind::Choice(ExcludedVolume::NAMES),
+        is(Value::Choice("gap")),
+        Range::Named,
+        "",
+        "Separation x in F0·exp(−10x): the surface gap, or the centre distance as printed; bonded neighbours never repel.",
+    ),
+    // The flow and the start.
+    param("c0", Number, Required, Range::NonNegativeOrInfinite, "", "Orbit constant C0 of the straight start in the XZ plane (inf: along the flow)."),
+    param("flow", Kind::Choice(Flow::NAMES), is(Value::Choice("simple")), Range::Named, "", "Imposed flow."),
+    param(
+        "height",
+        Number,
+        is(Value::Number(25.0)),
+        Range::Positive,
+        "σ",
+        "Channel height H: the wall (the flow profiles' reference, and the one that acts) is at y = −H/2.",
+    ),
+    // The numerics.
+    param("periods", Number, is(Value::Number(10.0)), Range::Positive, "rotation", "Run length in rotations (two XZ-plane crossings each)."),
+    param(
+        "dt",
+        Number,
+        Derived("fixed explicit steps: 1/(3.9·k_bend), at most 0.01; ros2 and adaptive runs: 0.01"),
+        Range::Positive,
+        "1/γ̇",
+        "Time step (the first step of an adaptive run).",
+    ),
+    param("integrator", Kind::Choice(Integrator::NAMES), is(Value::Choice("euler")), Range::Named, "", "Time integrator (explicit Euler is the paper's)."),
+    param(
+        "tol",
+        Number,
+        Derived("none (fixed steps; NaN in /jobs); 1e-6 for bs32"),
+        Range::Positive,
+        "rad",
+        "Local error tolerance: set, the step adapts (bs32, ros2).",
+    ),
+    param(
+        "t_max",
+        Number,
+        Derived("2 × periods × the rigid-chain period"),
+        Range::Positive,
+        "1/γ̇",
+        "Upper bound on simulated time; ends runs that stop crossing the XZ plane.",
+    ),
+    // The wall at y = −H/2 (Sec. II D).
+    param(
+        "wall",
+        Kind::Choice(Wall::NAMES),
+        is(Value::Choice("none")),
+        Range::Named,
+        "",
+        "What the wall does: nothing, repulsion (Eq. 20), or hydro (repulsion plus wall resistance, Eqs. 34–36).",
+    ),
+    param("d_shift", Number, is(Value::Number(0.0)), Range::NonNegative, "σ", "Shift of the wall repulsion, Eq. 20: F0·exp(−10(gap − d_shift))."),
+    param(
+        "eps_min",
+        Number,
+        is(Value::Number(1e-6)),
+        Range::Positive,
+        "",
+        "Smallest gap ε = gap/a at which the wall resistance is evaluated (the lubrication terms diverge as ε → 0).",
+    ),
+    param(
+        "d_cm0",
+        Number,
+        Derived("H/2: the start at y = 0"),
+        Range::Positive,
+        "σ",
+        "Distance of the starting centre of mass from the wall (every bead of the straight start is at it).",
+    ),
+    param(
+        "solver",
+        Kind::Choice(Solver::NAMES),
+        is(Value::Choice("lu")),
+        Range::Named,
+        "",
+        "How Z ω = t is solved: lu (dense, O(N³), the reference) or chain (hinge forces, O(N), the same ω to round-off).",
+    ),
+    param(
+        "twist_reading",
+        Kind::Choice(TwistReading::NAMES),
+        is(Value::Choice("gradient")),
+        Range::Named,
+        "",
+        "Reading of the twisting torque, Eq. 25: gradient (of the energy, conservative), axial (signed, along the inboard axis), printed-a/-b (unsigned, as printed: restore one sense of twist).",
+    ),
+];
+
+/// The declaration of `key`.
+pub fn param_of(key: &str) -> Option<&'static Param> {
+    PARAMS.iter().find(|p| p.key == key)
+}
+
+pub(crate) fn declared(key: &'static str) -> &'static Param {
+    param_of(key).unwrap_or_else(|| panic!("`{key}` is not declared in PARAMS"))
+}
+
+/// The declared default of a parameter with a fixed default value.
+pub(crate) fn default_number(key: &'static str) -> f64 {
+    match &declared(key).default {
+        ParamDefault::Value(Value::Number(x)) => *x,
+        ParamDefault::Value(Value::Count(n)) => *n as f64,
+        other => panic!("`{key}` has no numeric default: {other:?}"),
+    }
+}
+
+pub(crate) fn default_choice<T>(key: &'static str, from_name: fn(&str) -> Option<T>) -> T {
+    match &declared(key).default {
+        ParamDefault::Value(Value::Choice(name)) => from_name(name).unwrap_or_else(|| panic!("`{key}`: default {name} is not a name")),
+        other => panic!("`{key}` has no default choice: {other:?}"),
+    }
+}
+
+/// `x` within the declared range of `key`, or the error that names both.
+pub(crate) fn check(key: &'static str, x: f64) -> Result<f64> {
+    let range = declared(key).range;
+    if range.contains(x) {
+        Ok(x)
+    } else {
+        Err(invalid(key, x, range.expected(false)))
+    }
+}
+
+pub(crate) fn check_all(key: &'static str, values: Vec<f64>) -> Result<Vec<f64>> {
+    let range = declared(key).range;
+    match values.iter().find(|v| !range.contains(**v)) {
+        Some(v) => Err(invalid(key, v, range.expected(true))),
+        None => Ok(values),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::PerJoint;
+
+    #[test]
+    fn every_choice_default_is_one_of_its_names_and_every_range_admits_its_default() {
+        for p in PARAMS {
+            match (&p.kind, &p.default) {
+                (Kind::Choice(names), ParamDefault::Value(Value::Choice(d))) => assert!(names.contains(d), "{}", p.key),
+                (Kind::Choice(_), other) => panic!("{}: a choice needs a default name, has {other:?}", p.key),
+                (_, ParamDefault::Value(Value::Number(x))) => assert!(p.range.contains(*x), "{}", p.key),
+                (Kind::Count, ParamDefault::Value(Value::Count(n))) => assert!(p.range.contains(*n as f64), "{}", p.key),
+                (_, ParamDefault::Value(v)) => panic!("{}: default {v:?} of the wrong kind", p.key),
+                _ => {}
+            }
+        }
+    }
+
+    #[test]
+    fn choice_names_round_trip_and_codes_are_positions() {
+        for (i, f) in Flow::ALL.iter().enumerate() {
+            assert_eq!(Flow::from_name(f.name()), Some(*f));
+            assert_eq!(*f as usize, i);
+        }
+        assert_eq!(Integrator::NAMES, ["euler", "heun", "rk4", "bs32", "ros2"]);
+        assert_eq!(Integrator::from_name("rk45"), None);
+    }
+
+    #[test]
+    fn ranges_say_what_they_expect() {
+        assert_eq!(check("k1", -1.0).unwrap_err().to_string(), "parameter `k1` = -1: expected a finite number ≥ 0");
+        assert!(check("c0", f64::INFINITY).is_ok() && check("c0", f64::NAN).is_err());
+        assert!(check("height", f64::INFINITY).is_err());
+        let bend = PerJoint::List(vec![0.1, PI]).expand("theta_eq", 2).unwrap_err();
+        assert!(bend.to_string().contains("angles in [0, π) radians"), "{bend}");
+    }
+}

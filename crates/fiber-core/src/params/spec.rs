@@ -1,0 +1,194 @@
+//! The fiber and the run as a user describes them ([`FiberSpec`], [`RunSpec`]: every key of
+//! [`super::PARAMS`]) and the validated fiber everything downstream trusts ([`Fiber`]).
+
+use super::choices::{ExcludedVolume, Flow, Integrator, Solver, TwistReading, Wall};
+use super::declaration::{check, check_all, declared, default_choice, default_number};
+use crate::error::{invalid, Result};
+use serde::{Deserialize, Serialize};
+
+/// A per-joint quantity: one value for every joint, or a list with one entry per joint (N−1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerJoint {
+    /// The same value at every joint.
+    Uniform(f64),
+    /// One value per joint, N − 1 of them.
+    List(Vec<f64>),
+}
+
+impl PerJoint {
+    pub(crate) fn expand(&self, key: &'static str, joints: usize) -> Result<Vec<f64>> {
+        let values = match self {
+            PerJoint::Uniform(v) => vec![*v; joints],
+            PerJoint::List(l) if l.len() == joints => l.clone(),
+            PerJoint::List(l) => return Err(invalid(key, format!("a list of {}", l.len()), format!("one value or a list of {joints} (one per joint)"))),
+        };
+        check_all(key, values)
+    }
+}
+
+/// The fiber as a user describes it (the keys of [`PARAMS`]' first group).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FiberSpec {
+    /// `n_beads` of [`PARAMS`](crate::params::PARAMS).
+    pub n_beads: usize,
+    /// `k1` of [`PARAMS`](crate::params::PARAMS).
+    pub k1: f64,
+    /// `k2` of [`PARAMS`](crate::params::PARAMS).
+    pub k2: f64,
+    /// `k_bend` of [`PARAMS`](crate::params::PARAMS).
+    pub k_bend: PerJoint,
+    /// None: 2/3 of `k_bend`.
+    pub k_twist: Option<PerJoint>,
+    /// `theta_eq` of [`PARAMS`](crate::params::PARAMS).
+    pub theta_eq: PerJoint,
+    /// `phi_eq` of [`PARAMS`](crate::params::PARAMS).
+    pub phi_eq: PerJoint,
+    /// `f0` of [`PARAMS`](crate::params::PARAMS).
+    pub f0: f64,
+    /// `excluded_volume` of [`PARAMS`](crate::params::PARAMS).
+    pub excluded_volume: ExcludedVolume,
+    /// `twist_reading` of [`PARAMS`](crate::params::PARAMS).
+    pub twist_reading: TwistReading,
+}
+
+impl FiberSpec {
+    /// A fiber with uniform stiffness and every other key at its declared default.
+    pub fn uniform(n_beads: usize, k1: f64, k2: f64, k_bend: f64) -> Self {
+        FiberSpec {
+            n_beads,
+            k1,
+            k2,
+            k_bend: PerJoint::Uniform(k_bend),
+            k_twist: None,
+            theta_eq: PerJoint::Uniform(default_number("theta_eq")),
+            phi_eq: PerJoint::Uniform(default_number("phi_eq")),
+            f0: default_number("f0"),
+            excluded_volume: default_choice("excluded_volume", ExcludedVolume::from_name),
+            twist_reading: default_choice("twist_reading", TwistReading::from_name),
+        }
+    }
+
+    /// The fiber, checked against the declared ranges.
+    pub fn validate(&self) -> Result<Fiber> {
+        let n = self.n_beads;
+        if !declared("n_beads").range.contains(n as f64) {
+            return Err(invalid("n_beads", n, declared("n_beads").range.expected(false)));
+        }
+        let joints = n - 1;
+        let k_bend = self.k_bend.expand("k_bend", joints)?;
+        let k_twist = match &self.k_twist {
+            Some(k) => k.expand("k_twist", joints)?,
+            None => k_bend.iter().map(|k| k * 2.0 / 3.0).collect(),
+        };
+        Ok(Fiber {
+            n_beads: n,
+            k1: check("k1", self.k1)?,
+            k2: check("k2", self.k2)?,
+            k_bend,
+            k_twist,
+            theta_eq: self.theta_eq.expand("theta_eq", joints)?,
+            phi_eq: self.phi_eq.expand("phi_eq", joints)?,
+            f0: check("f0", self.f0)?,
+            excluded_volume: self.excluded_volume,
+            twist_reading: self.twist_reading,
+        })
+    }
+}
+
+/// A validated fiber: per-joint arrays have N−1 entries (joint `a` joins bead `a` to bead `a+1`, 0-based).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Fiber {
+    /// `n_beads` of [`PARAMS`](crate::params::PARAMS).
+    pub n_beads: usize,
+    /// `k1` of [`PARAMS`](crate::params::PARAMS).
+    pub k1: f64,
+    /// `k2` of [`PARAMS`](crate::params::PARAMS).
+    pub k2: f64,
+    /// `k_bend` of [`PARAMS`](crate::params::PARAMS).
+    pub k_bend: Vec<f64>,
+    /// `k_twist` of [`PARAMS`](crate::params::PARAMS).
+    pub k_twist: Vec<f64>,
+    /// `theta_eq` of [`PARAMS`](crate::params::PARAMS).
+    pub theta_eq: Vec<f64>,
+    /// `phi_eq` of [`PARAMS`](crate::params::PARAMS).
+    pub phi_eq: Vec<f64>,
+    /// `f0` of [`PARAMS`](crate::params::PARAMS).
+    pub f0: f64,
+    /// `excluded_volume` of [`PARAMS`](crate::params::PARAMS).
+    pub excluded_volume: ExcludedVolume,
+    /// `twist_reading` of [`PARAMS`](crate::params::PARAMS).
+    pub twist_reading: TwistReading,
+}
+
+impl Fiber {
+    /// Distance between neighbouring bead centres, σ(1 + k1 + k2).
+    pub fn bond_length(&self) -> f64 {
+        1.0 + self.k1 + self.k2
+    }
+    /// ar = 1 + (N−1)(1 + k1 + k2).
+    pub fn aspect_ratio(&self) -> f64 {
+        1.0 + (self.n_beads - 1) as f64 * self.bond_length()
+    }
+    /// The largest bending stiffness: what limits explicit step sizes.
+    pub fn max_k_bend(&self) -> f64 {
+        self.k_bend.iter().cloned().fold(0.0, f64::max)
+    }
+}
+
+/// One run of one fiber, as a user describes it: every key of [`PARAMS`]. `None` takes the
+/// derived default; validated by [`RunSpec::validate`] (in [`crate::run::setup`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSpec {
+    #[serde(flatten)]
+    /// The fiber's keys.
+    pub fiber: FiberSpec,
+    /// `c0` of [`PARAMS`](crate::params::PARAMS).
+    pub c0: f64,
+    /// `flow` of [`PARAMS`](crate::params::PARAMS).
+    pub flow: Flow,
+    /// `height` of [`PARAMS`](crate::params::PARAMS).
+    pub height: f64,
+    /// `periods` of [`PARAMS`](crate::params::PARAMS).
+    pub periods: f64,
+    /// `dt` of [`PARAMS`](crate::params::PARAMS).
+    pub dt: Option<f64>,
+    /// `integrator` of [`PARAMS`](crate::params::PARAMS).
+    pub integrator: Integrator,
+    /// `tol` of [`PARAMS`](crate::params::PARAMS).
+    pub tol: Option<f64>,
+    /// `t_max` of [`PARAMS`](crate::params::PARAMS).
+    pub t_max: Option<f64>,
+    /// `wall` of [`PARAMS`](crate::params::PARAMS).
+    pub wall: Wall,
+    /// `d_shift` of [`PARAMS`](crate::params::PARAMS).
+    pub d_shift: f64,
+    /// `eps_min` of [`PARAMS`](crate::params::PARAMS).
+    pub eps_min: f64,
+    /// None: H/2.
+    pub d_cm0: Option<f64>,
+    /// `solver` of [`PARAMS`](crate::params::PARAMS).
+    pub solver: Solver,
+}
+
+impl RunSpec {
+    /// A run of `fiber` from orbit constant `c0` in `flow`, every other key at its declared default.
+    pub fn new(fiber: FiberSpec, flow: Flow, c0: f64) -> Self {
+        RunSpec {
+            fiber,
+            c0,
+            flow,
+            height: default_number("height"),
+            periods: default_number("periods"),
+            dt: None,
+            integrator: default_choice("integrator", Integrator::from_name),
+            tol: None,
+            t_max: None,
+            wall: default_choice("wall", Wall::from_name),
+            d_shift: default_number("d_shift"),
+            eps_min: default_number("eps_min"),
+            d_cm0: None,
+            solver: default_choice("solver", Solver::from_name),
+        }
+    }
+}

@@ -1,0 +1,190 @@
+//! Chain geometry (Sec. II A–B, Eq. 31): bead axes and positions rebuilt from the Euler parameters.
+//!
+//! Bead n (0-based; 0 is the base) has body axis e_n = R_n x̂ and twist reference vector R_n ŷ.
+//! Its inboard hinge sits at −(½ + k2) e_n from its centre, its outboard hinge at +(½ + k1) e_n.
+//! In the paper's notation every d_hn and b_hn is a multiple of e_h:
+//!
+//!   d_hn = −α_hn e_h,  α_hn = ℓ (h < n), ½ + k2 (h = n), 0 (h > n),  ℓ = 1 + k1 + k2;
+//!   b_hn = β_hn e_h,   β_hn = α_hn − (1/N) Σ_j α_hj        (equal beads, Eq. 13).
+//!
+//! So the bead positions relative to the centre of mass are R_n = Σ_h β_hn e_h: the chain is
+//! inextensible by construction. The constant matrix β carries all of the chain's topology.
+
+use crate::math::{Quat, Vec3};
+use crate::params::Fiber;
+
+/// Layout of the state vector y: N Euler-parameter quadruples (q_0 is the base's absolute
+/// orientation, q_n for n ≥ 1 the orientation of bead n relative to bead n−1), then r_cm.
+pub fn state_len(n_beads: usize) -> usize {
+    4 * n_beads + 3
+}
+
+/// The constant, configuration-independent part of the chain geometry: O(N).
+#[derive(Clone, Debug)]
+pub struct ChainTopology {
+    /// Number of beads N.
+    pub n: usize,
+    /// ᾱ_h = (1/N) Σ_j α_hj.
+    pub alpha_mean: Vec<f64>,
+    /// ℓ = 1 + k1 + k2, centre-to-centre distance of neighbours.
+    pub bond: f64,
+    /// ½ + k1, centre to outboard hinge.
+    pub half_ball: f64,
+    /// ½ + k2, centre to inboard hinge.
+    pub half_socket: f64,
+}
+
+impl ChainTopology {
+    /// The topology of `fiber`.
+    pub fn new(fiber: &Fiber) -> Self {
+        let n = fiber.n_beads;
+        let (l, c) = (fiber.bond_length(), 0.5 + fiber.k2);
+        // Σ_j α_hj = ℓ (N − 1 − h) + (½ + k2).
+        let alpha_mean = (0..n).map(|h| (l * (n - 1 - h) as f64 + c) / n as f64).collect();
+        ChainTopology { n, alpha_mean, bond: l, half_ball: 0.5 + fiber.k1, half_socket: c }
+    }
+
+    /// α_hk: ℓ (h < k), ½ + k2 (h = k), 0 (h > k).
+    pub fn alpha(&self, h: usize, k: usize) -> f64 {
+        match h.cmp(&k) {
+            std::cmp::Ordering::Less => self.bond,
+            std::cmp::Ordering::Equal => self.half_socket,
+            std::cmp::Ordering::Greater => 0.0,
+        }
+    }
+
+    /// β_hk = α_hk − ᾱ_h.
+    pub fn beta(&self, h: usize, k: usize) -> f64 {
+        self.alpha(h, k) - self.alpha_mean[h]
+    }
+
+    /// The Gram matrix G_hj = Σ_k β_hk β_jk, row-major N×N (the dense Z's constant part).
+    pub fn gram(&self) -> Vec<f64> {
+        let n = self.n;
+        let mut gram = vec![0.0; n * n];
+        for h in 0..n {
+            for j in 0..n {
+                gram[h * n + j] = (0..n).map(|k| self.beta(h, k) * self.beta(j, k)).sum();
+            }
+        }
+        gram
+    }
+}
+
+/// Where every bead is and how it is oriented at one instant.
+#[derive(Clone, Debug)]
+pub struct Configuration {
+    /// Absolute orientation of each bead.
+    pub orientation: Vec<Quat>,
+    /// Body axis e_n.
+    pub axis: Vec<Vec3>,
+    /// Bead centre r_n.
+    pub position: Vec<Vec3>,
+    /// The centre of mass r_cm.
+    pub centre_of_mass: Vec3,
+}
+
+impl Configuration {
+    /// Storage for N beads.
+    pub fn new(n: usize) -> Self {
+        Configuration { orientation: vec![Quat::IDENTITY; n], axis: vec![Vec3::X; n], position: vec![Vec3::ZERO; n], centre_of_mass: Vec3::ZERO }
+    }
+
+    /// Rebuild from the state vector `y` (Eq. 31). Positions are walked hinge to hinge from the
+    /// base and then shifted to the centre of mass, which is R_n = Σ_h β_hn e_h in O(N).
+    pub fn update(&mut self, topology: &ChainTopology, y: &[f64]) {
+        let n = topology.n;
+        let mut abs = Quat::IDENTITY;
+        let mut r = Vec3::ZERO;
+        let mut sum = Vec3::ZERO;
+        for b in 0..n {
+            // Stage states of a Runge–Kutta step are off the unit sphere by O(dt²): use the rotation.
+            abs = abs * Quat::from_slice(&y[4 * b..4 * b + 4]).normalized();
+            self.orientation[b] = abs;
+            self.axis[b] = abs.rotate(Vec3::X);
+            if b > 0 {
+                r += topology.half_ball * self.axis[b - 1] + topology.half_socket * self.axis[b];
+            }
+            self.position[b] = r;
+            sum += r;
+        }
+        self.centre_of_mass = Vec3::new(y[4 * n], y[4 * n + 1], y[4 * n + 2]);
+        let shift = self.centre_of_mass - (1.0 / n as f64) * sum;
+        self.position.iter_mut().for_each(|p| *p += shift);
+    }
+
+    /// End-to-end vector, base bead centre to tip bead centre.
+    pub fn end_to_end(&self) -> Vec3 {
+        self.position[self.position.len() - 1] - self.position[0]
+    }
+}
+
+/// The state of a straight fiber with centre of mass at `r_cm` whose axis is `direction` (unit).
+pub fn straight_state(n: usize, direction: Vec3, r_cm: Vec3) -> Vec<f64> {
+    let mut y = vec![0.0; state_len(n)];
+    // The shortest rotation taking x̂ to `direction`.
+    let axis = Vec3::X.cross(direction);
+    let angle = axis.norm().atan2(Vec3::X.dot(direction));
+    let base = if axis.norm() > 1e-300 {
+        Quat::from_axis_angle((1.0 / axis.norm()) * axis, angle)
+    } else if angle > 1.0 {
+        Quat::from_axis_angle(Vec3::Z, std::f64::consts::PI)
+    } else {
+        Quat::IDENTITY
+    };
+    y[0..4].copy_from_slice(&base.to_array());
+    for b in 1..n {
+        y[4 * b..4 * b + 4].copy_from_slice(&Quat::IDENTITY.to_array());
+    }
+    y[4 * n..4 * n + 3].copy_from_slice(&r_cm.to_array());
+    y
+}
+
+/// Scale every Euler-parameter quadruple of `y` back to unit norm.
+pub fn renormalize(y: &mut [f64], n: usize) {
+    for q in y[..4 * n].chunks_exact_mut(4) {
+        let s = 1.0 / (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+        q.iter_mut().for_each(|c| *c *= s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::FiberSpec;
+
+    #[test]
+    fn straight_chain_has_the_bond_length_and_its_centre_at_r_cm() {
+        let f = FiberSpec::uniform(7, 0.1, 0.2, 10.0).validate().unwrap();
+        let top = ChainTopology::new(&f);
+        let dir = Vec3::new(0.6, 0.0, 0.8);
+        let cm = Vec3::new(1.0, -2.0, 3.0);
+        let mut c = Configuration::new(7);
+        c.update(&top, &straight_state(7, dir, cm));
+        for k in 1..7 {
+            let bond = c.position[k] - c.position[k - 1];
+            assert!((bond - f.bond_length() * dir).norm() < 1e-14);
+        }
+        let mean = (1.0 / 7.0) * c.position.iter().fold(Vec3::ZERO, |a, &p| a + p);
+        assert!((mean - cm).norm() < 1e-14);
+    }
+
+    #[test]
+    fn bent_chain_keeps_hinge_points_together() {
+        // Bead k's outboard hinge coincides with bead k+1's inboard hinge for any orientations.
+        let f = FiberSpec::uniform(5, 0.1, 0.3, 10.0).validate().unwrap();
+        let top = ChainTopology::new(&f);
+        let mut y = straight_state(5, Vec3::X, Vec3::ZERO);
+        for b in 0..5 {
+            let q = Quat::from_axis_angle(Vec3::new(0.2 * b as f64, 1.0, -0.5).normalized(), 0.3 + 0.2 * b as f64);
+            y[4 * b..4 * b + 4].copy_from_slice(&q.to_array());
+        }
+        let mut c = Configuration::new(5);
+        c.update(&top, &y);
+        for k in 0..4 {
+            let out = c.position[k] + (0.5 + f.k1) * c.axis[k];
+            let inb = c.position[k + 1] - (0.5 + f.k2) * c.axis[k + 1];
+            assert!((out - inb).norm() < 1e-14);
+        }
+    }
+}

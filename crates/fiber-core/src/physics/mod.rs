@@ -1,0 +1,16 @@
+//! The physics of one instant, piece by piece: the chain's geometry from its state, the joints'
+//! elastic torques, bead–bead excluded volume, the imposed flow, the wall's repulsion and
+//! resistance, an isolated bead's resistance, the scene (which effects a run computes), and the
+//! rigid chain's closed forms (the analytic references).
+//!
+//! Layer: above [`crate::params`]; uses nothing else of the crate (but [`crate::math`] and
+//! [`crate::error`]). Public, so that tests and benchmarks can check each piece alone.
+
+pub mod excluded_volume;
+pub mod flow;
+pub mod geometry;
+pub mod joints;
+pub mod resistance;
+pub mod rigid;
+pub mod scene;
+pub mod wall;

@@ -1,0 +1,128 @@
+//! From what a user describes ([`RunSpec`]) to the checked run everything downstream trusts
+//! ([`Run`]): the ranges declared in [`crate::params::PARAMS`], the checks that join two keys, and
+//! the defaults that need the physics (the step from the stiffness, `t_max` from the rigid period).
+
+use crate::error::{invalid, Result};
+use crate::params::{check, Fiber, Flow, Integrator, RunSpec, Solver, Wall};
+use crate::physics::rigid::RigidChain;
+use crate::physics::scene::Scene;
+use serde::Serialize;
+
+/// A validated run: every default resolved (`tol` stays `None` for fixed steps).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Run {
+    #[serde(flatten)]
+    /// The validated fiber.
+    pub fiber: Fiber,
+    /// `c0` of [`PARAMS`](crate::params::PARAMS).
+    pub c0: f64,
+    /// `flow` of [`PARAMS`](crate::params::PARAMS).
+    pub flow: Flow,
+    /// `height` of [`PARAMS`](crate::params::PARAMS).
+    pub height: f64,
+    /// `periods` of [`PARAMS`](crate::params::PARAMS).
+    pub periods: f64,
+    /// `dt` of [`PARAMS`](crate::params::PARAMS).
+    pub dt: f64,
+    /// `integrator` of [`PARAMS`](crate::params::PARAMS).
+    pub integrator: Integrator,
+    /// `tol` of [`PARAMS`](crate::params::PARAMS).
+    pub tol: Option<f64>,
+    /// `t_max` of [`PARAMS`](crate::params::PARAMS).
+    pub t_max: f64,
+    /// `wall` of [`PARAMS`](crate::params::PARAMS).
+    pub wall: Wall,
+    /// `d_shift` of [`PARAMS`](crate::params::PARAMS).
+    pub d_shift: f64,
+    /// `eps_min` of [`PARAMS`](crate::params::PARAMS).
+    pub eps_min: f64,
+    /// `d_cm0` of [`PARAMS`](crate::params::PARAMS).
+    pub d_cm0: f64,
+    /// `solver` of [`PARAMS`](crate::params::PARAMS).
+    pub solver: Solver,
+}
+
+impl Run {
+    /// Memory the run's model and stepper hold, bytes: with the dense solver the 3N×3N system
+    /// (ROS2 keeps one more of that size, its own LU of Z + γhK), the N×N Gram matrix and with wall
+    /// resistance two N×N sums. Everything else, the chain solver included, is O(N) and left out.
+    pub fn memory_bytes(&self) -> f64 {
+        let n = self.fiber.n_beads as f64;
+        let (dense, square) = match self.solver {
+            Solver::Lu => (if self.integrator == Integrator::Ros2 { 2.0 } else { 1.0 }, if self.wall == Wall::Hydro { 3.0 } else { 1.0 }),
+            Solver::Chain => (0.0, 0.0),
+        };
+        8.0 * (dense * 9.0 * n * n + square * n * n)
+    }
+
+    /// The effects the run computes besides the joints.
+    pub fn scene(&self) -> Scene {
+        Scene { flow: self.flow, height: self.height, wall: self.wall, d_shift: self.d_shift, eps_min: self.eps_min }
+    }
+
+    /// Height y of the starting centre of mass (0 unless `d_cm0` moves it).
+    pub fn start_height(&self) -> f64 {
+        self.d_cm0 - 0.5 * self.height
+    }
+}
+
+impl RunSpec {
+    /// The run, checked against the declared ranges and the checks that join two keys, its derived defaults resolved.
+    pub fn validate(&self) -> Result<Run> {
+        let fiber = self.fiber.validate()?;
+        let height = check("height", self.height)?;
+        let c0 = check("c0", self.c0)?;
+        let periods = check("periods", self.periods)?;
+        let d_shift = check("d_shift", self.d_shift)?;
+        let eps_min = check("eps_min", self.eps_min)?;
+        let d_cm0 = check("d_cm0", self.d_cm0.unwrap_or(0.5 * height))?;
+        if self.wall != Wall::None && d_cm0 <= 0.5 {
+            return Err(invalid("d_cm0", d_cm0, "more than a bead radius (0.5) from the wall: the straight start puts every bead at d_cm0"));
+        }
+        let tol = match self.tol {
+            Some(tol) => {
+                check("tol", tol)?;
+                if !self.integrator.has_error_estimate() {
+                    return Err(invalid("tol", tol, format!("no `tol` with integrator `{}` (only bs32 and ros2 adapt their step)", self.integrator.name())));
+                }
+                Some(tol)
+            }
+            None if self.integrator.needs_tolerance() => Some(1e-6),
+            None => None,
+        };
+        let dt = check("dt", self.dt.unwrap_or_else(|| default_dt(&fiber, self.integrator, tol)))?;
+        let t_max = match self.t_max {
+            Some(t) => t,
+            None => 2.0 * periods * RigidChain::of(&fiber).period() / self.flow.shear_rate(d_cm0 - 0.5 * height, height),
+        };
+        if !(t_max.is_finite() && t_max > 0.0) {
+            return Err(invalid("t_max", t_max, "a finite number > 0 (required in a quiescent fluid)"));
+        }
+        Ok(Run {
+            fiber,
+            c0,
+            flow: self.flow,
+            height,
+            periods,
+            dt,
+            integrator: self.integrator,
+            tol,
+            t_max,
+            wall: self.wall,
+            d_shift,
+            eps_min,
+            d_cm0,
+            solver: self.solver,
+        })
+    }
+}
+
+/// Fixed explicit steps: 1/ρ with ρ ≈ 3.9·k(B)*, half explicit Euler's stability limit, at most
+/// 0.01. ROS2 and adaptive runs: 0.01 (accuracy, not stability, bounds them; adaptive runs start there).
+fn default_dt(fiber: &Fiber, integrator: Integrator, tol: Option<f64>) -> f64 {
+    if tol.is_some() || integrator == Integrator::Ros2 {
+        0.01
+    } else {
+        (1.0 / (3.9 * fiber.max_k_bend())).min(0.01)
+    }
+}

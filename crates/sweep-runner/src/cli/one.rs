@@ -1,0 +1,189 @@
+//! `fibersweep one`: a single fiber from the straight start, reported as a table or as JSON.
+
+use crate::cli::options::{flag, ParamOptions};
+use crate::sweep::point::{self, values_of, Point};
+use crate::sweep::rules::Rules;
+use crate::sweep::Sweep;
+use anyhow::{anyhow, bail, Context, Result};
+use fiber_core::params::{param_of, Value, PARAMS};
+use fiber_core::{simulate, ClassRule, Recording, Run, Snapshots, Stop};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// `fibersweep one`'s arguments.
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    #[command(flatten)]
+    params: ParamOptions,
+    /// Run one point of parameter space from a TOML file of `key = value` lines (the keys of a
+    /// sweep's [fixed]); options given here override it.
+    #[arg(long, value_name = "FILE.toml", conflicts_with = "job")]
+    sweep_point: Option<PathBuf>,
+    /// Rerun job ID of a sweep file exactly (the run its sweep runs, judged by its drift rule).
+    #[arg(long, num_args = 2, value_names = ["SWEEP.toml", "ID"])]
+    job: Option<Vec<String>>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// With --json: keep a sample (time, end-to-end vector, θ, φ, centre of mass) every this many steps.
+    #[arg(long, default_value_t = 0)]
+    samples: u64,
+    /// With --json: keep every bead's centre every this many steps (the start included).
+    #[arg(long, default_value_t = 0, conflicts_with = "last_rotation")]
+    snapshots: u64,
+    /// With --json: keep every bead's centre through the last complete rotation (Figs. 13–17).
+    #[arg(long)]
+    last_rotation: bool,
+}
+
+/// The run the arguments name, the rules to judge it by (a sweep's for a job of it, else the
+/// defaults), and the job id it reruns.
+fn setup(args: &Args) -> Result<(Run, Rules, Option<u64>)> {
+    if let Some([sweep_file, id]) = args.job.as_deref() {
+        if let Some((key, _)) = args.params.given.first() {
+            bail!("`{key}`: --job reruns a job exactly: expected no parameter options with it (vary one with --sweep-point)");
+        }
+        let sweep = Sweep::load(Path::new(sweep_file))?;
+        let id: u64 = id.parse().map_err(|_| anyhow!("{sweep_file}: job `{id}`: expected a job id, an integer"))?;
+        let job = sweep.jobs.iter().find(|j| j.id == id).ok_or_else(|| anyhow!("{sweep_file}: job {id}: expected an id below {}", sweep.jobs.len()))?;
+        return Ok((job.run.clone(), sweep.rules, Some(id)));
+    }
+    let mut point = match &args.sweep_point {
+        Some(file) => read_point(file)?,
+        None => Point::new(),
+    };
+    point.extend(args.params.given.iter().cloned());
+    if let Some(key) = point::missing(&point).next() {
+        bail!("`{key}`: missing: expected --{} <{}>, or a --sweep-point or --job that sets it", flag(param_of(key).expect("declared")), key.to_uppercase());
+    }
+    let run = point::spec_of(&point).map_err(|e| anyhow!(e))?.validate()?;
+    Ok((run, Rules::default(), None))
+}
+
+fn read_point(file: &Path) -> Result<Point> {
+    let text = std::fs::read_to_string(file).with_context(|| format!("{}: cannot read the sweep point", file.display()))?;
+    let table: toml::Table = text.parse().map_err(|e| anyhow!("{}: not valid TOML: {e}", file.display()))?;
+    point::point_of_table(&table, "").map_err(|(key, e)| anyhow!("{}: `{key}`: {e}", file.display()))
+}
+
+/// A parameter value as JSON: numbers as numbers, `inf` as the string, an unset value as null.
+fn json_of(value: &Value) -> serde_json::Value {
+    match value {
+        Value::Count(n) => serde_json::json!(n),
+        Value::Number(x) if x.is_infinite() => serde_json::json!(value.to_string()),
+        Value::Number(x) => finite_or_null(*x),
+        Value::Choice(name) => serde_json::json!(name),
+    }
+}
+
+/// Run the fiber and print its crossings and summary (or JSON).
+pub fn run(args: Args) -> Result<ExitCode> {
+    let (run, rules, job_id) = setup(&args)?;
+    crate::cli::resources::check_memory(&run, "")?;
+    let started = std::time::Instant::now();
+    let snapshots = match (args.last_rotation, args.snapshots) {
+        (true, _) => Snapshots::LastRotation,
+        (false, 0) => Snapshots::None,
+        (false, n) => Snapshots::EverySteps(n),
+    };
+    let outcome = simulate(&run, Recording { sample_every: args.samples, snapshots });
+    let wall = started.elapsed().as_secs_f64();
+    let failure = outcome.failure();
+    if args.json {
+        let drift = outcome.drift(&rules.drift);
+        let classes = outcome.classes(&rules.classify);
+        let half_rotations: Vec<serde_json::Value> = outcome
+            .half_rotations
+            .iter()
+            .zip(&classes)
+            .map(|(h, c)| serde_json::json!({ "class": c.label(), "hook": h.hook, "parity": h.parity, "xz_loop": h.xz_loop, "spin": h.spin, "lambda_xz": h.lambda_xz }))
+            .collect();
+        let mut json = serde_json::json!({
+            "job_id": job_id,
+            "period_mean": finite_or_null(outcome.period_mean()),
+            "periods_each": outcome.periods,
+            "lambda_xz": outcome.crossings.iter().map(|c| c.lambda_xz).collect::<Vec<_>>(),
+            "t_cross": outcome.crossings.iter().map(|c| c.t).collect::<Vec<_>>(),
+            "c_apparent": outcome.apparent_orbit_constants().into_iter().map(finite_or_null).collect::<Vec<_>>(),
+            "spins": outcome.spins,
+            "half_rotations": half_rotations,
+            "rigid_ar_e": outcome.rigid_ar_e, "theta0_deg": outcome.theta0,
+            "t_end": outcome.t_end, "steps": outcome.stats.steps, "rejected": outcome.stats.rejected, "solves": outcome.stats.solves,
+            "wall_time_s": wall,
+            "end_to_end_length": { "initial": outcome.initial_length, "min": outcome.min_length, "max": outcome.max_length },
+            "elastic_energy_end": outcome.final_energy,
+            "d_cm": outcome.d_cm,
+            "d_cm_final": finite_or_null(outcome.d_cm_final()),
+            "pole_vault": outcome.pole_vault(&run),
+            "period_ratio": finite_or_null(fiber_core::period_ratio(&run, &outcome)),
+            "samples": outcome.samples,
+            "snapshots": outcome.snapshots,
+            "status": if failure.is_some() { "failed" } else { "ok" },
+            "error": failure,
+            "drift": { "arrow": drift.arrow.symbol(), "rate": finite_or_null(drift.rate), "rate_stderr": finite_or_null(drift.rate_stderr) },
+        });
+        for (p, v) in PARAMS.iter().zip(values_of(&run)) {
+            json[p.key] = json_of(&v);
+        }
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else {
+        print_table(&run, &outcome, &rules.classify, wall);
+    }
+    Ok(if failure.is_some() { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn finite_or_null(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall: f64) {
+    let values = PARAMS.iter().zip(values_of(run)).map(|(p, v)| format!("{} = {v}", p.key));
+    println!("{}", values.collect::<Vec<_>>().join(", "));
+    println!("start: straight in the XZ plane at θ0 = {:.4}° from Z (tan θ0 = C0·ar_e, rigid ar_e = {:.5})", outcome.theta0, outcome.rigid_ar_e);
+    println!(
+        "{:>9} {:>12} {:>10} {:>10} {:>10} {:>10}   {:<5} {:>7} {:>7} {:>7} loop",
+        "crossing", "t", "λxz (°)", "C (Eq. 4)", "T γ̇", "d_cm (σ)", "class", "hook", "parity", "spin"
+    );
+    let apparent = outcome.apparent_orbit_constants();
+    // The half rotation ending at crossing i ≥ 1 (Sec. III C 3).
+    let half = |i: usize| match i.checked_sub(1).and_then(|h| outcome.half_rotations.get(h)) {
+        Some(h) => format!("{:<5} {:>7.1} {:>+7.3} {:>+7.3} {:.3}", rule.classify(h).label(), h.hook, h.parity, h.spin, h.xz_loop),
+        None => String::new(),
+    };
+    for (i, c) in outcome.crossings.iter().enumerate() {
+        // The rotation ending at crossing i (i even, ≥ 2) is rotation i/2.
+        let period = if i >= 2 && i % 2 == 0 { format!("{:.4}", outcome.periods[i / 2 - 1]) } else { String::new() };
+        // At λxz = 90° (to round-off) the apparent orbit constant is infinite.
+        let orbit = if apparent[i] > 1e12 { "inf".to_string() } else { format!("{:.4}", apparent[i]) };
+        println!("{:>9} {:>12.4} {:>10.4} {:>10} {:>10} {:>10.4}   {}", i, c.t, c.lambda_xz, orbit, period, outcome.d_cm[i], half(i));
+    }
+    println!(
+        "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {}, wall time = {:.2} s",
+        outcome.periods.len(),
+        outcome.period_mean(),
+        outcome.t_end,
+        outcome.stats.steps,
+        outcome.stats.rejected,
+        outcome.stats.solves,
+        wall
+    );
+    if let Some(vaulted) = outcome.pole_vault(run) {
+        let ratio = fiber_core::period_ratio(run, outcome);
+        println!(
+            "near the wall: pole-vault {}, d_cm {:.4} → {:.4}σ, period / unbounded = {ratio:.5}",
+            if vaulted { "yes" } else { "no" },
+            run.d_cm0,
+            outcome.d_cm_final()
+        );
+    }
+    match &outcome.stop {
+        Stop::Rotations => {}
+        Stop::TimeLimit => println!("stopped at t_max = {} before all rotations were seen", run.t_max),
+        Stop::Failed(e) => println!("FAILED: {e}"),
+    }
+}

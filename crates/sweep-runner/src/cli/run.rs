@@ -1,0 +1,270 @@
+//! `fibersweep run`: jobs on a rayon pool, one writer (this thread) owning the HDF5 file.
+
+use crate::job::{execute, JobResult, Status};
+use crate::results::output;
+use crate::results::series::Record;
+use crate::sweep::cost;
+use crate::sweep::shard::Shard;
+use crate::sweep::{costs, Job, Sweep};
+use anyhow::{Context, Result};
+use fiber_core::params::Value;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+/// `fibersweep run`'s arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The sweep file (TOML; see sweeps/README.md).
+    sweep: PathBuf,
+    /// Results file [default: results/<sweep name>.h5].
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Worker threads [default: SLURM_CPUS_PER_TASK when set, else all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run only shard I of N (0 ≤ I < N) of the jobs, into its own results file, for `fibersweep merge`; `slurm`
+    /// takes I and N from the Slurm job array (SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT).
+    #[arg(long, value_name = "I/N|slurm")]
+    shard: Option<String>,
+    /// Print the grid, the number of jobs and an estimate of the cost; run nothing.
+    #[arg(long)]
+    dry_run: bool,
+    /// No progress bar and no per-job lines.
+    #[arg(long)]
+    quiet: bool,
+    /// Start over: overwrite the results file and its journal (OUT.h5.journal). Without it, an existing output of
+    /// the same sweep is resumed (only the missing jobs run), and one of another sweep is refused.
+    #[arg(long)]
+    force: bool,
+    /// When resuming, run the jobs that failed again (by default they stay as recorded).
+    #[arg(long)]
+    retry_failed: bool,
+}
+
+/// Run (or resume) the sweep, or with `--dry-run` print its plan.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let mut sweep = Sweep::load(&args.sweep)?;
+    let mut shard_loads = Vec::new();
+    if let Some(text) = &args.shard {
+        (sweep, shard_loads) = sweep.restrict_to(Shard::parse(text, |name| std::env::var(name).ok())?);
+    }
+    let threads = match args.threads {
+        Some(n) => Some(n),
+        None => slurm_cpus()?,
+    };
+    if let Some(job) = sweep.jobs.iter().max_by(|a, b| a.run.memory_bytes().total_cmp(&b.run.memory_bytes())) {
+        let label = if job.label.is_empty() { String::new() } else { format!(" ({})", job.label) };
+        crate::cli::resources::check_memory(&job.run, &format!("{}: job {}{label}: ", args.sweep.display(), job.id))?;
+    }
+    if args.dry_run {
+        print_plan(&sweep, &shard_loads, threads.unwrap_or_else(rayon::current_num_threads));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let output = args.output.clone().unwrap_or_else(|| {
+        let stem = args.sweep.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+        match sweep.shard {
+            Some(shard) => Path::new("results").join(format!("{stem}-shard-{}.h5", shard.index)),
+            None => Path::new("results").join(format!("{stem}.h5")),
+        }
+    });
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
+    }
+    let output::Output { mut writer, mut journal, done } = output::open(&output, &sweep, &args.sweep.display().to_string(), args.force, args.retry_failed)?;
+    let pending: Vec<Job> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).cloned().collect();
+    if !done.is_empty() && !args.quiet {
+        eprintln!("{}: resuming: {} of {} jobs already done, {} to run", output.display(), done.len(), sweep.jobs.len(), pending.len());
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    watch_signals();
+    let total = pending.len();
+    let bar = progress_bar(total as u64, args.quiet);
+    let log_lines = !args.quiet && bar.is_hidden();
+    let running = AtomicUsize::new(0);
+    let abort = AtomicBool::new(false);
+    let (mut failed, mut unconverged) = (0usize, 0usize);
+    let started = Instant::now();
+    let (tx, rx) = mpsc::channel::<JobResult>();
+    let write_error = std::thread::scope(|scope| {
+        let (abort, running, sweep, pending) = (&abort, &running, &sweep, &pending);
+        scope.spawn(move || {
+            // Longest jobs first, each worker taking the next one when it is free: the sweep does
+            // not end with one thread still on a long job the others could have shared.
+            let order = cost::longest_first(&costs(pending, sweep.converge));
+            let next = AtomicUsize::new(0);
+            pool.broadcast(|_| {
+                while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    if abort.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    running.fetch_add(1, Ordering::Relaxed);
+                    let result = execute(sweep, pending[i].clone());
+                    running.fetch_sub(1, Ordering::Relaxed);
+                    // The writer only hangs up after a write error; then `abort` is set.
+                    let _ = tx.send(result);
+                }
+            });
+        });
+        // The writer: every result is on disk before the next one is taken. It looks for SIGINT or
+        // SIGTERM between results: then the pool stops taking jobs and, the last write done, the
+        // process ends (jobs still running are lost; the journal holds every one reported).
+        let mut written = 0;
+        loop {
+            if interrupted() {
+                abort.store(true, Ordering::Relaxed);
+                bar.finish_and_clear();
+                let done = done.len() + written;
+                eprintln!("interrupted: {done} of {} jobs are done and in {}; running the same command again resumes", sweep.jobs.len(), output.display());
+                std::process::exit(130);
+            }
+            let result = match rx.recv_timeout(std::time::Duration::from_millis(100)) {
+                Ok(result) => result,
+                Err(mpsc::RecvTimeoutError::Timeout) => continue,
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            };
+            // On disk in the journal before anything else: then the job counts as done.
+            let record = Record::of(&result);
+            if let Err(e) = journal.append(&record).and_then(|_| writer.append(&record)) {
+                abort.store(true, Ordering::Relaxed);
+                return Some(e);
+            }
+            written += 1;
+            match result.status {
+                Status::Failed => failed += 1,
+                Status::Unconverged => unconverged += 1,
+                Status::Ok => {}
+            }
+            if log_lines {
+                eprintln!("{}", job_line(&result));
+            }
+            bar.set_message(format!("{} running, {failed} failed, {unconverged} unconverged", running.load(Ordering::Relaxed)));
+            bar.inc(1);
+        }
+        None
+    });
+    bar.finish_and_clear();
+    if let Some(e) = write_error {
+        return Err(e.context("the sweep stopped; every job finished before this error is in the journal, and running the same command again resumes"));
+    }
+    if !args.quiet {
+        eprintln!(
+            "{total} jobs in {:.1} s: {} ok, {unconverged} unconverged, {failed} failed; results in {}",
+            started.elapsed().as_secs_f64(),
+            total - failed - unconverged,
+            output.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The CPUs Slurm gave this task, when it says.
+fn slurm_cpus() -> Result<Option<usize>> {
+    match std::env::var("SLURM_CPUS_PER_TASK") {
+        Err(_) => Ok(None),
+        Ok(v) => v.trim().parse().map(Some).map_err(|_| anyhow::anyhow!("SLURM_CPUS_PER_TASK = {v:?}: expected a number of CPUs (or pass --threads)")),
+    }
+}
+
+/// Set by SIGINT and SIGTERM (see [`watch_signals`]).
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::Relaxed)
+}
+
+/// From now on, SIGINT and SIGTERM ask the sweep to stop after the write in progress.
+fn watch_signals() {
+    extern "C" fn note(_: libc::c_int) {
+        INTERRUPTED.store(true, Ordering::Relaxed);
+    }
+    #[cfg(unix)]
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, note as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, note as *const () as libc::sighandler_t);
+    }
+}
+
+fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template("{bar:40} {pos}/{len} jobs, {msg}, ETA {eta}").unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
+fn job_line(result: &JobResult) -> String {
+    let status = match result.status {
+        Status::Ok => "ok",
+        Status::Failed => "FAILED",
+        Status::Unconverged => "unconverged",
+    };
+    let drift = match (result.status, result.drift) {
+        (Status::Failed, _) | (_, None) => String::new(),
+        (_, Some(d)) => format!(" {} ({:+.3}°/rotation)", d.arrow.symbol(), d.rate),
+    };
+    let why = if result.message.is_empty() { String::new() } else { format!(": {}", result.message) };
+    format!("job {} ({}): {status}{drift}, {:.2} s{why}", result.job.id, result.job.label, result.wall_time)
+}
+
+/// Steps beyond which a job's estimate is flagged: 10¹² steps are months of one core at N = 5.
+const ABSURD_STEPS: f64 = 1e12;
+
+/// The plan of a sweep; `shard_loads`: every shard's estimate, when `sweep` is one shard of it.
+fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize) {
+    println!("axes (job ids run over them in this order, the last fastest):");
+    for axis in &sweep.axes {
+        println!("  {} = [{}]", axis.key, axis.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
+    }
+    println!("jobs: {}", sweep.jobs.len());
+    if let Some(shard) = sweep.shard {
+        let mean = shard_loads.iter().sum::<f64>() / shard_loads.len() as f64;
+        let largest = shard_loads.iter().cloned().fold(0.0, f64::max);
+        println!(
+            "shard {shard}: {} of {} jobs; the {} shards' estimates: largest {} CPU-s, {:.3}× the mean",
+            sweep.jobs.len(),
+            sweep.total_jobs,
+            shard.count,
+            figure(largest, 0),
+            largest / mean
+        );
+    }
+    let cpu: f64 = sweep.jobs.iter().map(|j| cost::job_seconds(&j.run, sweep.converge)).sum();
+    // A step or a run length far off the scale of any study makes an estimate no sweep can meet.
+    let absurd: Vec<&Job> = sweep.jobs.iter().filter(|j| cost::estimated_steps(&j.run) > ABSURD_STEPS).collect();
+    for job in absurd.iter().take(5) {
+        println!(
+            "job {} ({}): about {:.1e} steps (dt = {}, periods = {}): absurd, check `dt` and `periods`",
+            job.id,
+            job.label,
+            cost::estimated_steps(&job.run),
+            Value::Number(job.run.dt),
+            Value::Number(job.run.periods)
+        );
+    }
+    if absurd.len() > 5 {
+        println!("... and {} more jobs like these", absurd.len() - 5);
+    }
+    println!(
+        "estimated cost (rough, from the parameters{}): {} CPU-s, about {} min on {threads} threads",
+        if sweep.converge { ", converged outcomes: each job also runs one refinement finer" } else { "" },
+        figure(cpu, 0),
+        figure(cpu / threads as f64 / 60.0, 1)
+    );
+}
+
+/// A figure with `decimals`, in e-notation once it is too large to read in full.
+fn figure(x: f64, decimals: usize) -> String {
+    if x.abs() < 1e9 {
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.2e}")
+    }
+}

@@ -1,0 +1,39 @@
+//! `fibersweep status OUT.h5`: how far a sweep has got, from its journal (readable while the sweep
+//! runs), and whether its results file is complete.
+
+use crate::job::Status;
+use crate::results::journal;
+use crate::results::reader::Results;
+use anyhow::Result;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// `fibersweep status`'s arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A results file written by `fibersweep run` (its journal, OUT.h5.journal, beside it).
+    results: PathBuf,
+}
+
+/// Print how far the sweep has got.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let (header, records, _) = journal::read(&journal::path_for(&args.results))?;
+    let count = |s: Status| records.iter().filter(|r| r.row.outcome.status == s).count();
+    let (ok, failed, unconverged) = (count(Status::Ok), count(Status::Failed), count(Status::Unconverged));
+    let job_count = header.description.iter().find_map(|l| l.strip_prefix("jobs = ")).and_then(|n| n.parse::<usize>().ok());
+    println!("{}: sweep {}", args.results.display(), header.identity);
+    let total = job_count.map_or("?".to_string(), |n| n.to_string());
+    println!(
+        "jobs: {total}; done {} (ok {ok}, failed {failed}, unconverged {unconverged}); missing {}",
+        records.len(),
+        job_count.map_or("?".into(), |n| n.saturating_sub(records.len()).to_string())
+    );
+    // The results file is rebuilt from the journal on resume; say whether it holds every job now.
+    let rows = Results::read(&args.results).map(|r| r.rows.len());
+    match (rows, job_count) {
+        (Ok(rows), Some(n)) if rows == n => println!("complete: {} holds all {n} jobs", args.results.display()),
+        (Ok(rows), _) => println!("incomplete: {} holds {rows} jobs; running the sweep again resumes it", args.results.display()),
+        (Err(e), _) => println!("the results file cannot be read ({e:#}); running the sweep again rebuilds it from the journal"),
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,191 @@
+//! The journal beside a results file (`OUT.h5.journal`): every finished job, appended and fsynced
+//! before it is written to the HDF5 file and reported. After a crash at any moment (kill -9, power
+//! loss, a full disk) the journal holds every job reported finished, whatever state the HDF5 file
+//! was left in; resuming rebuilds the results file from it. Records are length-prefixed and
+//! checksummed, so a record torn by the crash is recognised and dropped.
+//!
+//! Layout: the header `fibersweep journal 1\n`, the sweep's identity and its description (each a
+//! u32 length and UTF-8), then records of `u32 length, u64 FNV-1a checksum, payload`, the payload
+//! being the packed `/jobs` row, the message and the series of `series::SERIES` (each a u64 count and f64s),
+//! little-endian except the packed row (native order: a journal is read where it was written).
+
+use super::row::JobRow;
+use super::series::{Record, SERIES};
+use crate::fnv1a64;
+use anyhow::{bail, Context, Result};
+use std::fs::{File, OpenOptions};
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+const MAGIC: &[u8] = b"fibersweep journal 2\n";
+
+/// The journal of a results file.
+pub fn path_for(results: &Path) -> PathBuf {
+    let mut name = results.as_os_str().to_owned();
+    name.push(".journal");
+    PathBuf::from(name)
+}
+
+/// What the journal says it holds.
+pub struct Header {
+    /// The identity of the sweep (and shard) the journal belongs to.
+    pub identity: String,
+    /// The sweep's description, for saying what changed.
+    pub description: Vec<String>,
+}
+
+/// An open journal, appended to as jobs finish.
+pub struct Journal {
+    file: File,
+    path: PathBuf,
+}
+
+fn put_text(out: &mut Vec<u8>, text: &str) {
+    out.extend((text.len() as u32).to_le_bytes());
+    out.extend(text.as_bytes());
+}
+
+fn encode(record: &Record) -> Vec<u8> {
+    let row = record.row.pack();
+    let mut payload = Vec::with_capacity(row.len() + 64);
+    payload.extend((row.len() as u32).to_le_bytes());
+    payload.extend(row);
+    put_text(&mut payload, &record.message);
+    for series in &record.series {
+        payload.extend((series.len() as u64).to_le_bytes());
+        series.iter().for_each(|x| payload.extend(x.to_le_bytes()));
+    }
+    let mut out = Vec::with_capacity(payload.len() + 12);
+    out.extend((payload.len() as u32).to_le_bytes());
+    out.extend(fnv1a64(&payload).to_le_bytes());
+    out.extend(payload);
+    out
+}
+
+/// Reads values off a byte slice; `None` once it runs out.
+struct Cursor<'a>(&'a [u8]);
+
+impl<'a> Cursor<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let (head, rest) = (self.0.get(..n)?, self.0.get(n..)?);
+        self.0 = rest;
+        Some(head)
+    }
+    fn u32(&mut self) -> Option<u32> {
+        Some(u32::from_le_bytes(self.take(4)?.try_into().ok()?))
+    }
+    fn u64(&mut self) -> Option<u64> {
+        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+    fn text(&mut self) -> Option<String> {
+        let n = self.u32()? as usize;
+        String::from_utf8(self.take(n)?.to_vec()).ok()
+    }
+}
+
+fn decode(payload: &[u8]) -> Option<Record> {
+    let mut c = Cursor(payload);
+    let n = c.u32()? as usize;
+    let row = JobRow::unpack(c.take(n)?).ok()?;
+    let message = c.text()?;
+    let mut series = vec![Vec::new(); SERIES.len()];
+    for s in &mut series {
+        let count = c.u64()? as usize;
+        let bytes = c.take(count.checked_mul(8)?)?;
+        *s = bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))).collect();
+    }
+    c.0.is_empty().then_some(Record { row, message, series })
+}
+
+impl Journal {
+    /// Start a journal (replacing any file at `path`).
+    pub fn create(path: &Path, identity: &str, description: &[String]) -> Result<Journal> {
+        let mut header = MAGIC.to_vec();
+        put_text(&mut header, identity);
+        put_text(&mut header, &description.join("\n"));
+        let mut file = File::create(path).with_context(|| format!("{}: cannot create the journal", path.display()))?;
+        file.write_all(&header).and_then(|_| file.sync_all()).with_context(|| format!("{}: cannot write the journal", path.display()))?;
+        Ok(Journal { file, path: path.to_owned() })
+    }
+
+    /// Read a journal: its header and every whole record. A torn or corrupt tail (the crash's
+    /// unfinished write) is cut off, and the journal is left open for appending after the last
+    /// whole record.
+    pub fn open(path: &Path) -> Result<(Journal, Header, Vec<Record>)> {
+        let (header, records, valid) = read(path)?;
+        let mut file = OpenOptions::new().read(true).write(true).open(path).with_context(|| format!("{}: cannot open the journal", path.display()))?;
+        file.set_len(valid as u64).and_then(|_| file.seek(SeekFrom::End(0))).with_context(|| format!("{}: cannot trim the journal", path.display()))?;
+        Ok((Journal { file, path: path.to_owned() }, header, records))
+    }
+
+    /// Append one record and wait until it is on disk.
+    pub fn append(&mut self, record: &Record) -> Result<()> {
+        let bytes = encode(record);
+        self.file
+            .write_all(&bytes)
+            .and_then(|_| self.file.sync_data())
+            .with_context(|| format!("{}: cannot append job {}", self.path.display(), record.row.job_id))
+    }
+
+    /// Append many records, then wait once until they are on disk.
+    pub fn extend(&mut self, records: &[Record]) -> Result<()> {
+        let mut out = std::io::BufWriter::new(&self.file);
+        records
+            .iter()
+            .try_for_each(|r| out.write_all(&encode(r)))
+            .and_then(|_| out.flush())
+            .with_context(|| format!("{}: cannot write the journal", self.path.display()))?;
+        drop(out);
+        self.file.sync_all().with_context(|| format!("{}: cannot write the journal", self.path.display()))
+    }
+
+    /// Rename the journal (atomically, over any file at `path`); it stays open for appending.
+    pub fn move_to(&mut self, path: &Path) -> Result<()> {
+        std::fs::rename(&self.path, path).with_context(|| format!("{}: cannot replace the journal", path.display()))?;
+        self.path = path.to_owned();
+        Ok(())
+    }
+}
+
+/// Read a journal without changing it (while a sweep appends to it, say): its header, its whole
+/// records, and the length they take.
+pub fn read(path: &Path) -> Result<(Header, Vec<Record>, usize)> {
+    let mut bytes = Vec::new();
+    File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).with_context(|| format!("{}: cannot read the journal", path.display()))?;
+    let Some(rest) = bytes.strip_prefix(MAGIC) else {
+        if bytes.starts_with(&MAGIC[..MAGIC.len() - 2]) {
+            bail!("{}: a journal of another fibersweep version (its records are laid out otherwise): start the sweep over with --force", path.display())
+        }
+        bail!("{}: not a fibersweep journal", path.display())
+    };
+    let mut c = Cursor(rest);
+    let (Some(identity), Some(description)) = (c.text(), c.text()) else { bail!("{}: the journal's header is cut short", path.display()) };
+    let header = Header { identity, description: description.lines().map(str::to_string).collect() };
+    let mut records = Vec::new();
+    let mut valid = bytes.len() - c.0.len();
+    while let (Some(n), Some(sum)) = (c.u32(), c.u64()) {
+        let Some(payload) = c.take(n as usize) else { break };
+        let Some(record) = (fnv1a64(payload) == sum).then(|| decode(payload)).flatten() else { break };
+        records.push(record);
+        valid = bytes.len() - c.0.len();
+    }
+    Ok((header, records, valid))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_journal_of_another_version_is_named_as_such() {
+        let dir = std::env::temp_dir().join(format!("fibersweep-journal-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (old, junk) = (dir.join("old.journal"), dir.join("junk.journal"));
+        std::fs::write(&old, b"fibersweep journal 1\n\x04\0\0\0abcd").unwrap();
+        std::fs::write(&junk, b"not a journal at all").unwrap();
+        let old_err = read(&old).err().expect("refused").to_string();
+        assert!(old_err.contains("another fibersweep version") && old_err.contains("--force"), "{old_err}");
+        assert!(read(&junk).err().expect("refused").to_string().contains("not a fibersweep journal"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

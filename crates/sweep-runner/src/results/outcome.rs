@@ -1,0 +1,228 @@
+//! The outcome fields of a `/jobs` row and the codes they are stored as (HDF5 enums derived from
+//! the enums they record), and the groups the series are counted in.
+
+use crate::job::Status;
+use fiber_core::{Arrow, Class};
+use hdf5::types::{EnumMember, EnumType, IntSize, TypeDescriptor};
+use hdf5::H5Type;
+
+/// A drift arrow (`fiber_core::Arrow`) as the results file stores it: an HDF5 enum of int8 whose
+/// members are the arrow's names (`Down` −1, `None` 0, `Up` +1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct DriftCode(pub i8);
+
+impl DriftCode {
+    /// No drift (×): also what a job without an outcome stores.
+    pub const NONE: DriftCode = DriftCode(0);
+
+    /// The code of an arrow.
+    pub fn of(arrow: Arrow) -> DriftCode {
+        DriftCode(arrow as i8)
+    }
+    /// The arrow of a code (× for a code of none).
+    pub fn arrow(self) -> Arrow {
+        Arrow::ALL.into_iter().find(|a| *a as i8 == self.0).unwrap_or(Arrow::None)
+    }
+    /// ↑, × or ↓.
+    pub fn symbol(self) -> &'static str {
+        self.arrow().symbol()
+    }
+}
+
+// SAFETY: a transparent i8, described as an enum of size 1 whose members cover its codes.
+unsafe impl H5Type for DriftCode {
+    fn type_descriptor() -> TypeDescriptor {
+        TypeDescriptor::Enum(EnumType {
+            size: IntSize::U1,
+            signed: true,
+            members: Arrow::ALL.iter().map(|a| EnumMember { name: format!("{a:?}"), value: *a as i8 as i64 as u64 }).collect(),
+        })
+    }
+}
+
+/// A half rotation's class (`fiber_core::Class`) as the results file stores it: an HDF5 enum of
+/// uint8 whose members are the paper's labels (`rigid`, `1`, `2`, `3A`, `3B`, `3C1`, `3C2`), and
+/// `none` (0) where no half rotation ends (the start crossing; a job without one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct ClassCode(pub u8);
+
+impl ClassCode {
+    /// No class: the start crossing, or a job without a half rotation.
+    pub const NONE: ClassCode = ClassCode(0);
+
+    /// The code of a class (or of none).
+    pub fn of(class: Option<Class>) -> ClassCode {
+        ClassCode(class.map_or(0, Class::code))
+    }
+    /// The class of a code.
+    pub fn class(self) -> Option<Class> {
+        Class::of_code(self.0)
+    }
+    /// The label (`none` for no class).
+    pub fn label(self) -> &'static str {
+        self.class().map_or("none", Class::label)
+    }
+}
+
+// SAFETY: a transparent u8, described as an enum of size 1 whose members cover its codes.
+unsafe impl H5Type for ClassCode {
+    fn type_descriptor() -> TypeDescriptor {
+        let members = std::iter::once(ClassCode::NONE).chain(Class::ALL.map(|c| ClassCode(c.code())));
+        TypeDescriptor::Enum(EnumType {
+            size: IntSize::U1,
+            signed: false,
+            members: members.map(|c| EnumMember { name: c.label().to_string(), value: c.0 as u64 }).collect(),
+        })
+    }
+}
+
+/// The outcome fields of a `/jobs` row, after `job_id` and the parameter columns ([`super::row`]).
+/// Field meanings and units: `results-schema/README.md`.
+#[derive(H5Type, Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+pub struct JobOutcome {
+    /// How the job ended.
+    pub status: Status,
+    /// The drift arrow.
+    pub drift: DriftCode,
+    /// The drift rate of λxz, degrees per rotation.
+    pub drift_rate: f64,
+    /// Its standard error.
+    pub drift_rate_stderr: f64,
+    /// λxz at the first crossing, degrees.
+    pub lambda_first: f64,
+    /// λxz at the last crossing, degrees.
+    pub lambda_last: f64,
+    /// The last rotation's period T γ̇.
+    pub period_mean_last: f64,
+    /// Complete rotations.
+    pub rotations: u32,
+    /// Simulated time at the end, 1/γ̇.
+    pub t_end: f64,
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Linear solves.
+    pub solves: u64,
+    /// Seconds the run took.
+    pub wall_time: f64,
+    /// 1 converged, 0 not, −1 not checked.
+    pub converged: i8,
+    /// The finer run's drift arrow.
+    pub check_drift: DriftCode,
+    /// The finer run's last λxz, degrees.
+    pub check_lambda_last: f64,
+    /// The finer run's steps.
+    pub check_steps: u64,
+    /// Seconds the finer run took.
+    pub check_wall_time: f64,
+    /// Where the job's per-crossing series start.
+    pub crossing_offset: u64,
+    /// Its crossings (the start included).
+    pub crossing_count: u64,
+    /// Where its per-rotation series start.
+    pub rotation_offset: u64,
+    /// Its complete rotations.
+    pub rotation_count: u64,
+    /// Distance of the final centre of mass from the wall, σ.
+    pub d_cm_final: f64,
+    /// 1 pole-vaulted, 0 not, −1 no wall.
+    pub pole_vault: i8,
+    /// The period against the same fiber's unbounded one (NaN without a wall).
+    pub period_ratio: f64,
+    /// The class of the last half rotation, and how many half rotations in a row end the run in it.
+    pub class_last: ClassCode,
+    /// Half rotations in a row that end the run in `class_last`.
+    pub class_last_streak: u32,
+    /// The finer run's `class_last` (none when not checked).
+    pub check_class_last: ClassCode,
+    /// Half rotations of each class over the whole run.
+    pub count_rigid: u32,
+    /// Half rotations in Group 1.
+    pub count_1: u32,
+    /// In Group 2.
+    pub count_2: u32,
+    /// In Group 3A.
+    pub count_3a: u32,
+    /// In Group 3B.
+    pub count_3b: u32,
+    /// In Group 3C1.
+    pub count_3c1: u32,
+    /// In Group 3C2.
+    pub count_3c2: u32,
+    /// Where the job's snapshots start.
+    pub snapshot_offset: u64,
+    /// Its snapshots.
+    pub snapshot_count: u64,
+    /// Where its snapshots' coordinates start.
+    pub xyz_offset: u64,
+    /// Its coordinates (3 N per snapshot).
+    pub xyz_count: u64,
+}
+
+impl JobOutcome {
+    /// The half rotations counted in `class`.
+    pub fn count_of(&self, class: Class) -> u32 {
+        let mut o = *self;
+        *o.count_mut(class)
+    }
+
+    pub(super) fn count_mut(&mut self, class: Class) -> &mut u32 {
+        match class {
+            Class::Rigid => &mut self.count_rigid,
+            Class::FlexibleSpin => &mut self.count_1,
+            Class::SpinRotation => &mut self.count_2,
+            Class::Springy => &mut self.count_3a,
+            Class::UTurn => &mut self.count_3b,
+            Class::SLoopTurn => &mut self.count_3c1,
+            Class::PureSTurn => &mut self.count_3c2,
+        }
+    }
+
+    /// Where the series of group `per` start and how many entries they have.
+    pub fn span(&self, per: Per) -> (u64, u64) {
+        let mut o = *self;
+        let (offset, count) = o.group_mut(per);
+        (*offset, *count)
+    }
+
+    /// The offset and count of group `per`.
+    pub(super) fn group_mut(&mut self, per: Per) -> (&mut u64, &mut u64) {
+        match per {
+            Per::Crossing => (&mut self.crossing_offset, &mut self.crossing_count),
+            Per::Rotation => (&mut self.rotation_offset, &mut self.rotation_count),
+            Per::Snapshot => (&mut self.snapshot_offset, &mut self.snapshot_count),
+            Per::Coordinate => (&mut self.xyz_offset, &mut self.xyz_count),
+        }
+    }
+
+    /// The outcome without what depends on when and where it was written (wall times, offsets):
+    /// what two runs of the same job must agree on.
+    pub fn placed_nowhere(self) -> JobOutcome {
+        let mut o = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, ..self };
+        Per::ALL.into_iter().for_each(|per| *o.group_mut(per).0 = 0);
+        o
+    }
+}
+
+/// What a series has one entry per: a row's `<group>_offset` and `<group>_count` select its part.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Per {
+    /// XZ-plane crossing (the start included); the half-rotation series give, at crossing k, the
+    /// half rotation that ends there (none at the first).
+    Crossing,
+    /// Complete rotation.
+    Rotation,
+    /// Snapshot of the bead centres (`[sweep] record = "last_rotation"`).
+    Snapshot,
+    /// Coordinate of a bead centre in a snapshot: x, y, z of bead 0, bead 1, … of each snapshot.
+    Coordinate,
+}
+
+impl Per {
+    /// Every group, in the order of the row's offsets.
+    pub const ALL: [Per; 4] = [Per::Crossing, Per::Rotation, Per::Snapshot, Per::Coordinate];
+}

@@ -1,0 +1,130 @@
+//! A results file read back, by one reader ([`Reader`]: the file opened and its layout's version
+//! checked, then what is asked for of it), and the two views the commands need: [`Results`] (rows,
+//! messages and λxz, for tables and checks) and [`Contents`] (every record, for a merge).
+
+use super::outcome::ClassCode;
+use super::row::{read_rows, JobRow};
+use super::series::{series_index, Element, Record, SERIES};
+use crate::SCHEMA_VERSION;
+use anyhow::{Context, Result};
+use hdf5::types::VarLenUnicode;
+use hdf5::File;
+use std::path::Path;
+
+/// An open results file of this layout.
+pub struct Reader {
+    file: File,
+}
+
+impl Reader {
+    /// Open a results file, refusing one of another layout by its version.
+    pub fn open(path: &Path) -> hdf5::Result<Reader> {
+        let file = File::open(path)?;
+        let version: VarLenUnicode = file.attr("schema_version")?.read_scalar()?;
+        if version.as_str() != SCHEMA_VERSION {
+            return Err(format!("written with results schema {version}, this fibersweep reads {SCHEMA_VERSION}").into());
+        }
+        Ok(Reader { file })
+    }
+
+    /// A text attribute of the file.
+    pub fn attr(&self, name: &str) -> hdf5::Result<String> {
+        Ok(self.file.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())
+    }
+
+    /// The `/jobs` rows, in the order written.
+    pub fn rows(&self) -> hdf5::Result<Vec<JobRow>> {
+        read_rows(&self.file.dataset("jobs")?)
+    }
+
+    /// The failure messages, row for row.
+    pub fn messages(&self) -> hdf5::Result<Vec<String>> {
+        Ok(self.file.dataset("messages")?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect())
+    }
+
+    /// The whole series `SERIES[k]` over every job, as a record keeps it (codes as numbers).
+    pub fn series(&self, k: usize) -> hdf5::Result<Vec<f64>> {
+        let decl = &SERIES[k];
+        let ds = self.file.dataset(decl.name)?;
+        Ok(match decl.element {
+            Element::F64 => ds.read_raw::<f64>()?,
+            Element::Class => ds.read_raw::<ClassCode>()?.into_iter().map(|c| c.0 as f64).collect(),
+        })
+    }
+
+    /// Each row's part of a whole series.
+    fn parts(rows: &[JobRow], k: usize, values: &[f64]) -> hdf5::Result<Vec<Vec<f64>>> {
+        rows.iter()
+            .map(|row| {
+                let (offset, count) = row.outcome.span(SERIES[k].per);
+                values.get(offset as usize..(offset + count) as usize).map(<[f64]>::to_vec)
+            })
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| hdf5::Error::from("a row's series run past their datasets"))
+    }
+}
+
+fn context<T>(path: &Path, read: impl FnOnce() -> hdf5::Result<T>) -> Result<T> {
+    read().with_context(|| format!("{}: cannot read as a fibersweep results file", path.display()))
+}
+
+/// A results file's rows (in the order written), messages and λxz at each row's crossings.
+pub struct Results {
+    /// The `/jobs` rows.
+    pub rows: Vec<JobRow>,
+    /// The failure messages, row for row.
+    pub messages: Vec<String>,
+    /// The sweep's grid axes.
+    pub axes: Vec<String>,
+    lambda_xz: Vec<Vec<f64>>,
+}
+
+impl Results {
+    /// Read a results file's rows, messages, axes and λxz series.
+    pub fn read(path: &Path) -> Result<Results> {
+        context(path, || {
+            let file = Reader::open(path)?;
+            let rows = file.rows()?;
+            let k = series_index("series/lambda_xz");
+            let lambda_xz = Reader::parts(&rows, k, &file.series(k)?)?;
+            let axes = file.attr("axes")?.split(',').filter(|s| !s.is_empty()).map(str::to_string).collect();
+            Ok(Results { messages: file.messages()?, rows, axes, lambda_xz })
+        })
+    }
+
+    /// λxz at the crossings of the job of `row` (one of [`Self::rows`], or a copy).
+    pub fn lambda_xz_of(&self, row: &JobRow) -> &[f64] {
+        let i = self.rows.iter().position(|r| r.job_id == row.job_id).expect("a job of these results");
+        &self.lambda_xz[i]
+    }
+}
+
+/// Everything `fibersweep merge` needs of a results file (a shard's or a whole sweep's).
+pub struct Contents {
+    /// The sweep's identity.
+    pub sweep_id: String,
+    /// The sweep file's text.
+    pub sweep_toml: String,
+    /// The sweep file's path, as given to `run`.
+    pub sweep_file: String,
+    /// Every job's record, in the order written.
+    pub records: Vec<Record>,
+}
+
+impl Contents {
+    /// Read every record of a results file, and the sweep it holds.
+    pub fn read(path: &Path) -> Result<Contents> {
+        context(path, || {
+            let file = Reader::open(path)?;
+            let rows = file.rows()?;
+            let mut series = (0..SERIES.len()).map(|k| Reader::parts(&rows, k, &file.series(k)?)).collect::<hdf5::Result<Vec<_>>>()?;
+            let records = rows
+                .into_iter()
+                .zip(file.messages()?)
+                .enumerate()
+                .map(|(i, (row, message))| Record { row, message, series: series.iter_mut().map(|s| std::mem::take(&mut s[i])).collect() })
+                .collect();
+            Ok(Contents { sweep_id: file.attr("sweep_id")?, sweep_toml: file.attr("sweep_toml")?, sweep_file: file.attr("sweep_file")?, records })
+        })
+    }
+}

@@ -1,0 +1,152 @@
+//! The per-job series (declared once, in [`SERIES`]) and the [`Record`] of one finished job: its
+//! row, its message and its series, what the results file and the journal both keep.
+
+use super::outcome::{ClassCode, DriftCode, JobOutcome, Per};
+use super::row::JobRow;
+use crate::job::{JobResult, Status};
+use crate::sweep::point::values_of;
+
+/// How a series is stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Element {
+    /// A float64 per entry.
+    F64,
+    /// A [`ClassCode`] (kept as its code in a [`Record`]).
+    Class,
+}
+
+/// The declaration of one series.
+pub struct SeriesDecl {
+    /// Its dataset's path in the file.
+    pub name: &'static str,
+    /// What it has one entry per.
+    pub per: Per,
+    /// How it is stored.
+    pub element: Element,
+}
+
+const fn series(name: &'static str, per: Per, element: Element) -> SeriesDecl {
+    SeriesDecl { name, per, element }
+}
+
+/// The per-job series, concatenated over jobs, in a [`Record`]'s order.
+pub const SERIES: [SeriesDecl; 12] = [
+    series("series/t_cross", Per::Crossing, Element::F64),
+    series("series/lambda_xz", Per::Crossing, Element::F64),
+    series("series/d_cm", Per::Crossing, Element::F64),
+    series("series/class", Per::Crossing, Element::Class),
+    series("series/hook", Per::Crossing, Element::F64),
+    series("series/parity", Per::Crossing, Element::F64),
+    series("series/half_spin", Per::Crossing, Element::F64),
+    series("series/xz_loop", Per::Crossing, Element::F64),
+    series("series/period", Per::Rotation, Element::F64),
+    series("series/spins", Per::Rotation, Element::F64),
+    series("series/snapshot_t", Per::Snapshot, Element::F64),
+    series("series/snapshot_xyz", Per::Coordinate, Element::F64),
+];
+
+/// The index in [`SERIES`] of a series.
+pub fn series_index(name: &str) -> usize {
+    SERIES.iter().position(|s| s.name == name).unwrap_or_else(|| panic!("{name} is not a series"))
+}
+
+/// What the results file keeps of one finished job: its row, its message and its series (in
+/// [`SERIES`] order; classes as their codes). The journal keeps the same.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// The `/jobs` row (offsets left 0 until written).
+    pub row: JobRow,
+    /// Why the job failed (empty otherwise).
+    pub message: String,
+    /// The job's part of each series, in `SERIES` order.
+    pub series: Vec<Vec<f64>>,
+}
+
+impl Record {
+    /// The record of a finished job.
+    pub fn of(result: &JobResult) -> Record {
+        let series = match &result.outcome {
+            Some(o) => {
+                // The half-rotation series at crossing k describe the half rotation ending there.
+                let half =
+                    |f: fn(&fiber_core::HalfRotation) -> f64| std::iter::once(f64::NAN).chain(o.half_rotations.iter().map(f)).take(o.crossings.len()).collect();
+                let classes = std::iter::once(0.0).chain(result.classes.iter().map(|c| c.code() as f64)).take(o.crossings.len()).collect();
+                vec![
+                    o.crossings.iter().map(|c| c.t).collect(),
+                    o.crossings.iter().map(|c| c.lambda_xz).collect(),
+                    o.d_cm.clone(),
+                    classes,
+                    half(|h| h.hook),
+                    half(|h| h.parity),
+                    half(|h| h.spin),
+                    half(|h| h.xz_loop),
+                    o.periods.clone(),
+                    o.spins.clone(),
+                    o.snapshots.iter().map(|s| s.t).collect(),
+                    o.snapshots.iter().flat_map(|s| s.beads.iter().flatten().copied()).collect(),
+                ]
+            }
+            None => vec![Vec::new(); SERIES.len()],
+        };
+        let count = |per: Per| series[SERIES.iter().position(|d| d.per == per).expect("every group has a series")].len();
+        Record { row: row_of(result, Per::ALL.map(count)), message: result.message.clone(), series }
+    }
+}
+
+/// The row of a result whose series have `counts` entries per [`Per`] group (offsets left 0).
+fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
+    let [crossing_count, rotation_count, snapshot_count, xyz_count] = counts;
+    let run = &result.job.run;
+    let o = result.outcome.as_ref();
+    let of = |f: fn(&fiber_core::Outcome) -> f64| o.map_or(f64::NAN, f);
+    let stats = o.map(|o| o.stats).unwrap_or_default();
+    let drift = result.drift;
+    let check = result.check.as_ref();
+    let mut outcome = JobOutcome {
+        status: result.status,
+        drift: drift.map_or(DriftCode::NONE, |d| DriftCode::of(d.arrow)),
+        drift_rate: drift.map_or(f64::NAN, |d| d.rate),
+        drift_rate_stderr: drift.map_or(f64::NAN, |d| d.rate_stderr),
+        lambda_first: of(|o| o.lambda_first()),
+        lambda_last: of(|o| o.lambda_last()),
+        period_mean_last: of(|o| o.period_mean_last()),
+        rotations: rotation_count as u32,
+        t_end: of(|o| o.t_end),
+        steps: stats.steps,
+        rejected: stats.rejected,
+        solves: stats.solves,
+        wall_time: result.wall_time,
+        converged: match (check, result.status) {
+            (Some((verdict, _, _)), _) => verdict.converged as i8,
+            (None, Status::Unconverged) => 0,
+            (None, _) => -1,
+        },
+        check_drift: check.map_or(DriftCode::NONE, |(v, _, _)| DriftCode::of(v.check_drift.arrow)),
+        check_lambda_last: check.map_or(f64::NAN, |(v, _, _)| v.check_lambda_last),
+        check_steps: check.map_or(0, |(_, fine, _)| fine.stats.steps),
+        check_wall_time: check.map_or(f64::NAN, |(_, _, wall)| *wall),
+        crossing_offset: 0,
+        crossing_count: crossing_count as u64,
+        rotation_offset: 0,
+        rotation_count: rotation_count as u64,
+        d_cm_final: of(|o| o.d_cm_final()),
+        pole_vault: o.and_then(|o| o.pole_vault(run)).map_or(-1, |v| v as i8),
+        period_ratio: result.period_ratio,
+        class_last: ClassCode::of(result.classes.last().copied()),
+        class_last_streak: result.classes.iter().rev().take_while(|c| Some(*c) == result.classes.last()).count() as u32,
+        check_class_last: ClassCode::of(result.check_class_last),
+        count_rigid: 0,
+        count_1: 0,
+        count_2: 0,
+        count_3a: 0,
+        count_3b: 0,
+        count_3c1: 0,
+        count_3c2: 0,
+        snapshot_offset: 0,
+        snapshot_count: snapshot_count as u64,
+        xyz_offset: 0,
+        xyz_count: xyz_count as u64,
+    };
+    result.classes.iter().for_each(|c| *outcome.count_mut(*c) += 1);
+    JobRow { job_id: result.job.id, params: values_of(run), outcome }
+}

@@ -1,0 +1,126 @@
+//! The one writer of a results file: it creates the layout and appends each finished job the
+//! moment it finishes, then flushes, so a reader sees every finished job.
+
+use super::outcome::{ClassCode, Per};
+use super::row::RowBytes;
+use super::series::{Element, Record, SERIES};
+use crate::sweep::rules::THRESHOLDS;
+use crate::sweep::Sweep;
+use crate::SCHEMA_VERSION;
+use anyhow::{Context, Result};
+use hdf5::types::VarLenUnicode;
+use hdf5::{Dataset, Extent, File, H5Type};
+use std::path::Path;
+
+/// The open results file of a sweep.
+pub struct Writer {
+    file: File,
+    jobs: Dataset,
+    messages: Dataset,
+    series: Vec<Dataset>,
+    rows: usize,
+    /// Entries written so far in each [`Per`] group.
+    written: [usize; 4],
+}
+
+fn text(s: &str) -> VarLenUnicode {
+    // Only NUL is rejected; our messages and sweep files never contain one, but never panic.
+    s.replace('\0', " ").parse().unwrap_or_default()
+}
+
+fn attr_text(file: &File, name: &str, value: &str) -> hdf5::Result<()> {
+    file.new_attr::<VarLenUnicode>().create(name)?.write_scalar(&text(value))
+}
+
+fn extendable<T: H5Type>(file: &File, name: &str, chunk: usize) -> hdf5::Result<Dataset> {
+    file.new_dataset::<T>().chunk(chunk).shape(Extent::resizable(0)).create(name)
+}
+
+fn append<T: H5Type>(ds: &Dataset, at: usize, values: &[T]) -> hdf5::Result<()> {
+    if values.is_empty() {
+        return Ok(());
+    }
+    ds.resize(at + values.len())?;
+    ds.write_slice(values, at..at + values.len())
+}
+
+impl Writer {
+    /// Create (or overwrite) the results file of `sweep`.
+    pub fn create(path: &Path, sweep: &Sweep, sweep_file: &str) -> Result<Writer> {
+        let open = || -> hdf5::Result<Writer> {
+            // Without the writer's lock, h5py and `fibersweep table` can open the file while the
+            // sweep runs (HDF5 ≥ 1.10 otherwise refuses: "unable to lock file"). One writer only.
+            let file = File::with_options().with_fapl(|fapl| fapl.file_locking(false)).create(path)?;
+            attr_text(&file, "schema_version", SCHEMA_VERSION)?;
+            attr_text(&file, "fibersweep_version", env!("CARGO_PKG_VERSION"))?;
+            attr_text(&file, "sweep_file", sweep_file)?;
+            attr_text(&file, "sweep_toml", &sweep.text)?;
+            attr_text(&file, "sweep_id", &sweep.identity())?;
+            attr_text(&file, "created", &humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string())?;
+            attr_text(&file, "axes", &sweep.axes.iter().map(|a| a.key).collect::<Vec<_>>().join(","))?;
+            file.new_attr::<u64>().create("job_count")?.write_scalar(&(sweep.jobs.len() as u64))?;
+            if let Some(shard) = sweep.shard {
+                attr_text(&file, "shard", &shard.to_string())?;
+                file.new_attr::<u64>().create("sweep_job_count")?.write_scalar(&(sweep.total_jobs as u64))?;
+            }
+            file.new_attr::<u8>().create("converge")?.write_scalar(&(sweep.converge as u8))?;
+            for t in &THRESHOLDS {
+                file.new_attr::<f64>().create(t.attribute)?.write_scalar(&sweep.rules.get(t))?;
+            }
+            file.create_group("series")?;
+            let jobs = extendable::<RowBytes>(&file, "jobs", 64)?;
+            let messages = extendable::<VarLenUnicode>(&file, "messages", 64)?;
+            let series = SERIES
+                .iter()
+                .map(|d| match d.element {
+                    Element::F64 => extendable::<f64>(&file, d.name, 4096),
+                    Element::Class => extendable::<ClassCode>(&file, d.name, 4096),
+                })
+                .collect::<hdf5::Result<Vec<_>>>()?;
+            file.flush()?;
+            Ok(Writer { file, jobs, messages, series, rows: 0, written: [0; 4] })
+        };
+        open().with_context(|| format!("{}: cannot create the results file", path.display()))
+    }
+
+    /// Append one finished job and flush; its row's offsets are set to where its series land.
+    pub fn append(&mut self, record: &Record) -> Result<()> {
+        self.append_all(std::slice::from_ref(record))
+    }
+
+    /// Append finished jobs in one write per dataset, then flush.
+    pub fn append_all(&mut self, records: &[Record]) -> Result<()> {
+        let mut written = self.written;
+        let mut rows = Vec::with_capacity(records.len());
+        for record in records {
+            let mut row = record.row.clone();
+            for (g, per) in Per::ALL.into_iter().enumerate() {
+                *row.outcome.group_mut(per).0 = written[g] as u64;
+                written[g] += row.outcome.span(per).1 as usize;
+            }
+            rows.push(row.encode());
+        }
+        let messages: Vec<VarLenUnicode> = records.iter().map(|r| text(&r.message)).collect();
+        let write = || -> hdf5::Result<()> {
+            for (k, (decl, ds)) in SERIES.iter().zip(&self.series).enumerate() {
+                let at = self.written[decl.per as usize];
+                let values = records.iter().flat_map(|r| r.series[k].iter().copied());
+                match decl.element {
+                    Element::F64 => append(ds, at, &values.collect::<Vec<f64>>())?,
+                    Element::Class => append(ds, at, &values.map(|x| ClassCode(x as u8)).collect::<Vec<_>>())?,
+                }
+            }
+            append(&self.messages, self.rows, &messages)?;
+            append(&self.jobs, self.rows, &rows)?;
+            self.file.flush()
+        };
+        let what = match records {
+            [one] => format!("job {}", one.row.job_id),
+            many => format!("{} jobs", many.len()),
+        };
+        write().with_context(|| format!("{}: cannot append {what}", self.file.filename()))?;
+        self.rows += records.len();
+        self.written = written;
+        Ok(())
+    }
+}

@@ -1,0 +1,65 @@
+//! What a job will cost, from its parameters alone: the dry run's estimate, the order in which a
+//! sweep's jobs start (longest first) and the balance of its shards. No timing enters, so every
+//! shard of a sweep computes the same estimate, on any machine.
+
+use fiber_core::{Integrator, Run, Solver, Wall};
+
+/// Seconds per evaluation of the rates (one solve), calibrated on this project's 2-core machine
+/// (`examples/solver_cost.rs`, docs/solver_cost.csv; within 25 % there from N = 15 to 1000):
+/// the dense LU 1.3·10⁻⁷ N + 2·10⁻⁸ N² + 3.2·10⁻¹⁰ N³, the chain 1.5·10⁻⁷ N; the wall's
+/// resistance adds a fifth (docs/accuracy.md, "Scenes").
+pub fn seconds_per_solve(run: &Run) -> f64 {
+    let n = run.fiber.n_beads as f64;
+    let solve = match run.solver {
+        Solver::Lu => 1.3e-7 * n + 2e-8 * n * n + 3.2e-10 * n * n * n,
+        Solver::Chain => 1.5e-7 * n,
+    };
+    solve * if run.wall == Wall::Hydro { 1.2 } else { 1.0 }
+}
+
+/// Solves per step of each integrator (ROS2: its two stage solves).
+pub fn solves_per_step(integrator: Integrator) -> f64 {
+    match integrator {
+        Integrator::Euler => 1.0,
+        Integrator::Heun | Integrator::Ros2 => 2.0,
+        Integrator::Bs32 => 3.0,
+        Integrator::Rk4 => 4.0,
+    }
+}
+
+/// Steps a job will take, roughly: fixed steps exactly over the expected run time (`periods`
+/// rigid periods); adaptive explicit steps at their stability bound (ρ ≈ 3.9·k(B)*, BS32 stable to
+/// about 2.5/ρ), which is what bs32 takes at tol ≤ 1e-6 for k(B)* ≥ 10 (measured: 156 steps per
+/// unit time at k(B)* = 100, 17 at 10); adaptive ROS2 as if at its first step.
+pub fn estimated_steps(run: &Run) -> f64 {
+    let span = run.t_max / 2.0;
+    match (run.integrator, run.tol) {
+        (Integrator::Bs32, Some(_)) => span * 3.9 * run.fiber.max_k_bend() / 2.5,
+        _ => span / run.dt,
+    }
+}
+
+/// Cost of a converged outcome's finer run relative to the run: half the step doubles it; a tenth
+/// of the tolerance leaves a stability-bound explicit run where it was (measured: the Table II
+/// checks cost 0.99× their runs) and costs a third-order method 10^(1/3) ≈ 2.2× when accuracy binds.
+fn refinement_cost(run: &Run) -> f64 {
+    match run.tol {
+        None => 2.0,
+        Some(_) => 1.0,
+    }
+}
+
+/// CPU seconds of one job, with its finer run when the sweep checks convergence.
+/// Positions of jobs estimated to take `cost` each, the most expensive first (ties in job order):
+/// the order a pool runs them in, and shards are filled in.
+pub fn longest_first(cost: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..cost.len()).collect();
+    order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]).then(a.cmp(&b)));
+    order
+}
+
+/// A job's estimated CPU seconds (with its finer run when `converge`).
+pub fn job_seconds(run: &Run, converge: bool) -> f64 {
+    let refine = if converge { 1.0 + refinement_cost(run) } else { 1.0 };
+    refine * estimated_steps(run) * solves_per_step(run.integrator) * seconds_per_solve(run)
+}

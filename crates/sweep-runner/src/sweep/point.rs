@@ -1,0 +1,144 @@
+//! A point of parameter space: values by key, as sweep files and the command line give them,
+//! turned into fiber-core's typed [`RunSpec`], and a validated [`Run`] turned back into values (the
+//! `/jobs` columns). Both directions go through serde with TOML values, so no key is spelled here:
+//! [`PARAMS`] names them, and a test holds the typed structs to the same names.
+
+use fiber_core::params::{param_of, Kind, Param, ParamDefault, Value, PARAMS};
+use fiber_core::{Run, RunSpec};
+use serde::Deserialize;
+
+/// Values by key, in the order given.
+pub type Point = Vec<(&'static str, Value)>;
+
+/// The value of `key` in a point.
+pub fn get<'a>(point: &'a Point, key: &str) -> Option<&'a Value> {
+    point.iter().rev().find(|(k, _)| *k == key).map(|(_, v)| v)
+}
+
+/// Keys every run must give (the declared `Required` ones) that `point` lacks.
+pub fn missing(point: &Point) -> impl Iterator<Item = &'static str> + '_ {
+    PARAMS.iter().filter(|p| p.default == ParamDefault::Required && get(point, p.key).is_none()).map(|p| p.key)
+}
+
+fn toml_of(value: &Value) -> toml::Value {
+    match value {
+        Value::Count(n) => toml::Value::Integer(*n as i64),
+        Value::Number(x) => toml::Value::Float(*x),
+        Value::Choice(name) => toml::Value::String(name.to_string()),
+    }
+}
+
+/// The run a point describes: declared defaults, then the point's values. Keys and kinds were
+/// checked against [`PARAMS`]; ranges are fiber-core's to check (`RunSpec::validate`).
+pub fn spec_of(point: &Point) -> Result<RunSpec, String> {
+    let mut table = toml::Table::new();
+    for p in PARAMS {
+        if let ParamDefault::Value(v) = &p.default {
+            table.insert(p.key.into(), toml_of(v));
+        }
+    }
+    for (key, value) in point {
+        table.insert(key.to_string(), toml_of(value));
+    }
+    RunSpec::deserialize(toml::Value::Table(table)).map_err(|e| e.message().to_string())
+}
+
+/// A validated run's values in [`PARAMS`] order: per-joint values as their first joint's (sweeps
+/// and the command line give one value for all), an unset `tol` as NaN.
+pub fn values_of(run: &Run) -> Vec<Value> {
+    let table = match toml::Value::try_from(run) {
+        Ok(toml::Value::Table(t)) => t,
+        other => unreachable!("a Run serialises to a table, not {other:?}"),
+    };
+    PARAMS.iter().map(|p| stored(p, table.get(p.key))).collect()
+}
+
+fn stored(p: &Param, value: Option<&toml::Value>) -> Value {
+    match (p.kind, value) {
+        (Kind::Count, Some(toml::Value::Integer(n))) => Value::Count(*n as usize),
+        (Kind::Choice(names), Some(toml::Value::String(s))) => Value::Choice(names.iter().find(|n| **n == s).expect("a declared name")),
+        (_, Some(toml::Value::Array(list))) => stored(p, list.first()),
+        (_, Some(toml::Value::Float(x))) => Value::Number(*x),
+        (_, Some(toml::Value::Integer(i))) => Value::Number(*i as f64),
+        (_, None) => Value::Number(f64::NAN),
+        (_, Some(other)) => unreachable!("`{}` serialised as {other:?}", p.key),
+    }
+}
+
+/// A TOML value as a value of parameter `p`, or what was expected.
+pub fn value_of(p: &Param, v: &toml::Value) -> Result<Value, String> {
+    match p.kind {
+        Kind::Count => match v {
+            toml::Value::Integer(i) if *i >= 0 => Ok(Value::Count(*i as usize)),
+            toml::Value::Integer(i) => Err(format!("expected {}, found {i}", p.range.expected(false))),
+            other => Err(format!("expected an integer, found {} {other}", other.type_str())),
+        },
+        Kind::Number | Kind::PerJoint => match v {
+            toml::Value::Float(x) => Ok(Value::Number(*x)),
+            toml::Value::Integer(i) => Ok(Value::Number(*i as f64)),
+            other => Err(format!("expected a number, found {} {other}", other.type_str())),
+        },
+        Kind::Choice(names) => match v.as_str() {
+            Some(s) => names.iter().find(|n| **n == s).map(|n| Value::Choice(n)).ok_or_else(|| format!("expected one of {}, found \"{s}\"", names.join(", "))),
+            None => Err(format!("expected one of the strings {}, found {} {v}", names.join(", "), v.type_str())),
+        },
+    }
+}
+
+/// A table of `key = value` lines (a sweep's `[fixed]`, or a sweep point) as a point; `section`
+/// prefixes keys in errors (`fixed.k1`).
+pub fn point_of_table(table: &toml::Table, section: &str) -> Result<Point, (String, String)> {
+    let name = |key: &str| if section.is_empty() { key.to_string() } else { format!("{section}.{key}") };
+    let mut point = Point::new();
+    for (key, v) in table {
+        let p = param_of(key).ok_or_else(|| (name(key), unknown_key()))?;
+        point.push((p.key, value_of(p, v).map_err(|e| (name(key), e))?));
+    }
+    Ok(point)
+}
+
+/// The error for a key no parameter has.
+pub fn unknown_key() -> String {
+    format!("unknown key: expected one of {}", PARAMS.iter().map(|p| p.key).collect::<Vec<_>>().join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fiber_core::{FiberSpec, Flow, Integrator};
+    use std::collections::BTreeSet;
+
+    fn keys(value: toml::Value) -> BTreeSet<String> {
+        value.as_table().unwrap().keys().cloned().collect()
+    }
+
+    /// The typed structs and the declaration name the same parameters: the spec (with every
+    /// optional key set) and the validated run serialise to exactly the keys of PARAMS.
+    #[test]
+    fn the_typed_structs_have_exactly_the_declared_keys() {
+        let declared: BTreeSet<String> = PARAMS.iter().map(|p| p.key.to_string()).collect();
+        let mut spec = RunSpec::new(FiberSpec::uniform(5, 0.1, 0.1, 10.0), Flow::Simple, 0.5);
+        spec.fiber.k_twist = Some(fiber_core::PerJoint::Uniform(3.0));
+        (spec.dt, spec.tol, spec.t_max, spec.integrator, spec.d_cm0) = (Some(0.01), Some(1e-6), Some(100.0), Integrator::Bs32, Some(3.0));
+        assert_eq!(keys(toml::Value::try_from(&spec).unwrap()), declared);
+        assert_eq!(keys(toml::Value::try_from(spec.validate().unwrap()).unwrap()), declared);
+    }
+
+    #[test]
+    fn a_point_becomes_the_run_it_names_and_back() {
+        let point: Point = vec![("k_bend", Value::Number(50.0)), ("c0", Value::Number(f64::INFINITY)), ("integrator", Value::Choice("rk4"))];
+        let run = spec_of(&point).unwrap().validate().unwrap();
+        assert_eq!((run.fiber.n_beads, run.fiber.k_bend[0], run.c0, run.integrator), (15, 50.0, f64::INFINITY, Integrator::Rk4));
+        let values = values_of(&run);
+        for (p, v) in PARAMS.iter().zip(&values) {
+            if let Some(given) = get(&point, p.key) {
+                assert_eq!(v, given, "{}", p.key);
+            }
+        }
+        let k_twist = &values[PARAMS.iter().position(|p| p.key == "k_twist").unwrap()];
+        assert_eq!(*k_twist, Value::Number(50.0 * 2.0 / 3.0), "the derived default is stored resolved");
+        assert!(matches!(values[PARAMS.iter().position(|p| p.key == "tol").unwrap()], Value::Number(x) if x.is_nan()));
+        assert_eq!(missing(&point).count(), 0);
+        assert_eq!(missing(&vec![]).collect::<Vec<_>>(), ["k_bend", "c0"]);
+    }
+}
