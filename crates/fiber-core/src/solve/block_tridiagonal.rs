@@ -22,9 +22,6 @@ impl<const B: usize> BlockTridiagonal<B> {
 
     /// D_0 = A_0, D_{j+1} = A_{j+1} − U_jᵀ D_j⁻¹ U_j. A singular pivot gives non-finite factors,
     /// which the steppers refuse like any non-finite rate.
-    // Inlined into the chain's factor and solve, as when it lived in their module (callgrind: a
-    // chain step costs 0.4 % more instructions when it is a call).
-    #[inline]
     pub fn factor(&mut self) {
         for j in 0..self.diag.len() {
             self.diag[j] = inverse(&self.diag[j]);
@@ -48,6 +45,9 @@ impl<const B: usize> BlockTridiagonal<B> {
 
     /// Solve in place with the factors of the last [`Self::factor`]: z_j = D_j⁻¹ (r_j − U_{j−1}ᵀ z_{j−1}),
     /// then x_j = z_j − W_j x_{j+1}.
+    // Inlined into the chain's solves, as when it lived in their module. Callgrind, N = 15, per
+    // run against the commit before the move: an Euler chain run +0.48 % as a call, +0.13 % inlined
+    // (with `factor` inlined too, +0.07 %, but ROS2's 6×6 system then costs +0.6 %).
     #[inline]
     pub fn solve(&self, x: &mut [[f64; B]]) {
         let n = self.diag.len();
