@@ -3,18 +3,20 @@
 //! independent of C0 and of the flow, the analytic period of a rigid bead chain (see
 //! `fiber_core::rigid` for its derivation), and no orbit drift.
 //!
-//! Explicit Euler at dt = 1.5e-4 (73 % of its stability limit at this stiffness). The period's
-//! time-step error is second order here: over one orbit of the autonomous rotation the first-order
-//! errors cancel (halving dt changes T γ̇ by < 1e-9), so what remains is finite stiffness.
+//! Explicit Euler at dt = 1.5e-4 (73 % of its stability limit at this stiffness), with the chain
+//! solver (the same ω as the dense LU to round-off, `tests/chain.rs`; the file runs in 86 s here
+//! against 405 s with the LU). The period's time-step error is second order here: over one orbit of
+//! the autonomous rotation the first-order errors cancel (halving dt changes T γ̇ by < 1e-9), so
+//! what remains is finite stiffness.
 
 use fiber_core::physics::rigid::{equivalent_aspect_ratio_from_period, jeffery_spins_per_period, jeffery_theta, RigidChain};
-use fiber_core::{simulate, FiberSpec, Flow, Integrator, Outcome, Recording, RunSpec, Stop};
+use fiber_core::{simulate, FiberSpec, Flow, Integrator, Outcome, Recording, RunSpec, Solver, Stop};
 
 const DT: f64 = 1.5e-4;
 const C0S: [f64; 5] = [f64::INFINITY, 2.0, 0.5, 0.1, 0.05];
 
 fn stiff(n: usize, c0: f64, flow: Flow, periods: f64, sample_every: u64) -> (Outcome, f64) {
-    let spec = RunSpec { periods, dt: Some(DT), ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), flow, c0) };
+    let spec = RunSpec { periods, dt: Some(DT), solver: Solver::Chain, ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), flow, c0) };
     let run = spec.validate().unwrap();
     let analytic = RigidChain::of(&run.fiber).period();
     let out = simulate(&run, Recording { sample_every, ..Recording::default() });
