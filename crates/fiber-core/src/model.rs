@@ -175,7 +175,9 @@ impl Model {
     /// factors of Z + γhK and the orientations at y_n for [`Self::shifted_correction`].
     pub fn shifted_rates(&mut self, y: &[f64], gamma_h: f64, dydt: &mut [f64]) {
         self.assemble(y);
-        let shift = self.shift.get_or_insert_with(|| Shift::new(self.fiber.n_beads));
+        // Out of `self` while the model is used, back in at the end (a move: nothing is allocated
+        // after the first step).
+        let mut shift = self.shift.take().unwrap_or_else(|| Shift::new(self.fiber.n_beads));
         for (j, k) in shift.stiffness.iter_mut().enumerate() {
             *k = joints::stiffness_block(&self.fiber, &self.config.axis, j, gamma_h);
         }
@@ -184,8 +186,8 @@ impl Model {
         self.solves += 1;
         shift.orientation.copy_from_slice(&self.config.orientation);
         orientation_rates(&shift.orientation, y, &shift.omega, dydt);
-        let shift = self.shift.as_ref().expect("made above");
         self.centre_of_mass_rate(&shift.omega, dydt);
+        self.shift = Some(shift);
     }
 
     /// The stage correction of the step of the last [`Self::shifted_rates`] from `y`, in place:

@@ -109,7 +109,7 @@ pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> R
         );
     }
     let records: Vec<Record> = by_id.into_values().map(|(record, _)| record).collect();
-    output::create(output, &journal::path_for(output), &sweep, &first.sweep_file, &records, Default::default())?;
+    output::create(output, &journal::path_for(output), &sweep, &first.sweep_file, &records)?;
     Ok(Merged { jobs: records.len(), total: sweep.total_jobs, missing, sweep_file: first.sweep_file })
 }
 

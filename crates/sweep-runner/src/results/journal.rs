@@ -129,6 +129,9 @@ impl Journal {
 
     /// Append many records, then wait once until they are on disk.
     pub fn extend(&mut self, records: &[Record]) -> Result<()> {
+        if records.is_empty() {
+            return Ok(());
+        }
         let mut out = std::io::BufWriter::new(&self.file);
         records
             .iter()

@@ -25,7 +25,7 @@ pub struct Output {
 pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_failed: bool) -> Result<Output> {
     let journal_path = journal::path_for(output);
     if force || (!output.exists() && !journal_path.exists()) {
-        return create(output, &journal_path, sweep, sweep_file, &[], BTreeSet::new());
+        return create(output, &journal_path, sweep, sweep_file, &[]);
     }
     if !journal_path.exists() {
         bail!(
@@ -45,24 +45,24 @@ pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_f
         );
     }
     // Keep the first record of each job; a failed one only if it is not to be retried.
-    let mut done = BTreeSet::new();
-    let kept: Vec<Record> = records.into_iter().filter(|r| !(retry_failed && r.row.outcome.status == Status::Failed) && done.insert(r.row.job_id)).collect();
+    let mut seen = BTreeSet::new();
+    let kept: Vec<Record> = records.into_iter().filter(|r| !(retry_failed && r.row.outcome.status == Status::Failed) && seen.insert(r.row.job_id)).collect();
     // The journal is the record: rebuild the results file from it (the old one may be the one a
     // crash left half-written), and the journal itself without the records left out, into a new
     // file renamed over the old one, so that a crash now loses nothing either.
-    let mut opened = create(output, &journal_path.with_extension("journal.resume"), sweep, sweep_file, &kept, done)?;
+    let mut opened = create(output, &journal_path.with_extension("journal.resume"), sweep, sweep_file, &kept)?;
     opened.journal.move_to(&journal_path)?;
     Ok(opened)
 }
 
-/// A new results file and journal of `sweep` holding `records` (the jobs `done`): the journal
-/// at `journal_at` first (fsynced), then the file, so that no record is ever only in the file.
-pub fn create(output: &Path, journal_at: &Path, sweep: &Sweep, sweep_file: &str, records: &[Record], done: BTreeSet<u64>) -> Result<Output> {
+/// A new results file and journal of `sweep` holding `records`: the journal at `journal_at` first
+/// (fsynced), then the file, so that no record is ever only in the file.
+pub fn create(output: &Path, journal_at: &Path, sweep: &Sweep, sweep_file: &str, records: &[Record]) -> Result<Output> {
     let mut journal = Journal::create(journal_at, &sweep.output_identity(), &sweep.description())?;
     journal.extend(records)?;
     let mut writer = Writer::create(output, sweep, sweep_file)?;
     writer.append_all(records)?;
-    Ok(Output { writer, journal, done })
+    Ok(Output { writer, journal, done: records.iter().map(|r| r.row.job_id).collect() })
 }
 
 /// What differs between two sweep descriptions, for a person.

@@ -2,7 +2,7 @@
 //! checked, then what is asked for of it), and the two views the commands need: [`Results`] (rows,
 //! messages and λxz, for tables and checks) and [`Contents`] (every record, for a merge).
 
-use super::outcome::ClassCode;
+use super::outcome::{ClassCode, Per};
 use super::row::{read_rows, JobRow};
 use super::series::{series_index, Element, Record, SERIES};
 use crate::SCHEMA_VERSION;
@@ -68,7 +68,7 @@ fn context<T>(path: &Path, read: impl FnOnce() -> hdf5::Result<T>) -> Result<T> 
     read().with_context(|| format!("{}: cannot read as a fibersweep results file", path.display()))
 }
 
-/// A results file's rows (in the order written), messages and λxz at each row's crossings.
+/// A results file's rows (in the order written), messages and the λxz series.
 pub struct Results {
     /// The `/jobs` rows.
     pub rows: Vec<JobRow>,
@@ -76,7 +76,8 @@ pub struct Results {
     pub messages: Vec<String>,
     /// The sweep's grid axes.
     pub axes: Vec<String>,
-    lambda_xz: Vec<Vec<f64>>,
+    /// λxz at every crossing of every job, as `/series/lambda_xz` holds it.
+    lambda_xz: Vec<f64>,
 }
 
 impl Results {
@@ -85,17 +86,16 @@ impl Results {
         context(path, || {
             let file = Reader::open(path)?;
             let rows = file.rows()?;
-            let k = series_index("series/lambda_xz");
-            let lambda_xz = Reader::parts(&rows, k, &file.series(k)?)?;
+            let lambda_xz = file.series(series_index("series/lambda_xz"))?;
             let axes = file.attr("axes")?.split(',').filter(|s| !s.is_empty()).map(str::to_string).collect();
             Ok(Results { messages: file.messages()?, rows, axes, lambda_xz })
         })
     }
 
-    /// λxz at the crossings of the job of `row` (one of [`Self::rows`], or a copy).
+    /// λxz at the crossings of one row (of these results: its offsets say where).
     pub fn lambda_xz_of(&self, row: &JobRow) -> &[f64] {
-        let i = self.rows.iter().position(|r| r.job_id == row.job_id).expect("a job of these results");
-        &self.lambda_xz[i]
+        let (offset, count) = row.outcome.span(Per::Crossing);
+        &self.lambda_xz[offset as usize..(offset + count) as usize]
     }
 }
 
