@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
 """Figs. 4 and 5 of the paper: T γ̇ of rigid fibers against aspect ratio ar (left), and the
-equivalent aspect ratio ar_e/ar (right), beside Jeffery's curve (ar_e = ar) and the closed-form
-rigid chain (results-schema-independent: computed here from N, k1, k2).
+equivalent aspect ratio ar_e/ar (right), beside Jeffery's curve (ar_e = ar), Burgers' 0.74 for long
+cylinders and the closed-form free-draining rigid chain (results-schema-independent: computed here
+from N, k1, k2). Free-draining jobs are circles, jobs with bead–bead interactions (hydrodynamics =
+rpy) squares; a table of ar_e/ar for both is printed.
 
     python3 scripts/fig4_5.py results/fig4.h5 -o fig4_5.png
 """
 import argparse
 import sys
 
+import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -42,25 +45,40 @@ def main():
     a = p.parse_args()
     rows = load(a.results)
     rows = rows[rows["status"] == 0]
+    with h5py.File(a.results, "r") as f:
+        models = {v: k.lower() for k, v in h5py.check_enum_dtype(f["jobs"].dtype["hydrodynamics"]).items()}
+    table = {}
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
     grid = np.linspace(2, 30, 200)
     left.plot(grid, jeffery_period(grid), "k-", lw=1, label="Jeffery, ar_e = ar")
     right.axhline(1.0, color="k", lw=1, label="Jeffery, ar_e = ar")
-    for (k1, k2) in sorted(set(zip(rows["k1"].tolist(), rows["k2"].tolist()))):
-        sel = np.sort(rows[(rows["k1"] == k1) & (rows["k2"] == k2)], order="n_beads")
+    right.axhline(0.74, color="grey", lw=1, ls=":", label="Burgers, long cylinders: 0.74")
+    colours = {}
+    for (k1, k2, code) in sorted(set(zip(rows["k1"].tolist(), rows["k2"].tolist(), rows["hydrodynamics"].tolist()))):
+        model = models[code]
+        sel = np.sort(rows[(rows["k1"] == k1) & (rows["k2"] == k2) & (rows["hydrodynamics"] == code)], order="n_beads")
         n = sel["n_beads"].astype(float)
         ar = 1 + (n - 1) * (1 + k1 + k2)
         t = sel["period_mean_last"]
-        label = f"k1 = {k1:g}, k2 = {k2:g}"
-        line, = left.plot(ar, t, "o", label=label)
-        right.plot(ar, ar_e_from_period(t) / ar, "o", color=line.get_color(), label=label)
-        right.plot(ar, rigid_chain_ar_e(n, k1, k2) / ar, "--", color=line.get_color(), lw=1, label=f"{label}: rigid chain, closed form")
+        label = f"k1 = {k1:g}, k2 = {k2:g}, {model}"
+        marker = "o" if model == "free-draining" else "s"
+        line, = left.plot(ar, t, marker, color=colours.get((k1, k2)), label=label, mfc="none" if marker == "s" else None)
+        colours[(k1, k2)] = line.get_color()
+        right.plot(ar, ar_e_from_period(t) / ar, marker, color=line.get_color(), label=label, mfc="none" if marker == "s" else None)
+        if model == "free-draining":
+            right.plot(ar, rigid_chain_ar_e(n, k1, k2) / ar, "--", color=line.get_color(), lw=1, label=f"k1 = {k1:g}, k2 = {k2:g}: free-draining rigid chain, closed form")
+        for nb, x, y in zip(sel["n_beads"].tolist(), ar.tolist(), (ar_e_from_period(t) / ar).tolist()):
+            table.setdefault((k1, k2, nb, x), {})[model] = y
     left.set(xlabel="ar", ylabel="T γ̇", title="period of rigid fibers")
     right.set(xlabel="ar", ylabel="ar_e / ar", title="equivalent aspect ratio")
     left.legend(fontsize=8)
     right.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(a.output, dpi=120)
+    names = sorted({m for v in table.values() for m in v})
+    print(" k1   k2    N     ar  " + "  ".join(f"{m:>13}" for m in names) + "   (ar_e/ar)")
+    for (k1, k2, nb, x), v in sorted(table.items()):
+        print(f"{k1:4g} {k2:4g} {nb:4d} {x:6.2f}  " + "  ".join(f"{v.get(m, float('nan')):13.4f}" for m in names))
     print(f"wrote {a.output}", file=sys.stderr)
 
 

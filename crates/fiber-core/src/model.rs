@@ -16,7 +16,7 @@ use crate::physics::scene::Scene;
 use crate::physics::{excluded_volume, joints, wall};
 use crate::solve::block_tridiagonal::Block;
 use crate::solve::dense::{AngularVelocitySystem, ResistanceSums};
-use crate::solve::Instant;
+use crate::solve::{Instant, Loads};
 
 /// Gaps (σ) below which a step's relative gap error is controlled: the near-field range of the
 /// wall's resistance (ε < 1) and of its repulsion (F0·e⁻¹⁰ at 1σ).
@@ -32,19 +32,8 @@ pub struct Model {
     config: Configuration,
     /// How Z ω = t (and Z + γhK) is solved, with its storage.
     instant: Instant,
-    /// Joint torques M^p per bead at the last evaluated state.
-    joint_torque: Vec<Vec3>,
-    /// Excluded-volume forces F^p per bead at the last evaluated state.
-    force: Vec<Vec3>,
-    /// Each bead's drive ζt U^∞ + F^p and torque ζr Ω^∞ + M^p at the last evaluated state: the
-    /// right-hand side of the instant in maximal coordinates.
-    drive: Vec<Vec3>,
-    torque: Vec<Vec3>,
-    /// Diagonals of each bead's resistance tensors ζt_n, ζr_n (isotropic unless the wall resists).
-    zeta_t: Vec<Vec3>,
-    zeta_r: Vec<Vec3>,
-    /// Sums of the anisotropic resistances over the chain, with wall resistance only.
-    sums: Option<ResistanceSums>,
+    /// What the last evaluated state puts on the beads: loads, ambient flow, resistances.
+    loads: Loads,
     /// Scratch configurations and state for checking a proposed step against the wall.
     probe: Configuration,
     probe_other: Configuration,
@@ -91,22 +80,26 @@ impl Model {
     pub fn with_solver(fiber: Fiber, scene: Scene, solver: Solver) -> Self {
         let n = fiber.n_beads;
         let topology = ChainTopology::new(&fiber);
-        let (zeta_t, zeta_r) = (vec![Vec3::new(ZETA_T, ZETA_T, ZETA_T); n], vec![Vec3::new(ZETA_R, ZETA_R, ZETA_R); n]);
-        let instant = Instant::new(solver, &topology, &zeta_t, &zeta_r);
-        Model {
-            zeta_t,
-            zeta_r,
+        let zero = vec![Vec3::ZERO; n];
+        let loads = Loads {
+            moment: zero.clone(),
+            force: zero.clone(),
+            velocity: zero.clone(),
+            spin: zero.clone(),
+            drive: zero.clone(),
+            torque: zero,
+            zeta_t: vec![Vec3::new(ZETA_T, ZETA_T, ZETA_T); n],
+            zeta_r: vec![Vec3::new(ZETA_R, ZETA_R, ZETA_R); n],
             sums: (scene.wall == Wall::Hydro).then(|| ResistanceSums::new(n, solver == Solver::Lu)),
+        };
+        Model {
+            instant: Instant::new(solver, &scene, &topology, &loads),
+            loads,
             probe: Configuration::new(if scene.wall == Wall::None { 0 } else { n }),
             probe_other: Configuration::new(if scene.wall == Wall::None { 0 } else { n }),
             probe_state: Vec::new(),
             topology,
             config: Configuration::new(n),
-            instant,
-            joint_torque: vec![Vec3::ZERO; n],
-            force: vec![Vec3::ZERO; n],
-            drive: vec![Vec3::ZERO; n],
-            torque: vec![Vec3::ZERO; n],
             fiber,
             scene,
             shift: None,
@@ -123,31 +116,33 @@ impl Model {
     /// solver, Z and t themselves).
     pub fn assemble(&mut self, y: &[f64]) {
         self.config.update(&self.topology, y);
-        self.joint_torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
-        self.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
-        joints::add_joint_torques(&self.fiber, &self.config, y, &mut self.joint_torque);
-        excluded_volume::add_forces(&self.fiber, &self.config.position, &mut self.force);
+        let loads = &mut self.loads;
+        loads.moment.iter_mut().for_each(|t| *t = Vec3::ZERO);
+        loads.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
+        joints::add_joint_torques(&self.fiber, &self.config, y, &mut loads.moment);
+        excluded_volume::add_forces(&self.fiber, &self.config.position, &mut loads.force);
         if self.scene.wall != Wall::None {
-            wall::add_repulsion(&self.scene, self.fiber.f0, &self.config.position, &mut self.force);
+            wall::add_repulsion(&self.scene, self.fiber.f0, &self.config.position, &mut loads.force);
         }
-        if let Some(sums) = &mut self.sums {
-            wall::resistance(&self.scene, &self.config.position, &mut self.zeta_t, &mut self.zeta_r);
-            sums.update(&self.topology, &self.zeta_t);
-            self.instant.set_resistances(&self.zeta_t, &self.zeta_r);
+        if let Some(sums) = &mut loads.sums {
+            wall::resistance(&self.scene, &self.config.position, &mut loads.zeta_t, &mut loads.zeta_r);
+            sums.update(&self.topology, &loads.zeta_t);
         }
         let (flow, height) = (self.scene.flow, self.scene.height);
         for k in 0..self.fiber.n_beads {
             let r = self.config.position[k];
-            self.drive[k] = flow.velocity(r, height).scaled(self.zeta_t[k]) + self.force[k];
-            self.torque[k] = flow.half_vorticity(r, height).scaled(self.zeta_r[k]) + self.joint_torque[k];
+            let (u, w) = (flow.velocity(r, height), flow.half_vorticity(r, height));
+            (loads.velocity[k], loads.spin[k]) = (u, w);
+            loads.drive[k] = u.scaled(loads.zeta_t[k]) + loads.force[k];
+            loads.torque[k] = w.scaled(loads.zeta_r[k]) + loads.moment[k];
         }
-        self.instant.assemble(&self.topology, &self.config.axis, &self.zeta_r, &self.drive, &self.torque, self.sums.as_ref());
+        self.instant.assemble(&self.scene, &self.topology, &self.config, &self.loads);
     }
 
     /// Solve Z ω = t for the state last assembled; ω is then [`Self::solution`].
     pub fn solve(&mut self) {
         self.solves += 1;
-        self.instant.solve(&self.config.axis, &self.drive, &self.torque);
+        self.instant.solve(&self.config, &self.loads);
     }
 
     /// ω of every bead (3N) after [`Self::solve`].
@@ -167,7 +162,7 @@ impl Model {
         self.solve();
         let omega = self.solution();
         orientation_rates(&self.config.orientation, y, omega, dydt);
-        self.centre_of_mass_rate(omega, dydt);
+        self.write_centre_rate(self.instant.centre_velocity(), omega, dydt);
     }
 
     /// For a stiffness-aware step from `y` = y_n: the rate with the joints' stiffness K taken
@@ -181,12 +176,11 @@ impl Model {
         for (j, k) in shift.stiffness.iter_mut().enumerate() {
             *k = joints::stiffness_block(&self.fiber, &self.config.axis, j, gamma_h);
         }
-        let (axis, zeta_t, zeta_r) = (&self.config.axis, &self.zeta_t, &self.zeta_r);
-        self.instant.solve_shifted(&self.topology, axis, zeta_t, zeta_r, &self.drive, &self.torque, &shift.stiffness, &mut shift.omega);
+        let centre = self.instant.solve_shifted(&self.topology, &self.config, &self.loads, &shift.stiffness, &mut shift.omega);
         self.solves += 1;
         shift.orientation.copy_from_slice(&self.config.orientation);
         orientation_rates(&shift.orientation, y, &shift.omega, dydt);
-        self.centre_of_mass_rate(&shift.omega, dydt);
+        self.write_centre_rate(centre, &shift.omega, dydt);
         self.shift = Some(shift);
     }
 
@@ -256,23 +250,26 @@ impl Model {
         Ok(worst)
     }
 
-    /// ṙ_cm (Eq. 21) of the configuration last assembled for bead angular velocities `omega`
-    /// (3N), into the tail of `dydt`: μ [Σ_k drive_k − Σ_h W_h (ω_h × e_h)], W_h = Σ_k β_hk ζt_k.
-    /// With equal, isotropic beads W_h = 0 (Σ_k β_hk = 0), so it does not depend on ω.
-    pub fn centre_of_mass_rate(&self, omega: &[f64], dydt: &mut [f64]) {
+    /// ṙ_cm into the tail of `dydt`: `found` where the instant found it with ω (interacting beads),
+    /// else Eq. 21 for bead angular velocities `omega` (3N) of the configuration last assembled:
+    /// μ [Σ_k drive_k − Σ_h W_h (ω_h × e_h)], W_h = Σ_k β_hk ζt_k. With equal, isotropic beads
+    /// W_h = 0 (Σ_k β_hk = 0), so it does not depend on ω.
+    fn write_centre_rate(&self, found: Option<Vec3>, omega: &[f64], dydt: &mut [f64]) {
         let n = self.fiber.n_beads;
-        let total = self.drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
-        let v_cm = match &self.sums {
-            None => (1.0 / (n as f64 * ZETA_T)) * total,
-            Some(sums) => {
-                let mut drag = Vec3::ZERO;
-                for h in 0..n {
-                    let w = Vec3::new(omega[3 * h], omega[3 * h + 1], omega[3 * h + 2]);
-                    drag += w.cross(self.config.axis[h]).scaled(sums.weight[h]);
+        let v_cm = found.unwrap_or_else(|| {
+            let total = self.loads.drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
+            match &self.loads.sums {
+                None => (1.0 / (n as f64 * ZETA_T)) * total,
+                Some(sums) => {
+                    let mut drag = Vec3::ZERO;
+                    for h in 0..n {
+                        let w = Vec3::new(omega[3 * h], omega[3 * h + 1], omega[3 * h + 2]);
+                        drag += w.cross(self.config.axis[h]).scaled(sums.weight[h]);
+                    }
+                    (total - drag).scaled(sums.mobility)
                 }
-                (total - drag).scaled(sums.mobility)
             }
-        };
+        });
         dydt[4 * n..4 * n + 3].copy_from_slice(&v_cm.to_array());
     }
 
@@ -321,23 +318,19 @@ impl Model {
     }
     /// Joint torques M^p per bead at the last evaluated state.
     pub fn joint_torques(&self) -> &[Vec3] {
-        &self.joint_torque
+        &self.loads.moment
     }
     /// Excluded-volume (and wall repulsion) forces F^p per bead at the last evaluated state.
     pub fn forces(&self) -> &[Vec3] {
-        &self.force
-    }
-    /// Each bead's drive ζt U^∞ + F^p at the last evaluated state.
-    pub fn drive(&self) -> &[Vec3] {
-        &self.drive
-    }
-    /// Each bead's torque ζr Ω^∞ + M^p at the last evaluated state.
-    pub fn torque(&self) -> &[Vec3] {
-        &self.torque
+        &self.loads.force
     }
     /// Diagonals of each bead's translational and rotational resistance at the last evaluated state.
     pub fn resistances(&self) -> (&[Vec3], &[Vec3]) {
-        (&self.zeta_t, &self.zeta_r)
+        (&self.loads.zeta_t, &self.loads.zeta_r)
+    }
+    /// The grand mobility (6N×6N) of the last evaluated state, when the beads interact.
+    pub fn grand_mobility(&self) -> Option<faer::MatRef<'_, f64>> {
+        self.instant.interacting().map(|z| z.mobility())
     }
 }
 

@@ -19,7 +19,10 @@ pub mod sweep;
 
 /// Version of the results file's layout; bump on any change a reader could notice. Part of a
 /// sweep's identity (the journal's records are packed in the layout), so it sits below every layer.
-pub const SCHEMA_VERSION: &str = "1.3";
+pub const SCHEMA_VERSION: &str = "1.4";
+
+/// What the current layout changed from the one before, for the message that refuses an older file.
+pub const SCHEMA_CHANGE: &str = "1.4 added the `hydrodynamics` column; files of 1.3 are all free-draining";
 
 /// FNV-1a, 64 bits: the journal records' checksum and the sweep identity's hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

@@ -88,8 +88,9 @@ choice! {
 choice! {
     /// How each evaluation solves Z ω = t (the same instant either way, to round-off).
     pub enum Solver {
-        /// faer's dense LU of the 3N×3N Z, O(N³): the reference, and the only choice once bead–bead
-        /// hydrodynamic interactions make the beads' resistance dense.
+        /// faer's dense LU of the 3N×3N Z, O(N³): the reference. With bead–bead hydrodynamic
+        /// interactions, the dense way they need: the hinge forces against the grand mobility
+        /// (faer's Cholesky, [`crate::solve`]).
         Lu = "lu",
         /// The chain's hinge forces by block-tridiagonal elimination, O(N) ([`crate::solve::chain`]).
         Chain = "chain",
@@ -105,6 +106,18 @@ choice! {
         Repulsion = "repulsion",
         /// The repulsion plus the wall's hydrodynamic resistance on each bead (Eqs. 34–36).
         Hydro = "hydro",
+    }
+}
+
+choice! {
+    /// How the fluid couples the beads; physics in [`crate::physics::mobility`].
+    pub enum Hydrodynamics {
+        /// Each bead feels only its own resistance (ζt, ζr, or the wall's of Eqs. 34–36): the paper's model.
+        FreeDraining = "free-draining",
+        /// Rotne–Prager–Yamakawa interactions between beads at the force–torque level, unbounded fluid.
+        Rpy = "rpy",
+        /// The same above the no-slip wall at y = −H/2 (Rotne–Prager–Blake, with rotation).
+        RpyWall = "rpy-wall",
     }
 }
 

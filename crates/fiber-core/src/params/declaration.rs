@@ -1,7 +1,7 @@
 //! The declaration of every run parameter ([`PARAMS`]): its key, kind, default, range, unit and
 //! documentation, with the checks and defaults read from it.
 
-use super::choices::{ExcludedVolume, Flow, Integrator, Solver, TwistReading, Wall};
+use super::choices::{ExcludedVolume, Flow, Hydrodynamics, Integrator, Solver, TwistReading, Wall};
 use crate::error::{invalid, Result};
 use std::f64::consts::PI;
 
@@ -232,7 +232,7 @@ pub const PARAMS: &[Param] = &[
         is(Value::Choice("lu")),
         Range::Named,
         "",
-        "How Z ω = t is solved: lu (dense, O(N³), the reference) or chain (hinge forces, O(N), the same ω to round-off).",
+        "How Z ω = t is solved: lu (dense, O(N³), the reference; with interactions the dense hinge forces) or chain (hinge forces, O(N), the same ω to round-off; free-draining only).",
     ),
     param(
         "twist_reading",
@@ -241,6 +241,14 @@ pub const PARAMS: &[Param] = &[
         Range::Named,
         "",
         "Reading of the twisting torque, Eq. 25: gradient (of the energy, conservative), axial (signed, along the inboard axis), printed-a/-b (unsigned, as printed: restore one sense of twist).",
+    ),
+    param(
+        "hydrodynamics",
+        Kind::Choice(Hydrodynamics::NAMES),
+        is(Value::Choice("free-draining")),
+        Range::Named,
+        "",
+        "Bead–bead hydrodynamic interactions: free-draining (none, the paper's), rpy (Rotne–Prager–Yamakawa), rpy-wall (with the wall at y = −H/2 in the mobility; needs wall = repulsion).",
     ),
 ];
 

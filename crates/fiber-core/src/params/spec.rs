@@ -1,7 +1,7 @@
 //! The fiber and the run as a user describes them ([`FiberSpec`], [`RunSpec`]: every key of
 //! [`super::PARAMS`]) and the validated fiber everything downstream trusts ([`Fiber`]).
 
-use super::choices::{ExcludedVolume, Flow, Integrator, Solver, TwistReading, Wall};
+use super::choices::{ExcludedVolume, Flow, Hydrodynamics, Integrator, Solver, TwistReading, Wall};
 use super::declaration::{check, check_all, declared, default_choice, default_number};
 use crate::error::{invalid, Result};
 use serde::{Deserialize, Serialize};
@@ -169,6 +169,8 @@ pub struct RunSpec {
     pub d_cm0: Option<f64>,
     /// `solver` of [`PARAMS`](crate::params::PARAMS).
     pub solver: Solver,
+    /// `hydrodynamics` of [`PARAMS`](crate::params::PARAMS).
+    pub hydrodynamics: Hydrodynamics,
 }
 
 impl RunSpec {
@@ -189,6 +191,7 @@ impl RunSpec {
             eps_min: default_number("eps_min"),
             d_cm0: None,
             solver: default_choice("solver", Solver::from_name),
+            hydrodynamics: default_choice("hydrodynamics", Hydrodynamics::from_name),
         }
     }
 }

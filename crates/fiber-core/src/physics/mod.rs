@@ -1,6 +1,6 @@
 //! The physics of one instant, piece by piece: the chain's geometry from its state, the joints'
 //! elastic torques, bead–bead excluded volume, the imposed flow, the wall's repulsion and
-//! resistance, an isolated bead's resistance, the scene (which effects a run computes), and the
+//! resistance, an isolated bead's resistance, the grand mobility of interacting beads, the scene (which effects a run computes), and the
 //! rigid chain's closed forms (the analytic references).
 //!
 //! Layer: above [`crate::params`]; uses nothing else of the crate (but [`crate::math`] and
@@ -10,6 +10,7 @@ pub mod excluded_volume;
 pub mod flow;
 pub mod geometry;
 pub mod joints;
+pub mod mobility;
 pub mod resistance;
 pub mod rigid;
 pub mod scene;

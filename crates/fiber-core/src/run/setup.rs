@@ -3,7 +3,7 @@
 //! the defaults that need the physics (the step from the stiffness, `t_max` from the rigid period).
 
 use crate::error::{invalid, Result};
-use crate::params::{check, Fiber, Flow, Integrator, RunSpec, Solver, Wall};
+use crate::params::{check, Fiber, Flow, Hydrodynamics, Integrator, RunSpec, Solver, Wall};
 use crate::physics::rigid::RigidChain;
 use crate::physics::scene::Scene;
 use serde::Serialize;
@@ -40,14 +40,22 @@ pub struct Run {
     pub d_cm0: f64,
     /// `solver` of [`PARAMS`](crate::params::PARAMS).
     pub solver: Solver,
+    /// `hydrodynamics` of [`PARAMS`](crate::params::PARAMS).
+    pub hydrodynamics: Hydrodynamics,
 }
 
 impl Run {
     /// Memory the run's model and stepper hold, bytes: with the dense solver the 3N×3N system
     /// (ROS2 keeps one more of that size, its own LU of Z + γhK), the N×N Gram matrix and with wall
-    /// resistance two N×N sums. Everything else, the chain solver included, is O(N) and left out.
+    /// resistance two N×N sums; with interactions the 6N×6N mobility, its product with the
+    /// constraints (6N×3N) and the hinges' system (3N×3N), and for ROS2 three more 3N×3N.
+    /// Everything else, the chain solver included, is O(N) and left out.
     pub fn memory_bytes(&self) -> f64 {
         let n = self.fiber.n_beads as f64;
+        if self.hydrodynamics != Hydrodynamics::FreeDraining {
+            let shifted = if self.integrator == Integrator::Ros2 { 27.0 } else { 0.0 };
+            return 8.0 * (36.0 + 18.0 + 9.0 + shifted) * n * n;
+        }
         let (dense, square) = match self.solver {
             Solver::Lu => (if self.integrator == Integrator::Ros2 { 2.0 } else { 1.0 }, if self.wall == Wall::Hydro { 3.0 } else { 1.0 }),
             Solver::Chain => (0.0, 0.0),
@@ -57,7 +65,7 @@ impl Run {
 
     /// The effects the run computes besides the joints.
     pub fn scene(&self) -> Scene {
-        Scene { flow: self.flow, height: self.height, wall: self.wall, d_shift: self.d_shift, eps_min: self.eps_min }
+        Scene { flow: self.flow, height: self.height, wall: self.wall, d_shift: self.d_shift, eps_min: self.eps_min, hydrodynamics: self.hydrodynamics }
     }
 
     /// Height y of the starting centre of mass (0 unless `d_cm0` moves it).
@@ -113,7 +121,33 @@ impl RunSpec {
             eps_min,
             d_cm0,
             solver: self.solver,
+            hydrodynamics: check_hydrodynamics(self.hydrodynamics, self.wall, self.solver)?,
         })
+    }
+}
+
+/// `hydrodynamics` against the keys it joins: interactions need the dense solver (the chain's O(N)
+/// elimination holds for per-bead resistances only), and each wall treatment counts the wall once.
+fn check_hydrodynamics(hydrodynamics: Hydrodynamics, wall: Wall, solver: Solver) -> Result<Hydrodynamics> {
+    let name = hydrodynamics.name();
+    if hydrodynamics != Hydrodynamics::FreeDraining && solver == Solver::Chain {
+        return Err(invalid("hydrodynamics", name, "free-draining with `solver` = \"chain\" (its O(N) elimination needs each bead's own resistance; interactions make it dense: use `solver` = \"lu\")"));
+    }
+    match (hydrodynamics, wall) {
+        (Hydrodynamics::Rpy, Wall::Hydro) => Err(invalid(
+            "hydrodynamics",
+            name,
+            "free-draining with `wall` = \"hydro\" (the per-bead wall resistance of Eqs. 34–36 does not combine with interactions: for the wall in the mobility take `hydrodynamics` = \"rpy-wall\" with `wall` = \"repulsion\")",
+        )),
+        (Hydrodynamics::RpyWall, Wall::None | Wall::Hydro) => Err(invalid(
+            "hydrodynamics",
+            name,
+            format!(
+                "`wall` = \"repulsion\" with it, not \"{}\" (rpy-wall puts the wall's hydrodynamics in the mobility, so \"hydro\" would count them twice; the repulsion keeps the beads off the wall, which the mobility alone does not)",
+                wall.name()
+            ),
+        )),
+        _ => Ok(hydrodynamics),
     }
 }
 

@@ -9,7 +9,7 @@ use crate::observe::{Crossing, Observer, Sample};
 use crate::outcome::class::{Class, ClassRule};
 use crate::outcome::drift::{Drift, DriftRule};
 use crate::outcome::near_wall::{orbit_reach, pole_vaulted};
-use crate::params::Wall;
+use crate::params::{Hydrodynamics, Wall};
 use crate::physics::geometry::{state_len, straight_state};
 use crate::physics::joints;
 use crate::physics::rigid::{start_angle, RigidChain};
@@ -214,9 +214,10 @@ pub struct Snapshot {
     pub beads: Vec<[f64; 3]>,
 }
 
-/// The same run with no wall acting: the reference of the period ratio near a wall.
+/// The same run with no wall acting (rpy-wall becomes rpy): the reference of the period ratio near a wall.
 pub fn unbounded_twin(run: &Run) -> Run {
-    Run { wall: Wall::None, ..run.clone() }
+    let hydrodynamics = if run.hydrodynamics == Hydrodynamics::RpyWall { Hydrodynamics::Rpy } else { run.hydrodynamics };
+    Run { wall: Wall::None, hydrodynamics, ..run.clone() }
 }
 
 /// Near a wall, the mean period over the last half of the rotations against the same fiber's with

@@ -1,24 +1,47 @@
 //! How one instant is solved: Z ω = t for the beads' angular velocities (Eqs. 27–29), and, for the
-//! stiffness-aware integrators, (Z + γhK) ω = t with the joints' stiffness K. Two ways, chosen by
-//! the `solver` key: dense, faer's LU of the assembled 3N×3N Z ([`dense`]), or through the chain's
-//! hinge forces in O(N) ([`chain`], on the generic [`block_tridiagonal`] elimination). The model
-//! talks to [`Instant`] alone; no layer above it names a way, so a new one (the dense resistance
-//! of bead–bead hydrodynamic interactions) is a variant here.
+//! stiffness-aware integrators, (Z + γhK) ω = t with the joints' stiffness K. Free-draining, two
+//! ways, chosen by the `solver` key: dense, faer's LU of the assembled 3N×3N Z ([`dense`]), or
+//! through the chain's hinge forces in O(N) ([`chain`], on the generic [`block_tridiagonal`]
+//! elimination). With bead–bead hydrodynamic interactions (`hydrodynamics` = rpy, rpy-wall) the
+//! hinge forces against the dense grand mobility ([`mobility`]). The model talks to [`Instant`]
+//! alone; no layer above it names a way.
 //!
-//! Layer: above [`crate::physics`] (the chain's topology, the joints' stiffness blocks), below
-//! [`crate::model`].
+//! Layer: above [`crate::physics`] (the chain's topology, the joints' stiffness blocks, the
+//! mobilities), below [`crate::model`].
 
 pub(crate) mod block_tridiagonal;
 pub(crate) mod chain;
 pub(crate) mod dense;
+pub(crate) mod mobility;
 
 use crate::math::Vec3;
-use crate::params::Solver;
-use crate::physics::geometry::ChainTopology;
+use crate::params::{Hydrodynamics, Solver};
+use crate::physics::geometry::{ChainTopology, Configuration};
 use crate::physics::joints;
+use crate::physics::scene::Scene;
 use block_tridiagonal::Block;
 use chain::{ChainSystem, StiffChainSystem};
 use dense::{AngularVelocitySystem, DenseLu, ResistanceSums};
+use mobility::{MobilitySystem, ShiftedMobility};
+
+/// What one evaluation gathers for the instant, per bead: the model fills it, the instant reads it.
+pub(crate) struct Loads {
+    /// The joints' torques M^p.
+    pub moment: Vec<Vec3>,
+    /// The excluded-volume and wall forces F^p.
+    pub force: Vec<Vec3>,
+    /// The ambient flow's velocity U^∞ and spin Ω^∞ (half its vorticity) at the bead centres.
+    pub velocity: Vec<Vec3>,
+    pub spin: Vec<Vec3>,
+    /// Free-draining, the right-hand side in maximal coordinates: ζt U^∞ + F^p and ζr Ω^∞ + M^p.
+    pub drive: Vec<Vec3>,
+    pub torque: Vec<Vec3>,
+    /// Diagonals of each bead's own resistances ζt_n, ζr_n (isotropic unless the wall resists).
+    pub zeta_t: Vec<Vec3>,
+    pub zeta_r: Vec<Vec3>,
+    /// Their sums over the chain, with wall resistance only.
+    pub sums: Option<ResistanceSums>,
+}
 
 /// One way of solving an instant, with its storage (allocated once per fiber) and the storage of
 /// Z + γhK, made at the first stiffness-aware step.
@@ -27,14 +50,19 @@ pub(crate) enum Instant {
     Dense { z: AngularVelocitySystem, shifted: Option<DenseLu> },
     /// The hinge forces' block-tridiagonal system; for Z + γhK, the (ω, f) system of 6×6 blocks.
     Chain { z: ChainSystem, shifted: Option<StiffChainSystem> },
+    /// The hinge forces against the grand mobility (Cholesky); for Z + γhK, the LU of I + P γhK.
+    Interacting { z: MobilitySystem, shifted: Option<ShiftedMobility> },
 }
 
 impl Instant {
-    /// The storage of `solver` for the chain `topology` with bead resistances `zeta_t`, `zeta_r`.
-    pub(crate) fn new(solver: Solver, topology: &ChainTopology, zeta_t: &[Vec3], zeta_r: &[Vec3]) -> Self {
-        match solver {
-            Solver::Lu => Instant::Dense { z: AngularVelocitySystem::new(topology), shifted: None },
-            Solver::Chain => Instant::Chain { z: ChainSystem::new(topology.half_ball, topology.half_socket, zeta_t, zeta_r), shifted: None },
+    /// The storage of `solver` (or, with interactions in `scene`, of the mobility) for the chain
+    /// `topology` with the bead resistances of `loads`.
+    pub(crate) fn new(solver: Solver, scene: &Scene, topology: &ChainTopology, loads: &Loads) -> Self {
+        let (n, a, b) = (topology.n, topology.half_ball, topology.half_socket);
+        match (scene.hydrodynamics, solver) {
+            (Hydrodynamics::Rpy | Hydrodynamics::RpyWall, _) => Instant::Interacting { z: MobilitySystem::new(n, a, b, scene.hydrodynamics), shifted: None },
+            (Hydrodynamics::FreeDraining, Solver::Lu) => Instant::Dense { z: AngularVelocitySystem::new(topology), shifted: None },
+            (Hydrodynamics::FreeDraining, Solver::Chain) => Instant::Chain { z: ChainSystem::new(a, b, &loads.zeta_t, &loads.zeta_r), shifted: None },
         }
     }
 
@@ -42,46 +70,46 @@ impl Instant {
     pub(crate) fn dense(&self) -> Option<&AngularVelocitySystem> {
         match self {
             Instant::Dense { z, .. } => Some(z),
-            Instant::Chain { .. } => None,
+            _ => None,
         }
     }
 
-    /// New bead resistances (near a resisting wall they change with every configuration). The dense
-    /// way reads them at [`Self::assemble`].
-    pub(crate) fn set_resistances(&mut self, zeta_t: &[Vec3], zeta_r: &[Vec3]) {
-        if let Instant::Chain { z, .. } = self {
-            z.set_resistances(zeta_t, zeta_r);
+    /// The interacting system, when the beads interact.
+    pub(crate) fn interacting(&self) -> Option<&MobilitySystem> {
+        match self {
+            Instant::Interacting { z, .. } => Some(z),
+            _ => None,
         }
     }
 
-    /// Everything the way keeps of a configuration before it solves: the dense Z and t (`sums`:
-    /// the wall's anisotropic resistances). The chain assembles as it factors.
-    pub(crate) fn assemble(
-        &mut self,
-        topology: &ChainTopology,
-        axis: &[Vec3],
-        zeta_r: &[Vec3],
-        drive: &[Vec3],
-        torque: &[Vec3],
-        sums: Option<&ResistanceSums>,
-    ) {
-        if let Instant::Dense { z, .. } = self {
-            match sums {
-                None => z.assemble_matrix(axis),
-                Some(sums) => z.assemble_matrix_anisotropic(axis, zeta_r, sums),
+    /// Everything the way keeps of a configuration before it solves: the dense Z and t, the
+    /// chain's bead mobilities near a resisting wall, the grand mobility and its hinge system.
+    pub(crate) fn assemble(&mut self, scene: &Scene, topology: &ChainTopology, config: &Configuration, loads: &Loads) {
+        let axis = &config.axis;
+        match self {
+            Instant::Dense { z, .. } => {
+                match &loads.sums {
+                    None => z.assemble_matrix(axis),
+                    Some(sums) => z.assemble_matrix_anisotropic(axis, &loads.zeta_r, sums),
+                }
+                z.assemble_rhs(topology, axis, &loads.drive, &loads.torque, loads.sums.as_ref());
             }
-            z.assemble_rhs(topology, axis, drive, torque, sums);
+            // Near a resisting wall the resistances change with every configuration.
+            Instant::Chain { z, .. } if loads.sums.is_some() => z.set_resistances(&loads.zeta_t, &loads.zeta_r),
+            Instant::Chain { .. } => {}
+            Instant::Interacting { z, .. } => z.assemble(&config.position, axis, scene.height, &loads.velocity, &loads.spin, &loads.force, &loads.moment),
         }
     }
 
-    /// Solve Z ω = t for the configuration last assembled, given each bead's drive and torque.
-    pub(crate) fn solve(&mut self, axis: &[Vec3], drive: &[Vec3], torque: &[Vec3]) {
+    /// Solve Z ω = t for the configuration last assembled.
+    pub(crate) fn solve(&mut self, config: &Configuration, loads: &Loads) {
         match self {
             Instant::Dense { z, .. } => z.solve(),
             Instant::Chain { z, .. } => {
-                z.factor(axis);
-                z.solve(axis, drive, torque);
+                z.factor(&config.axis);
+                z.solve(&config.axis, &loads.drive, &loads.torque);
             }
+            Instant::Interacting { z, .. } => z.solve(&config.axis),
         }
     }
 
@@ -90,23 +118,28 @@ impl Instant {
         match self {
             Instant::Dense { z, .. } => z.rhs(),
             Instant::Chain { z, .. } => z.omega(),
+            Instant::Interacting { z, .. } => z.omega(),
         }
+    }
+
+    /// The centre of mass's velocity after [`Self::solve`], where the way finds it with ω (the
+    /// interacting beads'); free-draining it follows from ω by Eq. 21 (the model's).
+    pub(crate) fn centre_velocity(&self) -> Option<Vec3> {
+        self.interacting().map(MobilitySystem::centre)
     }
 
     /// Solve (Z + γhK) ω = t into `omega` for the configuration last assembled (and not yet solved),
     /// `stiffness[j]` being γhK of joint j; the factors stay for [`Self::solve_shifted_torques`].
-    #[allow(clippy::too_many_arguments)]
+    /// Returns the centre's velocity where the way finds it (as [`Self::centre_velocity`]).
     pub(crate) fn solve_shifted(
         &mut self,
         topology: &ChainTopology,
-        axis: &[Vec3],
-        zeta_t: &[Vec3],
-        zeta_r: &[Vec3],
-        drive: &[Vec3],
-        torque: &[Vec3],
+        config: &Configuration,
+        loads: &Loads,
         stiffness: &[Block<3>],
         omega: &mut [f64],
-    ) {
+    ) -> Option<Vec3> {
+        let axis = &config.axis;
         match self {
             Instant::Dense { z, shifted } => {
                 let dim = 3 * topology.n;
@@ -116,12 +149,18 @@ impl Instant {
                 w.factor();
                 omega.copy_from_slice(z.rhs());
                 w.solve(omega);
+                None
             }
             Instant::Chain { shifted, .. } => {
                 let w = shifted.get_or_insert_with(|| StiffChainSystem::new(topology.n, topology.half_ball, topology.half_socket));
-                w.factor(axis, zeta_t, zeta_r, stiffness);
-                w.solve(Some(drive), torque);
+                w.factor(axis, &loads.zeta_t, &loads.zeta_r, stiffness);
+                w.solve(Some(&loads.drive), &loads.torque);
                 omega.copy_from_slice(w.omega());
+                None
+            }
+            Instant::Interacting { z, shifted } => {
+                let w = shifted.get_or_insert_with(|| ShiftedMobility::new(topology.n));
+                Some(z.solve_shifted(axis, stiffness, w, omega))
             }
         }
     }
@@ -142,6 +181,7 @@ impl Instant {
                 w.solve(None, torque);
                 omega.copy_from_slice(w.omega());
             }
+            Instant::Interacting { shifted, .. } => shifted.as_mut().expect(FIRST).solve_torques(torque, omega),
         }
     }
 }

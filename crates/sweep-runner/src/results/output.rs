@@ -41,7 +41,7 @@ pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_f
             output.display(),
             header.identity,
             sweep.output_identity(),
-            changes(&header.description, &sweep.description())
+            changes(&header.description, &sweep.description(), super::reader::schema_version(output).as_deref())
         );
     }
     // Keep the first record of each job; a failed one only if it is not to be retried.
@@ -65,12 +65,20 @@ pub fn create(output: &Path, journal_at: &Path, sweep: &Sweep, sweep_file: &str,
     Ok(Output { writer, journal, done: records.iter().map(|r| r.row.job_id).collect() })
 }
 
-/// What differs between two sweep descriptions, for a person.
-fn changes(before: &[String], now: &[String]) -> String {
+/// What differs between two sweep descriptions, for a person; `schema`, the results file's
+/// layout version, says which fibersweep wrote it when the descriptions agree.
+fn changes(before: &[String], now: &[String], schema: Option<&str>) -> String {
     let gone: Vec<&String> = before.iter().filter(|l| !now.contains(l)).collect();
     let new: Vec<&String> = now.iter().filter(|l| !before.contains(l)).collect();
     if gone.is_empty() && new.is_empty() {
-        return "the same file, resolving to other parameters (another fibersweep version's defaults)".into();
+        return match schema {
+            Some(version) if version != crate::SCHEMA_VERSION => format!(
+                "the same file, written by a fibersweep of results schema {version}; this one writes {} ({}), so every job resolves to other parameters",
+                crate::SCHEMA_VERSION,
+                crate::SCHEMA_CHANGE
+            ),
+            _ => "the same file, resolving to other parameters (another fibersweep version's defaults)".into(),
+        };
     }
     let list = |ls: &[&String]| ls.iter().map(|s| s.as_str()).collect::<Vec<_>>().join("; ");
     match (gone.is_empty(), new.is_empty()) {

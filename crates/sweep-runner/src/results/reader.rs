@@ -5,7 +5,7 @@
 use super::outcome::{ClassCode, Per};
 use super::row::{read_rows, JobRow};
 use super::series::{series_index, Element, Record, SERIES};
-use crate::SCHEMA_VERSION;
+use crate::{SCHEMA_CHANGE, SCHEMA_VERSION};
 use anyhow::{Context, Result};
 use hdf5::types::VarLenUnicode;
 use hdf5::File;
@@ -16,13 +16,19 @@ pub struct Reader {
     file: File,
 }
 
+/// The layout version a results file says it has, if it is one.
+pub fn schema_version(path: &Path) -> Option<String> {
+    let version: VarLenUnicode = File::open(path).ok()?.attr("schema_version").ok()?.read_scalar().ok()?;
+    Some(version.as_str().to_string())
+}
+
 impl Reader {
     /// Open a results file, refusing one of another layout by its version.
     pub fn open(path: &Path) -> hdf5::Result<Reader> {
         let file = File::open(path)?;
         let version: VarLenUnicode = file.attr("schema_version")?.read_scalar()?;
         if version.as_str() != SCHEMA_VERSION {
-            return Err(format!("written with results schema {version}, this fibersweep reads {SCHEMA_VERSION}").into());
+            return Err(format!("written with results schema {version}, this fibersweep reads {SCHEMA_VERSION} ({SCHEMA_CHANGE})").into());
         }
         Ok(Reader { file })
     }
