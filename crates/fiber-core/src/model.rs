@@ -9,7 +9,7 @@
 //! [`crate::physics`] and [`crate::solve`]; [`crate::integrate`] and the layers above use it.
 
 use crate::math::{Quat, Vec3};
-use crate::params::{Fiber, Solver, Wall};
+use crate::params::{Fiber, Hydrodynamics, Solver, Wall};
 use crate::physics::geometry::{ChainTopology, Configuration};
 use crate::physics::resistance::{ZETA_R, ZETA_T};
 use crate::physics::scene::Scene;
@@ -129,10 +129,14 @@ impl Model {
             sums.update(&self.topology, &loads.zeta_t);
         }
         let (flow, height) = (self.scene.flow, self.scene.height);
+        // The ambient flow itself only for interacting beads (the mobility form reads it).
+        let ambient = self.scene.hydrodynamics != Hydrodynamics::FreeDraining;
         for k in 0..self.fiber.n_beads {
             let r = self.config.position[k];
             let (u, w) = (flow.velocity(r, height), flow.half_vorticity(r, height));
-            (loads.velocity[k], loads.spin[k]) = (u, w);
+            if ambient {
+                (loads.velocity[k], loads.spin[k]) = (u, w);
+            }
             loads.drive[k] = u.scaled(loads.zeta_t[k]) + loads.force[k];
             loads.torque[k] = w.scaled(loads.zeta_r[k]) + loads.moment[k];
         }
