@@ -52,6 +52,8 @@ pub struct MobilitySystem {
     /// Ω of every bead, 3N, and the centre's velocity, after [`Self::solve`].
     omega: Vec<f64>,
     centre: Vec3,
+    /// Each hinge's two levers at the configuration last assembled: a e_j and b e_{j+1}.
+    levers: Vec<(Vec3, Vec3)>,
     /// Scratch: one row of C M, and faer's.
     row: Vec<f64>,
     scratch: MemBuffer,
@@ -69,12 +71,6 @@ pub struct ShiftedMobility {
     centre: Vec3,
     torque: Vec<Vec3>,
     omega: Vec<f64>,
-}
-
-/// The cross product of `e` with the 3-vector at `v[at..]`.
-#[inline]
-fn cross_at(e: Vec3, v: &[f64], at: usize) -> Vec3 {
-    e.cross(Vec3::new(v[at], v[at + 1], v[at + 2]))
 }
 
 #[inline]
@@ -100,16 +96,25 @@ impl MobilitySystem {
             f: vec![0.0; hinges],
             omega: vec![0.0; 3 * n],
             centre: Vec3::ZERO,
+            levers: vec![(Vec3::ZERO, Vec3::ZERO); n - 1],
             row: vec![0.0; dim],
             scratch: MemBuffer::new(scratch),
         }
     }
 
-    /// C_j v: how fast hinge j's two points separate under bead velocities and spins `v` (6N).
+    /// C v for the hinges from `first` on, into `out` (3 per hinge): how fast each hinge's two
+    /// points separate under bead velocities and spins `v` (6N),
+    /// C_j v = U_{j+1} − U_j + a e_j × Ω_j + b e_{j+1} × Ω_{j+1}.
     #[inline]
-    fn hinge_mismatch(&self, axis: &[Vec3], v: &[f64], j: usize) -> Vec3 {
-        let (inboard, outboard) = (6 * j, 6 * j + 6);
-        vec_at(v, outboard) - vec_at(v, inboard) + self.a * cross_at(axis[j], v, inboard + 3) + self.b * cross_at(axis[j + 1], v, outboard + 3)
+    fn hinge_mismatches(levers: &[(Vec3, Vec3)], v: &[f64], first: usize, out: &mut [f64]) {
+        let hinges = levers.len();
+        let (v, out) = (&v[..6 * hinges + 6], &mut out[..3 * hinges]);
+        for (j, &(inboard, outboard)) in levers.iter().enumerate().skip(first) {
+            let w: &[f64; 12] = v[6 * j..6 * j + 12].try_into().expect("12 values");
+            let (wi, wo) = (Vec3::new(w[3], w[4], w[5]), Vec3::new(w[9], w[10], w[11]));
+            let c = Vec3::new(w[6] - w[0], w[7] - w[1], w[8] - w[2]) + inboard.cross(wi) + outboard.cross(wo);
+            out[3 * j..3 * j + 3].copy_from_slice(&c.to_array());
+        }
     }
 
     /// M, C M and G for beads at `position` with axes `axis` (the wall, if in the mobility, at
@@ -118,23 +123,20 @@ impl MobilitySystem {
     pub fn assemble(&mut self, position: &[Vec3], axis: &[Vec3], height: f64, velocity: &[Vec3], spin: &[Vec3], force: &[Vec3], moment: &[Vec3]) {
         let (dim, hinges) = (6 * self.n, 3 * (self.n - 1));
         mobility::grand(position, self.hydrodynamics, height, &mut self.m);
+        for (j, lever) in self.levers.iter_mut().enumerate() {
+            *lever = (self.a * axis[j], self.b * axis[j + 1]);
+        }
         // Column ρ of C M is C applied to column ρ of M.
-        for rho in 0..dim {
-            for j in 0..self.n - 1 {
-                let c = self.hinge_mismatch(axis, &self.m[rho * dim..(rho + 1) * dim], j);
-                self.cm[rho * hinges + 3 * j..rho * hinges + 3 * j + 3].copy_from_slice(&c.to_array());
-            }
+        for (column, out) in self.m.chunks_exact(dim).zip(self.cm.chunks_exact_mut(hinges)) {
+            Self::hinge_mismatches(&self.levers, column, 0, out);
         }
         // G = (C M) Cᵀ, symmetric: column i is C applied to row i of C M (the lower triangle is
         // what the Cholesky reads).
-        for i in 0..hinges {
+        for (i, out) in self.g.chunks_exact_mut(hinges).enumerate() {
             for (rho, x) in self.row.iter_mut().enumerate() {
                 *x = self.cm[rho * hinges + i];
             }
-            for j in (i / 3)..self.n - 1 {
-                let c = self.hinge_mismatch(axis, &self.row, j);
-                self.g[i * hinges + 3 * j..i * hinges + 3 * j + 3].copy_from_slice(&c.to_array());
-            }
+            Self::hinge_mismatches(&self.levers, &self.row, i / 3, out);
         }
         for k in 0..self.n {
             self.v[6 * k..6 * k + 3].copy_from_slice(&velocity[k].to_array());
@@ -152,7 +154,7 @@ impl MobilitySystem {
 
     /// Factor G and solve for the hinge forces, then every bead's motion. A G that is not positive
     /// definite (M lost it: a bug, never a configuration) leaves NaN, which the stepper reports.
-    pub fn solve(&mut self, axis: &[Vec3]) {
+    pub fn solve(&mut self) {
         let (dim, hinges) = (6 * self.n, 3 * (self.n - 1));
         let stack = MemStack::new(&mut self.scratch);
         let g = MatMut::from_column_major_slice_mut(&mut self.g, hinges, hinges);
@@ -161,10 +163,8 @@ impl MobilitySystem {
             self.centre = Vec3::new(f64::NAN, f64::NAN, f64::NAN);
             return;
         }
-        for j in 0..self.n - 1 {
-            let c = self.hinge_mismatch(axis, &self.v, j);
-            self.f[3 * j..3 * j + 3].copy_from_slice(&(-1.0 * c).to_array());
-        }
+        Self::hinge_mismatches(&self.levers, &self.v, 0, &mut self.f);
+        self.f.iter_mut().for_each(|f| *f = -*f);
         let l = MatRef::from_column_major_slice(&self.g, hinges, hinges);
         let rhs = MatMut::from_column_major_slice_mut(&mut self.f, hinges, 1);
         faer::linalg::cholesky::llt::solve::solve_in_place(l, rhs, Par::Seq, MemStack::new(&mut []));
@@ -198,8 +198,8 @@ impl MobilitySystem {
 
     /// The shifted instant (Z + γhK) ω = t of the configuration last assembled (and not yet
     /// solved), `stiffness[j]` being γhK of joint j: ω into `omega`, the centre's velocity returned.
-    pub fn solve_shifted(&mut self, axis: &[Vec3], stiffness: &[[[f64; 3]; 3]], shifted: &mut ShiftedMobility, omega: &mut [f64]) -> Vec3 {
-        self.solve(axis);
+    pub fn solve_shifted(&mut self, stiffness: &[[[f64; 3]; 3]], shifted: &mut ShiftedMobility, omega: &mut [f64]) -> Vec3 {
+        self.solve();
         shifted.centre = self.centre;
         let (n, dim, hinges, spins) = (self.n, 6 * self.n, 3 * (self.n - 1), 3 * self.n);
         // Y = L⁻¹ X_Ωᵀ: X_Ωᵀ's columns are C M's spin columns; ȳ likewise from the mean of the
@@ -356,7 +356,7 @@ mod tests {
         let (z, t) = (dense.matrix().to_owned(), Mat::from_fn(t_len(&model), 1, |i, _| dense.rhs()[i]));
         let mut system = system_for(&model, Hydrodynamics::FreeDraining);
         let axis = model.config().axis.clone();
-        system.solve(&axis);
+        system.solve();
         let omega = z.partial_piv_lu().solve(&t);
         let scale = omega.col(0).iter().fold(0.0f64, |m, x| m.max(x.abs()));
         assert!(largest(system.omega(), &column(&omega)) < 1e-12 * scale);
@@ -375,7 +375,7 @@ mod tests {
         let mut system = system_for(&model, Hydrodynamics::FreeDraining);
         let mut shifted = ShiftedMobility::new(model.n_beads());
         let mut omega = vec![0.0; dim];
-        let centre = system.solve_shifted(&axis, &stiffness, &mut shifted, &mut omega);
+        let centre = system.solve_shifted(&stiffness, &mut shifted, &mut omega);
         assert!(largest(&omega, &column(&expected)) < 1e-12 * scale);
         assert!((centre - eq21).norm() < 1e-13, "equal isotropic beads: torques do not move the centre");
         let torque: Vec<Vec3> = (0..model.n_beads()).map(|k| Vec3::new((k as f64).sin(), 0.3, (k as f64 * 0.4).cos())).collect();
@@ -401,7 +401,7 @@ mod tests {
             let mut system = system_for(&model, hydrodynamics);
             let mut shifted = ShiftedMobility::new(model.n_beads());
             let mut omega = vec![0.0; t_len(&model)];
-            let centre = system.solve_shifted(&axis, &stiffness, &mut shifted, &mut omega);
+            let centre = system.solve_shifted(&stiffness, &mut shifted, &mut omega);
             let mut extra = vec![Vec3::ZERO; model.n_beads()];
             joints::apply_stiffness(&stiffness, &omega, &mut extra);
             let moment: Vec<Vec3> = model.joint_torques().iter().zip(&extra).map(|(m, k)| *m - *k).collect();
@@ -410,7 +410,7 @@ mod tests {
             let spin: Vec<Vec3> = config.position.iter().map(|r| Flow::Simple.half_vorticity(*r, H)).collect();
             let mut plain = MobilitySystem::new(model.n_beads(), model.topology().half_ball, model.topology().half_socket, hydrodynamics);
             plain.assemble(&config.position, &axis, H, &velocity, &spin, model.forces(), &moment);
-            plain.solve(&axis);
+            plain.solve();
             let scale = omega.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             assert!(largest(plain.omega(), &omega) < 1e-11 * scale, "{hydrodynamics:?}");
             assert!((plain.centre() - centre).norm() < 1e-11 * (1.0 + centre.norm()), "{hydrodynamics:?}: {:?} against {centre:?}", plain.centre());

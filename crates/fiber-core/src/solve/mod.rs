@@ -109,7 +109,7 @@ impl Instant {
                 z.factor(&config.axis);
                 z.solve(&config.axis, &loads.drive, &loads.torque);
             }
-            Instant::Interacting { z, .. } => z.solve(&config.axis),
+            Instant::Interacting { z, .. } => z.solve(),
         }
     }
 
@@ -160,7 +160,7 @@ impl Instant {
             }
             Instant::Interacting { z, shifted } => {
                 let w = shifted.get_or_insert_with(|| ShiftedMobility::new(topology.n));
-                Some(z.solve_shifted(axis, stiffness, w, omega))
+                Some(z.solve_shifted(stiffness, w, omega))
             }
         }
     }

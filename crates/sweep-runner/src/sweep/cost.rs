@@ -2,16 +2,28 @@
 //! sweep's jobs start (longest first) and the balance of its shards. No timing enters, so every
 //! shard of a sweep computes the same estimate, on any machine.
 
-use fiber_core::{Integrator, Run, Solver, Wall};
+use fiber_core::{Hydrodynamics, Integrator, Run, Solver, Wall};
 
 /// Seconds per evaluation of the rates (one solve), calibrated on this project's 2-core machine
 /// (`examples/solver_cost.rs`, docs/solver_cost.csv; within 25 % there from N = 15 to 1000):
 /// the dense LU 1.3·10⁻⁷ N + 2·10⁻⁸ N² + 3.2·10⁻¹⁰ N³, the chain 1.5·10⁻⁷ N; the wall's
-/// resistance adds a fifth (docs/accuracy.md, "Scenes").
+/// resistance adds a fifth (docs/accuracy.md, "Scenes"). Interacting beads cost 2.5× the dense
+/// LU (rpy) and 3.5× (rpy-wall), and ROS2's stages with Z + γhK 2.2× that
+/// (`examples/hydrodynamics_cost.rs`, docs/hydrodynamics_cost.csv: 2.4–2.8× and 2.7–4.1× from
+/// N = 15 to 120, the stages 5.3–6.6× the free-draining ones).
 pub fn seconds_per_solve(run: &Run) -> f64 {
     let n = run.fiber.n_beads as f64;
+    let dense = 1.3e-7 * n + 2e-8 * n * n + 3.2e-10 * n * n * n;
+    let interactions = match run.hydrodynamics {
+        Hydrodynamics::FreeDraining => None,
+        Hydrodynamics::Rpy => Some(2.5),
+        Hydrodynamics::RpyWall => Some(3.5),
+    };
+    if let Some(factor) = interactions {
+        return dense * factor * if run.integrator == Integrator::Ros2 { 2.2 } else { 1.0 };
+    }
     let solve = match run.solver {
-        Solver::Lu => 1.3e-7 * n + 2e-8 * n * n + 3.2e-10 * n * n * n,
+        Solver::Lu => dense,
         Solver::Chain => 1.5e-7 * n,
     };
     solve * if run.wall == Wall::Hydro { 1.2 } else { 1.0 }
