@@ -136,3 +136,30 @@ fn stiff_orbits_are_jeffery_s_with_interactions() {
     let spread = periods.iter().cloned().fold(f64::MIN, f64::max) / periods.iter().cloned().fold(f64::MAX, f64::min) - 1.0;
     assert!(spread < 1e-3, "the period depends on C0 or the flow: {periods:?}");
 }
+
+/// Along a run that bends a flexible fiber against the wall (its beads within 0.15σ of contact,
+/// rpy-wall, and rpy beside it), M stays symmetric positive definite at every step's configuration.
+#[test]
+fn the_mobility_stays_positive_definite_along_a_run_at_the_wall() {
+    use fiber_core::physics::geometry::state_len;
+    use fiber_core::{initial_state, Model, Stepper};
+    for hydrodynamics in [Hydrodynamics::RpyWall, Hydrodynamics::Rpy] {
+        let spec =
+            RunSpec { hydrodynamics, wall: Wall::Repulsion, d_cm0: Some(0.6), ..RunSpec::new(FiberSpec::uniform(12, 0.1, 0.1, 10.0), Flow::Simple, 0.5) };
+        let run = spec.validate().unwrap();
+        let mut model = Model::new(run.fiber.clone(), run.scene());
+        let mut y = initial_state(&run);
+        let mut stepper = Stepper::new(Integrator::Bs32, 0.01, Some(1e-6), state_len(run.fiber.n_beads));
+        let (mut t, mut closest) = (0.0, f64::INFINITY);
+        for step in 0..300 {
+            stepper.step(&mut model, &mut t, &mut y).unwrap();
+            model.assemble(&y);
+            let m = model.grand_mobility().unwrap().to_owned();
+            let asymmetry = (0..m.nrows()).flat_map(|i| (0..m.nrows()).map(move |j| (i, j))).map(|(i, j)| (m[(i, j)] - m[(j, i)]).abs()).fold(0.0, f64::max);
+            assert_eq!(asymmetry, 0.0, "{hydrodynamics:?}, step {step}");
+            assert!(m.llt(Side::Lower).is_ok(), "{hydrodynamics:?}, step {step} at t = {t}: M is not positive definite");
+            closest = closest.min(model.config().position.iter().map(|p| p.y + 0.5 * run.height - 0.5).fold(f64::INFINITY, f64::min));
+        }
+        assert!(closest < 0.15, "{hydrodynamics:?}: the fiber came within {closest}σ of the wall only");
+    }
+}

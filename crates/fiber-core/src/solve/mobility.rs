@@ -123,6 +123,8 @@ impl MobilitySystem {
     pub fn assemble(&mut self, position: &[Vec3], axis: &[Vec3], height: f64, velocity: &[Vec3], spin: &[Vec3], force: &[Vec3], moment: &[Vec3]) {
         let (dim, hinges) = (6 * self.n, 3 * (self.n - 1));
         mobility::grand(position, self.hydrodynamics, height, &mut self.m);
+        #[cfg(debug_assertions)]
+        self.check_positive_definite();
         for (j, lever) in self.levers.iter_mut().enumerate() {
             *lever = (self.a * axis[j], self.b * axis[j + 1]);
         }
@@ -150,6 +152,14 @@ impl MobilitySystem {
                 }
             }
         }
+    }
+
+    /// Debug builds: M is symmetric positive definite at every configuration a run visits.
+    #[cfg(debug_assertions)]
+    fn check_positive_definite(&self) {
+        let m = self.mobility();
+        assert!((0..m.nrows()).all(|i| (0..i).all(|j| m[(i, j)] == m[(j, i)])), "the grand mobility is not symmetric");
+        assert!(m.llt(faer::Side::Lower).is_ok(), "the grand mobility is not positive definite");
     }
 
     /// Factor G and solve for the hinge forces, then every bead's motion. A G that is not positive
