@@ -3,6 +3,7 @@
 parentheses) beside the paper's cells, with the count of agreements.
 
     python3 scripts/table2.py results/table2.h5
+    python3 scripts/table2.py results/table2.h5 results/table2-rpy.h5   # both, and the cells that differ
 
 The same grid as `fibersweep table`, from the file alone (h5py); the paper's cells come from
 docs/paper-table2.toml. Extra axes (dt, integrator, ...) give one table per combination.
@@ -89,10 +90,32 @@ def show(path, paper_file="paper-table2.toml", ours=ours, width=16):
         print_table(rows[sel], paper, ours, width)
 
 
+def compare(a, b):
+    """The cells (k_bend, c0, flow) whose outcome differs between results files `a` and `b`."""
+    paper, _ = paper_cells()
+    rows = {path: {(float(r["k_bend"]), float(r["c0"]), int(r["flow"])): r for r in load(path)} for path in (a, b)}
+    common = sorted(set(rows[a]) & set(rows[b]), key=lambda c: (c[2], c[0], -c[1]))
+    differ = [c for c in common if ours(rows[a][c]) != ours(rows[b][c])]
+    print(f"\n{len(differ)} of {len(common)} cells differ between {a} and {b}:")
+    for k, c0, flow in differ:
+        ra, rb = rows[a][(k, c0, flow)], rows[b][(k, c0, flow)]
+        name = "simple" if flow == SIMPLE else "parabolic"
+        print(
+            f"  k_bend = {k:g}, C0 = {'∞' if np.isinf(c0) else f'{c0:g}'}, {name}: {ours(ra)} ({ra['drift_rate']:+.3f}°/rotation, final λxz {ra['lambda_last']:.2f}°)"
+            f" against {ours(rb)} ({rb['drift_rate']:+.3f}°/rotation, final λxz {rb['lambda_last']:.2f}°); paper {paper.get((k, c0, flow), '-')}"
+        )
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("results")
-    show(p.parse_args().results)
+    p.add_argument("other", nargs="?", help="a second results file of the same grid: both tables, then the cells that differ")
+    a = p.parse_args()
+    show(a.results)
+    if a.other:
+        print(f"\n{a.other}:")
+        show(a.other)
+        compare(a.results, a.other)
 
 
 if __name__ == "__main__":
