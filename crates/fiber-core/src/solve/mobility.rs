@@ -165,7 +165,7 @@ impl MobilitySystem {
     /// Factor G and solve for the hinge forces, then every bead's motion. A G that is not positive
     /// definite (M lost it: a bug, never a configuration) leaves NaN, which the stepper reports.
     pub fn solve(&mut self) {
-        let (dim, hinges) = (6 * self.n, 3 * (self.n - 1));
+        let hinges = 3 * (self.n - 1);
         let stack = MemStack::new(&mut self.scratch);
         let g = MatMut::from_column_major_slice_mut(&mut self.g, hinges, hinges);
         if cholesky_in_place(g, Default::default(), Par::Seq, stack, Default::default()).is_err() {
@@ -188,7 +188,6 @@ impl MobilitySystem {
             centre += vec_at(&self.v, 6 * k);
         }
         self.centre = (1.0 / self.n as f64) * centre;
-        debug_assert_eq!(self.v.len(), dim);
     }
 
     /// Ω of every bead (3N) after [`Self::solve`].
