@@ -76,8 +76,9 @@ fn isotropic_plus_dyad(c1: f64, c2: f64, e: [f64; 3]) -> Block {
 
 /// The unbounded RPY blocks of beads i and j, `r` = r_i − r_j in σ (r = 0: the self blocks).
 pub fn rpy(r: Vec3) -> Pair {
-    let s = r.norm() / RADIUS; // distance in radii
-    let e = if s > 0.0 { (1.0 / r.norm() * r).to_array() } else { [0.0; 3] };
+    let distance = r.norm();
+    let s = distance / RADIUS; // distance in radii
+    let e = if s > 0.0 { (1.0 / distance * r).to_array() } else { [0.0; 3] };
     // In units of 1/(8πηa), 1/(8πηa²), 1/(8πηa³): tt = c1 I + c2 êê, rr = d1 I + d2 êê, and the
     // rotlet U_i = f T_j × ê, Ω_i = f F_j × ê.
     let (c1, c2, f, d1, d2) = if s >= 2.0 {

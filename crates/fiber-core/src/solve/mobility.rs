@@ -67,10 +67,9 @@ pub struct ShiftedMobility {
     y_centre: Vec<f64>,
     q: Vec<f64>,
     lu: DenseLu,
-    /// The plain instant's centre velocity.
-    centre: Vec3,
+    /// Scratch: the joints' torques K ω, and a torque vector τ as 3N numbers.
     torque: Vec<Vec3>,
-    omega: Vec<f64>,
+    flat: Vec<f64>,
 }
 
 #[inline]
@@ -209,7 +208,6 @@ impl MobilitySystem {
     /// solved), `stiffness[j]` being γhK of joint j: ω into `omega`, the centre's velocity returned.
     pub fn solve_shifted(&mut self, stiffness: &[[[f64; 3]; 3]], shifted: &mut ShiftedMobility, omega: &mut [f64]) -> Vec3 {
         self.solve();
-        shifted.centre = self.centre;
         let (n, dim, hinges, spins) = (self.n, 6 * self.n, 3 * (self.n - 1), 3 * self.n);
         // Y = L⁻¹ X_Ωᵀ: X_Ωᵀ's columns are C M's spin columns; ȳ likewise from the mean of the
         // velocity columns.
@@ -269,7 +267,7 @@ impl MobilitySystem {
         shifted.lu.solve(omega);
         // The centre under the shift's extra torques −γhK ω.
         crate::physics::joints::apply_stiffness(stiffness, omega, &mut shifted.torque);
-        let mut centre = shifted.centre;
+        let mut centre = self.centre;
         for (s, t) in shifted.torque.iter().flat_map(|t| t.to_array()).enumerate() {
             centre -= t * vec_at(&shifted.q, 3 * s);
         }
@@ -287,21 +285,20 @@ impl ShiftedMobility {
             y_centre: vec![0.0; hinges * 3],
             q: vec![0.0; 3 * spins],
             lu: DenseLu::new(spins),
-            centre: Vec3::ZERO,
             torque: vec![Vec3::ZERO; n],
-            omega: vec![0.0; spins],
+            flat: vec![0.0; spins],
         }
     }
 
     /// (Z + γhK) ω = τ for bead torques τ alone, with the factors of the last
     /// [`MobilitySystem::solve_shifted`]: ω = (I + P γhK)⁻¹ P τ.
     pub fn solve_torques(&mut self, torque: &[Vec3], omega: &mut [f64]) {
-        let spins = self.omega.len();
+        let spins = self.flat.len();
         for (s, t) in torque.iter().flat_map(|t| t.to_array()).enumerate() {
-            self.omega[s] = t;
+            self.flat[s] = t;
         }
         for (r, w) in omega.iter_mut().enumerate() {
-            *w = (0..spins).map(|s| self.p[s * spins + r] * self.omega[s]).sum();
+            *w = (0..spins).map(|s| self.p[s * spins + r] * self.flat[s]).sum();
         }
         self.lu.solve(omega);
     }
@@ -362,7 +359,7 @@ mod tests {
         let (mut model, y) = bent_model();
         model.assemble(&y);
         let dense = model.dense().unwrap();
-        let (z, t) = (dense.matrix().to_owned(), Mat::from_fn(t_len(&model), 1, |i, _| dense.rhs()[i]));
+        let (z, t) = (dense.matrix().to_owned(), Mat::from_fn(3 * model.n_beads(), 1, |i, _| dense.rhs()[i]));
         let mut system = system_for(&model, Hydrodynamics::FreeDraining);
         let axis = model.config().axis.clone();
         system.solve();
@@ -394,10 +391,6 @@ mod tests {
         assert!(largest(&omega, &column(&expected)) < 1e-12);
     }
 
-    fn t_len(model: &Model) -> usize {
-        3 * model.n_beads()
-    }
-
     /// The shifted instant with interactions, without the algebra of P: its ω and centre velocity
     /// are the plain instant's under the loads the shift adds, −γhK ω (a fixed point).
     #[test]
@@ -409,7 +402,7 @@ mod tests {
         for hydrodynamics in [Hydrodynamics::Rpy, Hydrodynamics::RpyWall] {
             let mut system = system_for(&model, hydrodynamics);
             let mut shifted = ShiftedMobility::new(model.n_beads());
-            let mut omega = vec![0.0; t_len(&model)];
+            let mut omega = vec![0.0; 3 * model.n_beads()];
             let centre = system.solve_shifted(&stiffness, &mut shifted, &mut omega);
             let mut extra = vec![Vec3::ZERO; model.n_beads()];
             joints::apply_stiffness(&stiffness, &omega, &mut extra);
