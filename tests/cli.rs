@@ -75,7 +75,7 @@ fn bad_parameters_are_named_before_any_step() {
 
 #[test]
 fn a_failed_run_reports_its_step_and_time() {
-    let out = fibersweep(&["one", "--k-bend", "100000", "--c0", "0.5", "--dt", "0.01", "--json"]);
+    let out = fibersweep(&["one", "--k-bend", "100000", "--c0", "0.5", "--integrator", "euler", "--dt", "0.01", "--json"]);
     assert_eq!(out.status.code(), Some(1));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["status"], "failed");
@@ -445,7 +445,7 @@ fn a_wall_sweep_stores_the_pole_vault() {
 fn a_dry_run_flags_absurd_estimates() {
     let dir = scratch("absurd");
     let sweep = dir.join("absurd.toml");
-    std::fs::write(&sweep, "[fixed]\nk_bend = 10\nc0 = 0.5\nn_beads = 5\n[grid]\ndt = [0.01, 1e-300]\nperiods = [1, 1e12]\n").unwrap();
+    std::fs::write(&sweep, "[fixed]\nk_bend = 10\nc0 = 0.5\nn_beads = 5\nintegrator = \"euler\"\n[grid]\ndt = [0.01, 1e-300]\nperiods = [1, 1e12]\n").unwrap();
     let done = fibersweep(&["run", &sweep.display().to_string(), "--dry-run"]);
     assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
     let text = String::from_utf8(done.stdout).unwrap();
@@ -547,6 +547,34 @@ fn resume_is_refused_for_a_changed_sweep_and_shrugs_at_a_comment() {
         "{stderr}"
     );
     assert_eq!(Results::read(&out).unwrap().rows.len(), 2, "the refused run wrote nothing");
+}
+
+/// A file written before 1.5 (when the default integrator was explicit Euler) is refused on
+/// resume with the change that made the difference, not with a bare "another sweep".
+#[test]
+fn resume_of_a_file_of_the_previous_schema_names_the_default_that_changed() {
+    let dir = scratch("old-schema");
+    let sweep = dir.join("s.toml");
+    let out = dir.join("s.h5");
+    std::fs::write(&sweep, "[fixed]\nn_beads = 4\nk_bend = 10\nperiods = 1\n[grid]\nc0 = [inf, 0.5]\n").unwrap();
+    assert!(run_sweep(&sweep.display().to_string(), &out, &[]).status.success());
+    // What a 1.4 file of the same sweep file looks like: its schema, and an identity of its own
+    // (its jobs resolved `integrator` to euler).
+    {
+        let file = hdf5::File::open_rw(&out).unwrap();
+        file.attr("schema_version").unwrap().write_scalar(&"1.4".parse::<hdf5::types::VarLenUnicode>().unwrap()).unwrap();
+    }
+    let journal = std::fs::read(fiber_journal(&out)).unwrap();
+    // The header: a magic line, then the identity as a u32 length and its 16 hex digits.
+    let at = journal.iter().position(|b| *b == b'\n').unwrap() + 1 + 4;
+    assert!(journal[at..at + 16].iter().all(u8::is_ascii_hexdigit), "the identity where the layout puts it");
+    let mut old = journal.clone();
+    old[at..at + 16].copy_from_slice(b"0123456789abcdef");
+    std::fs::write(fiber_journal(&out), old).unwrap();
+    let again = run_sweep(&sweep.display().to_string(), &out, &[]);
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("results schema 1.4") && stderr.contains("made `auto` the default of `integrator`, which was `euler`"), "{stderr}");
 }
 
 #[test]

@@ -31,6 +31,18 @@ fn declared_defaults() -> impl Iterator<Item = (&'static str, &'static Value)> {
     })
 }
 
+/// A default as a job resolves it: `integrator` = "auto" is stored as the method it chose, bs32
+/// for the flexible fiber of [`DEFAULTS_SWEEP`].
+fn resolved(key: &str, default: &'static Value) -> &'static Value {
+    const CHOSEN: Value = Value::Choice("bs32");
+    if key == "integrator" {
+        assert_eq!(default, &Value::Choice("auto"));
+        &CHOSEN
+    } else {
+        default
+    }
+}
+
 #[test]
 fn the_command_line_options_are_the_parameters_with_their_defaults() {
     let cmd = ParamOptions::augment_args(clap::Command::new("one"));
@@ -53,7 +65,7 @@ fn every_parameter_is_a_sweep_key_and_a_sweep_fills_the_declared_defaults() {
     let values = values_of(&sweep.jobs[0].run);
     for (key, default) in declared_defaults() {
         let i = PARAMS.iter().position(|p| p.key == key).unwrap();
-        assert_eq!(&values[i], default, "`{key}`");
+        assert_eq!(&values[i], resolved(key, default), "`{key}`");
     }
     // Every key is accepted in [fixed] and as a [grid] axis.
     for (p, v) in PARAMS.iter().zip(&values) {
@@ -97,7 +109,7 @@ fn the_jobs_columns_are_job_id_then_the_parameters_with_their_defaults() {
     assert_eq!(names[1..=PARAMS.len()], keys()[..]);
     let rows = Results::read(&out).unwrap().rows;
     for (key, default) in declared_defaults() {
-        assert_eq!(rows[0].param(key), default, "`{key}` as stored");
+        assert_eq!(rows[0].param(key), resolved(key, default), "`{key}` as stored");
     }
 }
 

@@ -85,7 +85,7 @@ fn observe(c: &mut Criterion) {
         let (mut model, y) = warmed_up(n, Solver::Chain);
         let mut dydt = vec![0.0; y.len()];
         group.bench_with_input(BenchmarkId::new("chain_rates", n), &n, |b, _| b.iter(|| model.rates(black_box(&y), &mut dydt)));
-        let mut observer = Observer::new(model.topology(), 0);
+        let mut observer = Observer::new(model.topology(), 0, 0.0);
         let mut t = 0.0;
         group.bench_with_input(BenchmarkId::new("observe_step", n), &n, |b, _| {
             b.iter(|| {

@@ -1,6 +1,7 @@
 //! Work–precision study: error against wall time for every integrator over a range of dt or tol.
 //!
-//! Run: `cargo run --release -p fiber-core --example work_precision [-- OUT.csv]`
+//! Run: `cargo run --release -p fiber-core --example work_precision [-- OUT.csv [METHOD,…]]`
+//! (the optional list keeps only those integrators, e.g. `ros34pw2,auto`)
 //! Prints a Markdown table; writes CSV rows (case, integrator, setting, error, wall, steps,
 //! rejected, solves) for `scripts/work_precision.py`, which draws the log-log plot.
 //!
@@ -32,16 +33,18 @@ fn lambda_10(o: &Outcome) -> f64 {
     o.crossings.get(10).map_or(f64::NAN, |c| c.lambda_xz)
 }
 
-fn run(case: &Case, integrator: Integrator, dt: Option<f64>, tol: Option<f64>) -> (Outcome, f64) {
+/// The outcome, its wall time and the integrator the run resolved to.
+fn run(case: &Case, integrator: Integrator, dt: Option<f64>, tol: Option<f64>) -> (Outcome, f64, Integrator) {
     let spec = RunSpec { periods: case.periods, dt, tol, integrator, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, case.k_bend), Flow::Simple, case.c0) };
     let run = spec.validate().expect("valid study run");
     let start = Instant::now();
     let out = simulate(&run, Recording::default());
-    (out, start.elapsed().as_secs_f64())
+    (out, start.elapsed().as_secs_f64(), run.integrator)
 }
 
 fn main() {
     let csv_path = std::env::args().nth(1).unwrap_or_else(|| "work_precision.csv".into());
+    let only: Option<Vec<String>> = std::env::args().nth(2).map(|list| list.split(',').map(String::from).collect());
     let cases = [
         Case { name: "a: period k(B)*=2500", k_bend: 2500.0, c0: 0.5, periods: 1.0, reference_dt: 2.5e-4, measure: period, relative: true },
         Case { name: "b: λxz(5 rot) k(B)*=10", k_bend: 10.0, c0: 0.2, periods: 5.0, reference_dt: 2.5e-3, measure: lambda_10, relative: false },
@@ -52,7 +55,7 @@ fn main() {
     println!("| case | integrator | setting | error | wall (s) | steps | rejected | solves |");
     println!("|---|---|---|---|---|---|---|---|");
     for case in &cases {
-        let (reference, _) = run(case, Integrator::Rk4, Some(case.reference_dt), None);
+        let (reference, ..) = run(case, Integrator::Rk4, Some(case.reference_dt), None);
         let exact = (case.measure)(&reference);
         // Explicit fixed steps: from just inside the stability limit (ρ ≈ 3.7·k(B)*) down by halves.
         let rho = 3.7 * case.k_bend;
@@ -73,8 +76,13 @@ fn main() {
         settings.extend([1e-4, 1e-5, 1e-6, 1e-7].map(|tol| (Integrator::Bs32, None, Some(tol))));
         settings.extend([0.04, 0.02, 0.01, 0.005].map(|dt| (Integrator::Ros2, Some(dt), None)));
         settings.extend([1e-3, 1e-4, 1e-5].map(|tol| (Integrator::Ros2, None, Some(tol))));
+        settings.extend([0.1, 0.05, 0.025, 0.0125].map(|dt| (Integrator::Ros34pw2, Some(dt), None)));
+        settings.extend([1e-4, 1e-5, 1e-6, 1e-7, 1e-8].map(|tol| (Integrator::Ros34pw2, None, Some(tol))));
+        settings.extend([1e-4, 1e-5, 1e-6, 1e-7].map(|tol| (Integrator::Auto, None, Some(tol))));
+        settings.retain(|(method, ..)| only.as_ref().is_none_or(|only| only.iter().any(|m| m == method.name())));
         for (method, dt, tol) in settings {
-            let (out, wall) = run(case, method, dt, tol);
+            let (out, wall, chosen) = run(case, method, dt, tol);
+            let name = if method == Integrator::Auto { format!("auto ({})", chosen.name()) } else { method.name().to_string() };
             let value = (case.measure)(&out);
             let error = if case.relative { ((value - exact) / exact).abs() } else { (value - exact).abs() };
             let setting = match (dt, tol) {
@@ -84,17 +92,9 @@ fn main() {
             };
             println!(
                 "| {} | {} | {} | {:.2e} | {:.2} | {} | {} | {} |",
-                case.name,
-                method.name(),
-                setting,
-                error,
-                wall,
-                out.stats.steps,
-                out.stats.rejected,
-                out.stats.solves
+                case.name, name, setting, error, wall, out.stats.steps, out.stats.rejected, out.stats.solves
             );
-            writeln!(csv, "{},{},{},{:e},{},{},{},{}", case.name, method.name(), setting, error, wall, out.stats.steps, out.stats.rejected, out.stats.solves)
-                .unwrap();
+            writeln!(csv, "{},{},{},{:e},{},{},{},{}", case.name, name, setting, error, wall, out.stats.steps, out.stats.rejected, out.stats.solves).unwrap();
         }
     }
     eprintln!("wrote {csv_path}");

@@ -89,27 +89,34 @@ fn chain_gives_the_dense_lu_s_omega_near_a_resisting_wall() {
     }
 }
 
-/// One ROS2 step solves (Z + γhK) ω1 = t and (Z + γhK) x = γhK p besides a plain evaluation.
+/// A Rosenbrock step solves (Z + γhK) ω1 = t and (Z + γhK) x = γhK p besides plain evaluations
+/// (ROS2 once, ROS34PW2 three times).
 #[test]
-fn a_ros2_step_is_the_same_with_either_solver() {
+fn a_rosenbrock_step_is_the_same_with_either_solver() {
     let mut rng = rng(13);
-    for (n, k_bend, wall) in [(2, 10.0, Wall::None), (7, 1e3, Wall::None), (15, 1e5, Wall::None), (30, 10.0, Wall::Hydro)] {
+    let cases = [(2, 10.0, Wall::None), (7, 1e3, Wall::None), (15, 1e5, Wall::None), (30, 10.0, Wall::Hydro)];
+    for (n, k_bend, wall) in cases {
         let fiber = FiberSpec::uniform(n, 0.1, 0.1, k_bend).validate().unwrap();
         let y0 = random_bent_state(&mut rng, n, 0.2);
-        let (mut dense, mut chain) = pair(&fiber, Scene { wall, ..Scene::unbounded(Flow::Simple, 25.0) });
-        near_the_wall(&mut dense, &y0, 0.05);
-        chain.set_height(dense.scene().height);
-        let mut ends = Vec::new();
-        for model in [&mut dense, &mut chain] {
-            let mut stepper = Stepper::new(Integrator::Ros2, 0.01, Some(1e-3), state_len(n));
-            let (mut t, mut y) = (0.0, y0.clone());
-            stepper.step(model, &mut t, &mut y).unwrap();
-            ends.push(y);
+        for integrator in [Integrator::Ros2, Integrator::Ros34pw2] {
+            let (mut dense, mut chain) = pair(&fiber, Scene { wall, ..Scene::unbounded(Flow::Simple, 25.0) });
+            near_the_wall(&mut dense, &y0, 0.05);
+            chain.set_height(dense.scene().height);
+            let mut ends = Vec::new();
+            for model in [&mut dense, &mut chain] {
+                let mut stepper = Stepper::new(integrator, 0.01, Some(1e-3), state_len(n));
+                let (mut t, mut y) = (0.0, y0.clone());
+                stepper.step(model, &mut t, &mut y).unwrap();
+                ends.push(y);
+            }
+            let change: Vec<f64> = ends[0].iter().zip(&y0).map(|(a, b)| a - b).collect();
+            let other: Vec<f64> = ends[1].iter().zip(&y0).map(|(a, b)| a - b).collect();
+            let d = relative_difference(&change, &other);
+            // ROS34PW2 chains four solves to ROS2's two: near the resisting wall (N = 30) its
+            // round-off reaches 2e-11 of the change.
+            let bound = if integrator == Integrator::Ros34pw2 { 5e-11 } else { 1e-11 };
+            assert!(d < bound, "{}, N = {n}, k(B)* = {k_bend}, {wall:?}: the steps differ by {d:e} of the change", integrator.name());
         }
-        let change: Vec<f64> = ends[0].iter().zip(&y0).map(|(a, b)| a - b).collect();
-        let other: Vec<f64> = ends[1].iter().zip(&y0).map(|(a, b)| a - b).collect();
-        let d = relative_difference(&change, &other);
-        assert!(d < 1e-11, "N = {n}, k(B)* = {k_bend}, {wall:?}: the steps differ by {d:e} of the change");
     }
 }
 
@@ -121,7 +128,7 @@ fn a_whole_run_crosses_the_same_way_with_either_solver() {
         let spec = RunSpec { periods: 3.0, solver, integrator, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.2) };
         simulate(&spec.validate().unwrap(), Recording::default())
     };
-    for integrator in [Integrator::Euler, Integrator::Ros2] {
+    for integrator in [Integrator::Euler, Integrator::Ros2, Integrator::Ros34pw2] {
         let (dense, chain) = (outcome(Solver::Lu, integrator), outcome(Solver::Chain, integrator));
         assert_eq!(dense.stop, Stop::Rotations);
         assert_eq!(dense.crossings.len(), chain.crossings.len());

@@ -1,7 +1,9 @@
 //! Hard cases stay finite and invariants hold: the exactly straight start, a fiber exactly along
 //! the vorticity axis (C0 = 0) and exactly in the flow-gradient plane (C0 = ∞), unit Euler
 //! parameters over 10⁶ steps, the centre of mass on its streamline over a run, and a step above
-//! explicit Euler's stability limit reported as an error naming the step and time.
+//! explicit Euler's stability limit reported as an error naming the step and time. Explicit Euler
+//! (the paper's method) unless a test says otherwise; the fiber along Z also with the default
+//! integrator, `auto`.
 
 use fiber_core::physics::geometry::state_len;
 use fiber_core::Model;
@@ -9,7 +11,7 @@ use fiber_core::Stepper;
 use fiber_core::{simulate, Error, FiberSpec, Flow, Integrator, Recording, RunSpec, Stop};
 
 fn spec(k_bend: f64, flow: Flow, c0: f64, periods: f64, dt: f64) -> RunSpec {
-    RunSpec { periods, dt: Some(dt), ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, k_bend), flow, c0) }
+    RunSpec { periods, dt: Some(dt), integrator: Integrator::Euler, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, k_bend), flow, c0) }
 }
 
 fn assert_finite(y: &[f64], what: &str) {
@@ -18,16 +20,21 @@ fn assert_finite(y: &[f64], what: &str) {
 
 #[test]
 fn fiber_along_the_vorticity_axis_stays_finite_and_spins_in_place() {
-    for flow in [Flow::Simple, Flow::Parabolic] {
-        // C0 = 0: the end-to-end vector never crosses the XZ plane; the run ends at t_max.
-        let run = spec(10.0, flow, 0.0, 5.0, 0.01).validate().unwrap();
+    let default = |flow| RunSpec { periods: 5.0, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), flow, 0.0) };
+    for (flow, spec) in [Flow::Simple, Flow::Parabolic].into_iter().flat_map(|flow| [(flow, spec(10.0, flow, 0.0, 5.0, 0.01)), (flow, default(flow))]) {
+        // C0 = 0: the end-to-end vector never crosses the XZ plane; the run ends at t_max. An
+        // adaptive method bends it by about its tolerance: no crossing, and a bend within it.
+        let run = spec.validate().unwrap();
+        let flow = (flow, run.integrator);
         let out = simulate(&run, Recording::default());
         assert_eq!(out.stop, Stop::TimeLimit, "{flow:?}");
         assert_finite(&out.final_state, "C0 = 0");
         assert_eq!(out.crossings.len(), 1, "only the start lies in the XZ plane");
         // It stays along Z and straight: λxz stays 0 and its length is unchanged.
         assert!((out.max_length - out.min_length) / out.initial_length < 1e-12);
-        assert!(out.final_energy < 1e-20, "{flow:?}: bent by {}", out.final_energy);
+        // Explicit Euler: round-off; adaptive: each joint bent by at most twice the tolerance.
+        let bend_allowed = run.tol.map_or(1e-20, |tol| 14.0 * 0.5 * run.fiber.k_bend[0] * (2.0 * tol).powi(2));
+        assert!(out.final_energy < bend_allowed, "{flow:?}: bent by {}", out.final_energy);
     }
 }
 

@@ -1,9 +1,12 @@
-//! Integrators: each fixed-step method converges at its order on a smooth problem, the adaptive
-//! pair meets its tolerance on the rigid-period problem, and the stiffness-aware ROS2 runs a
-//! fiber of k(B)* = 10⁵ at steps 10³× above explicit Euler's limit with its invariants intact,
-//! with either solver of Z + γhK (dense LU, or the chain's hinge forces).
+//! Integrators: each fixed-step method converges at its order on a smooth problem, the
+//! Rosenbrock methods also on a stiff one (where ROS34PW2 falls to order 2: docs/accuracy.md), the
+//! adaptive pair meets its tolerance on the rigid-period problem, the Rosenbrock methods damp a
+//! joint mode of ρ·dt = 10³ in one step (L-stability) and run a fiber of k(B)* = 10⁵ at steps 10³×
+//! above explicit Euler's limit with its invariants intact, with either solver of Z + γhK (dense
+//! LU, or the chain's hinge forces); `auto` chooses by the stiffness and the tolerance.
 
-use fiber_core::physics::geometry::state_len;
+use fiber_core::math::{Quat, Vec3};
+use fiber_core::physics::geometry::{state_len, straight_state};
 use fiber_core::physics::rigid::RigidChain;
 use fiber_core::Model;
 use fiber_core::Stepper;
@@ -38,8 +41,9 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn fixed_step_methods_converge_at_their_order() {
     let reference = smooth_end_state(Integrator::Rk4, Solver::Lu, 0.0025);
-    let methods = [(Integrator::Euler, 0.01), (Integrator::Heun, 0.04), (Integrator::Rk4, 0.04), (Integrator::Ros2, 0.0025)];
-    for ((method, dt), solver) in methods.into_iter().map(|m| (m, Solver::Lu)).chain([((Integrator::Ros2, 0.0025), Solver::Chain)]) {
+    let methods = [(Integrator::Euler, 0.01), (Integrator::Heun, 0.04), (Integrator::Rk4, 0.04), (Integrator::Ros2, 0.0025), (Integrator::Ros34pw2, 0.005)];
+    let on_the_chain = [((Integrator::Ros2, 0.0025), Solver::Chain), ((Integrator::Ros34pw2, 0.005), Solver::Chain)];
+    for ((method, dt), solver) in methods.into_iter().map(|m| (m, Solver::Lu)).chain(on_the_chain) {
         let e1 = distance(&smooth_end_state(method, solver, dt), &reference);
         let e2 = distance(&smooth_end_state(method, solver, dt / 2.0), &reference);
         let observed = (e1 / e2).log2();
@@ -74,25 +78,75 @@ fn adaptive_bs32_meets_its_tolerance_on_the_rigid_period() {
     }
 }
 
+/// The stiff fiber of the work–precision study (N = 15, k(B)* = 2500, C0 = 0.5, ρ·dt = 46 to 370):
+/// the end-to-end vector at t = 20 against a run of half the step. Both Rosenbrock methods converge
+/// at order 2 here: ROS34PW2's third order needs the Jacobian's stiff part exact, and the joints'
+/// K leaves out terms of O(1) that the stiff modes amplify (docs/accuracy.md, "Stiff fibers").
 #[test]
-fn ros2_runs_a_very_stiff_fiber_far_above_the_explicit_limit() {
-    for solver in Solver::ALL {
-        ros2_runs_a_very_stiff_fiber(*solver);
+fn rosenbrock_methods_converge_at_order_two_on_a_stiff_fiber() {
+    let end_to_end = |integrator: Integrator, dt: f64| {
+        let run = RunSpec { dt: Some(dt), integrator, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 2500.0), Flow::Simple, 0.5) }.validate().unwrap();
+        let mut y = fiber_core::initial_state(&run);
+        let mut model = Model::with_solver(run.fiber.clone(), run.scene(), Solver::Chain);
+        let mut stepper = Stepper::new(integrator, dt, None, y.len());
+        let mut t = 0.0;
+        for _ in 0..(20.0 / dt).round() as usize {
+            stepper.step(&mut model, &mut t, &mut y).unwrap();
+        }
+        let c = model.configuration_of(&y);
+        c.position[14] - c.position[0]
+    };
+    for method in [Integrator::Ros2, Integrator::Ros34pw2] {
+        let (coarse, fine, finer) = (end_to_end(method, 0.04), end_to_end(method, 0.02), end_to_end(method, 0.01));
+        let observed = ((coarse - fine).norm() / (fine - finer).norm()).log2();
+        eprintln!("{}: stiff fiber, differences {:.3e} → {:.3e}, observed order {observed:.3}", method.name(), (coarse - fine).norm(), (fine - finer).norm());
+        assert!((observed - 2.0).abs() < 0.3, "{}: observed order {observed:.3} on the stiff fiber", method.name());
     }
 }
 
-fn ros2_runs_a_very_stiff_fiber(solver: Solver) {
-    // k(B)* = 10⁵: explicit Euler needs dt < 5e-6; ROS2 takes dt = 5e-3.
-    let spec = RunSpec {
-        periods: 1.0,
-        dt: Some(5e-3),
-        integrator: Integrator::Ros2,
-        solver,
-        ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 1e5), Flow::Simple, 0.5)
+/// L-stability where it is claimed: two beads, one bent joint in a quiescent fluid (a single
+/// mode, θ̇ = −ρθ). One step of ρ·dt = 10³ leaves the bend at R(−10³) of itself: below 1 % for
+/// both Rosenbrock methods (R(∞) = 0), where explicit Euler would multiply it by −999.
+#[test]
+fn rosenbrock_methods_damp_a_joint_mode_of_rho_dt_one_thousand_in_one_step() {
+    let fiber = FiberSpec::uniform(2, 0.1, 0.1, 1000.0).validate().unwrap();
+    let mut y = straight_state(2, Vec3::X, Vec3::ZERO);
+    y[4..8].copy_from_slice(&Quat::from_axis_angle(Vec3::Z, 1e-3).to_array());
+    let bend = |model: &mut Model, y: &[f64]| {
+        let c = model.configuration_of(y);
+        c.axis[0].cross(c.axis[1]).norm().atan2(c.axis[0].dot(c.axis[1]))
     };
+    let mut model = Model::new(fiber.clone(), fiber_core::Scene::unbounded(Flow::Quiescent, 25.0));
+    // ρ from the rate of the bend at the start (an explicit Euler step of 1e-9).
+    let theta0 = bend(&mut model, &y);
+    let (mut probe, mut t) = (y.clone(), 0.0);
+    Stepper::new(Integrator::Euler, 1e-9, None, y.len()).step(&mut model, &mut t, &mut probe).unwrap();
+    let rho = (theta0 - bend(&mut model, &probe)) / (theta0 * 1e-9);
+    assert!(rho > 1000.0, "ρ = {rho}");
+    for method in [Integrator::Ros2, Integrator::Ros34pw2] {
+        let (mut state, mut t) = (y.clone(), 0.0);
+        Stepper::new(method, 1000.0 / rho, None, y.len()).step(&mut model, &mut t, &mut state).unwrap();
+        let ratio = bend(&mut model, &state) / theta0;
+        eprintln!("{}: one step of ρ·dt = 10³ leaves {ratio:.2e} of the bend", method.name());
+        assert!(ratio.abs() < 1e-2, "{}: the bend went from {theta0:e} to {ratio:e} of it", method.name());
+    }
+}
+
+#[test]
+fn rosenbrock_methods_run_a_very_stiff_fiber_far_above_the_explicit_limit() {
+    for integrator in [Integrator::Ros2, Integrator::Ros34pw2] {
+        for solver in Solver::ALL {
+            runs_a_very_stiff_fiber(integrator, *solver);
+        }
+    }
+}
+
+fn runs_a_very_stiff_fiber(integrator: Integrator, solver: Solver) {
+    // k(B)* = 10⁵: explicit Euler needs dt < 5e-6; the Rosenbrock methods take dt = 5e-3.
+    let spec = RunSpec { periods: 1.0, dt: Some(5e-3), integrator, solver, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 1e5), Flow::Simple, 0.5) };
     let run = spec.validate().unwrap();
     let out = simulate(&run, Recording::default());
-    assert_eq!(out.stop, Stop::Rotations, "{:?}", out.stop);
+    assert_eq!(out.stop, Stop::Rotations, "{} ({}): {:?}", integrator.name(), solver.name(), out.stop);
     assert!(out.final_state.iter().all(|v| v.is_finite()));
     // Rigid: the analytic period to 10⁻⁴ (finite-stiffness residual ∝ 1/k(B)* ≈ 8e-6 here), no
     // length change, no drift of λxz.
@@ -103,5 +157,51 @@ fn ros2_runs_a_very_stiff_fiber(solver: Solver) {
     assert!(out.crossings.iter().all(|c| (c.lambda_xz - first).abs() < 0.01), "{:?}", out.crossings);
     for q in out.final_state[..60].chunks_exact(4) {
         assert!((q.iter().map(|c| c * c).sum::<f64>().sqrt() - 1.0).abs() < 1e-12);
+    }
+}
+
+/// `auto`: bs32 where the explicit step is not far below the accuracy-bound one, ROS34PW2 on
+/// stiff fibers, the choice stored in the run (what `/jobs` and `--json` report), and a tighter
+/// tolerance moving the boundary toward the stiffer fibers.
+#[test]
+fn auto_chooses_by_the_stiffness_and_the_tolerance() {
+    let chosen =
+        |k_bend: f64, tol: Option<f64>| RunSpec { tol, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, k_bend), Flow::Simple, 0.2) }.validate().unwrap();
+    assert_eq!(RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.2).integrator, Integrator::Auto, "the default");
+    for (k_bend, tol, expected) in [
+        (10.0, None, Integrator::Bs32),
+        (30.0, None, Integrator::Bs32),
+        (70.0, None, Integrator::Ros34pw2),
+        (2500.0, None, Integrator::Ros34pw2),
+        (100.0, Some(1e-9), Integrator::Bs32),
+    ] {
+        let run = chosen(k_bend, tol);
+        assert_eq!(run.integrator, expected, "k(B)* = {k_bend}, tol {tol:?}");
+        assert_eq!(run.tol, Some(tol.unwrap_or(1e-6)), "an adaptive run");
+        assert_eq!(chosen(k_bend, tol), run, "the same choice again");
+    }
+}
+
+/// Crossings located on ROS34PW2's dense output keep the method's order: λxz and the time of the
+/// 10th crossing (5 rotations of a flexible fiber, k(B)* = 10) at steps 0.04 → 0.01. Linear
+/// interpolation between steps, as for ROS2, would hold both to order 2.
+#[test]
+fn ros34pw2_crossings_on_its_dense_output_keep_third_order() {
+    let tenth = |dt: f64| {
+        let spec = RunSpec {
+            periods: 5.0,
+            dt: Some(dt),
+            integrator: Integrator::Ros34pw2,
+            solver: Solver::Chain,
+            ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.2)
+        };
+        let out = simulate(&spec.validate().unwrap(), Recording::default());
+        (out.crossings[10].lambda_xz, out.crossings[10].t)
+    };
+    let (a, b, c) = (tenth(0.04), tenth(0.02), tenth(0.01));
+    for (name, x) in [("λxz", [a.0, b.0, c.0]), ("t", [a.1, b.1, c.1])] {
+        let observed = ((x[0] - x[1]) / (x[1] - x[2])).abs().log2();
+        eprintln!("ros34pw2 {name} of the 10th crossing: {:.10} {:.10} {:.10}, observed order {observed:.3}", x[0], x[1], x[2]);
+        assert!(observed > 2.5, "{name}: observed order {observed:.3}");
     }
 }

@@ -16,7 +16,13 @@ const DT: f64 = 1.5e-4;
 const C0S: [f64; 5] = [f64::INFINITY, 2.0, 0.5, 0.1, 0.05];
 
 fn stiff(n: usize, c0: f64, flow: Flow, periods: f64, sample_every: u64) -> (Outcome, f64) {
-    let spec = RunSpec { periods, dt: Some(DT), solver: Solver::Chain, ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), flow, c0) };
+    let spec = RunSpec {
+        periods,
+        dt: Some(DT),
+        integrator: Integrator::Euler,
+        solver: Solver::Chain,
+        ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), flow, c0)
+    };
     let run = spec.validate().unwrap();
     let analytic = RigidChain::of(&run.fiber).period();
     let out = simulate(&run, Recording { sample_every, ..Recording::default() });
@@ -93,14 +99,16 @@ fn parabolic_flow_period_equals_simple_shear() {
 /// The straight start carries a one-time phase lag: the fiber bends within ~1/ρ and its
 /// end-to-end vector's phase shifts once, so the first rotation differs from the chain's period
 /// (−3.2e-4 at N = 15: that shift, not a period error). From the second rotation on, the period is
-/// the closed-form chain's. ROS2 at dt = 0.002: its time-step error is far below 1e-5 here.
+/// the closed-form chain's. ROS2 and ROS34PW2 at dt = 0.002: their time-step errors are far below
+/// 1e-5 here.
 #[test]
 fn periodic_period_is_the_rigid_chain_s() {
-    for n in [10, 15] {
+    for (n, integrator) in [(10, Integrator::Ros2), (15, Integrator::Ros2), (15, Integrator::Ros34pw2)] {
         let spec = RunSpec {
             periods: 3.0,
             dt: Some(0.002),
-            integrator: Integrator::Ros2,
+            integrator,
+            solver: Solver::Chain,
             ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), Flow::Simple, f64::INFINITY)
         };
         let run = spec.validate().unwrap();
@@ -109,8 +117,9 @@ fn periodic_period_is_the_rigid_chain_s() {
         assert_eq!(out.periods.len(), 3, "N = {n}: {:?}", out.stop);
         for (i, period) in out.periods.iter().enumerate().skip(1) {
             let residual = period / analytic - 1.0;
-            assert!(residual.abs() < 1e-5, "N = {n}, rotation {}: T γ̇ = {period} vs {analytic} ({residual:e})", i + 1);
-            eprintln!("N = {n}, rotation {}: T γ̇ = {period:.8}, {residual:+.2e} against the rigid chain", i + 1);
+            let name = integrator.name();
+            assert!(residual.abs() < 1e-5, "N = {n}, {name}, rotation {}: T γ̇ = {period} vs {analytic} ({residual:e})", i + 1);
+            eprintln!("N = {n}, {name}, rotation {}: T γ̇ = {period:.8}, {residual:+.2e} against the rigid chain", i + 1);
         }
         // The lag shows in the first rotation only, and is far larger than what follows.
         eprintln!("N = {n}, rotation 1: {:+.2e} (the start's lag)", out.periods[0] / analytic - 1.0);

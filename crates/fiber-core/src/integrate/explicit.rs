@@ -23,14 +23,14 @@ const BS32: Tableau = Tableau {
     fsal: true,
 };
 
-/// The tableau of an explicit method (`None`: the method is not explicit Runge–Kutta).
-pub(crate) fn tableau(method: Integrator) -> Option<&'static Tableau> {
+/// The tableau of an explicit method.
+pub(crate) fn tableau(method: Integrator) -> &'static Tableau {
     match method {
-        Integrator::Euler => Some(&EULER),
-        Integrator::Heun => Some(&HEUN),
-        Integrator::Rk4 => Some(&RK4),
-        Integrator::Bs32 => Some(&BS32),
-        Integrator::Ros2 => None,
+        Integrator::Euler => &EULER,
+        Integrator::Heun => &HEUN,
+        Integrator::Rk4 => &RK4,
+        Integrator::Bs32 => &BS32,
+        Integrator::Ros2 | Integrator::Ros34pw2 | Integrator::Auto => unreachable!("{} is not explicit Runge–Kutta", method.name()),
     }
 }
 

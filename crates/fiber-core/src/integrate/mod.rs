@@ -2,8 +2,9 @@
 //! by an error estimate when a tolerance is set), renormalises the Euler parameters, counts its
 //! work, and refuses a step it cannot follow with the step and time in the error.
 //!
-//! Methods: explicit Runge–Kutta ([`explicit`]: Euler, Heun, RK4, Bogacki–Shampine 3(2)) and a
-//! linearly implicit Rosenbrock-W method for stiff fibers ([`rosenbrock`]).
+//! Methods: explicit Runge–Kutta ([`explicit`]: Euler, Heun, RK4, Bogacki–Shampine 3(2)) and
+//! linearly implicit Rosenbrock-W methods for stiff fibers ([`rosenbrock`]: ROS2, ROS34PW2). After
+//! each step the stepper offers an [`Interpolant`] of it (the crossings are located on it).
 //!
 //! Layer: above [`crate::model`], which is all a method sees of the problem (rates, the solve
 //! with Z + γhK, the error norm, the wall check); no method names a solver.
@@ -23,13 +24,18 @@ impl Integrator {
         match self {
             Integrator::Euler => 1,
             Integrator::Heun | Integrator::Ros2 => 2,
-            Integrator::Bs32 => 3,
+            Integrator::Bs32 | Integrator::Ros34pw2 => 3,
             Integrator::Rk4 => 4,
+            Integrator::Auto => unreachable!("`auto` is resolved to a method when the run is validated"),
         }
     }
     /// Whether the method has an embedded error estimate (so `tol` can choose its steps).
     pub fn has_error_estimate(self) -> bool {
-        matches!(self, Integrator::Bs32 | Integrator::Ros2)
+        matches!(self, Integrator::Bs32 | Integrator::Ros2 | Integrator::Ros34pw2)
+    }
+    /// Whether the joints' stiffness is taken implicitly (the step is not bound by it).
+    pub fn is_stiffness_aware(self) -> bool {
+        matches!(self, Integrator::Ros2 | Integrator::Ros34pw2)
     }
     /// Whether it must have `tol` (its whole point is adaptivity).
     pub fn needs_tolerance(self) -> bool {
@@ -44,7 +50,7 @@ pub struct StepStats {
     pub steps: u64,
     /// Steps tried and rejected by the error estimate.
     pub rejected: u64,
-    /// Solves of Z ω = t (or of the Rosenbrock matrix), i.e. LU factorisations.
+    /// Solves of Z ω = t (or of the Rosenbrock matrix), i.e. factorisations.
     pub solves: u64,
 }
 
@@ -144,6 +150,11 @@ pub struct Stepper {
     /// Tolerance of the error norm ([`Model::error_norm`]); `None`: fixed steps.
     pub tol: Option<f64>,
     method: Method,
+    /// The state the last accepted step started from, and (explicit methods) its rate.
+    start: Vec<f64>,
+    start_rate: Vec<f64>,
+    /// Length of the last accepted step, as the difference of its end times; `None` before one.
+    last_step: Option<f64>,
     /// Work done so far.
     pub stats: StepStats,
 }
@@ -156,42 +167,86 @@ enum Method {
         work: explicit::Work,
         watch: Option<InstabilityWatch>,
     },
-    Rosenbrock(rosenbrock::Work),
+    Rosenbrock {
+        tableau: &'static rosenbrock::Tableau,
+        work: rosenbrock::Work,
+    },
+}
+
+/// The trajectory through the last accepted step, between its two end states.
+pub struct Interpolant<'a>(Through<'a>);
+
+enum Through<'a> {
+    /// The cubic Hermite interpolant of the ends' states and rates (error O(h⁴)).
+    Hermite { y0: &'a [f64], f0: &'a [f64], y1: &'a [f64], f1: &'a [f64], h: f64 },
+    /// The method's own dense output from its stages.
+    Stages { tableau: &'static rosenbrock::Tableau, y0: &'a [f64], k: &'a [Vec<f64>], h: f64 },
+}
+
+impl Interpolant<'_> {
+    /// The state at fraction `s` ∈ [0, 1] of the step, into `out` (Euler parameters not normalised).
+    pub fn state_at(&self, s: f64, out: &mut [f64]) {
+        match self.0 {
+            Through::Hermite { y0, f0, y1, f1, h } => {
+                let (s2, s3) = (s * s, s * s * s);
+                let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, 3.0 * s2 - 2.0 * s3, s3 - s2);
+                for i in 0..out.len() {
+                    out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i];
+                }
+            }
+            Through::Stages { tableau, y0, k, h } => rosenbrock::dense_state(tableau, y0, h, k, s, out),
+        }
+    }
 }
 
 impl Stepper {
     /// A stepper of `integrator` from step `dt`, adaptive with `tol`, for states of `state_len`.
     pub fn new(integrator: Integrator, dt: f64, tol: Option<f64>, state_len: usize) -> Self {
-        let method = match explicit::tableau(integrator) {
-            Some(tableau) => Method::Explicit { tableau, work: explicit::Work::new(state_len), watch: tol.is_none().then(|| InstabilityWatch::new(state_len)) },
-            None => Method::Rosenbrock(rosenbrock::Work::new(state_len)),
+        let method = match integrator {
+            Integrator::Ros2 => Method::Rosenbrock { tableau: &rosenbrock::ROS2, work: rosenbrock::Work::new(state_len) },
+            Integrator::Ros34pw2 => Method::Rosenbrock { tableau: &rosenbrock::ROS34PW2, work: rosenbrock::Work::new(state_len) },
+            Integrator::Auto => unreachable!("`auto` is resolved to a method when the run is validated"),
+            explicit => Method::Explicit {
+                tableau: explicit::tableau(explicit),
+                work: explicit::Work::new(state_len),
+                watch: tol.is_none().then(|| InstabilityWatch::new(state_len)),
+            },
         };
-        Stepper { integrator, dt, tol, method, stats: StepStats::default() }
+        Stepper { integrator, dt, tol, method, start: vec![0.0; state_len], start_rate: vec![0.0; state_len], last_step: None, stats: StepStats::default() }
     }
 
-    /// ẏ at the current state if the method has it at no extra cost (explicit methods evaluate
-    /// it first thing; first-same-as-last methods have it from the previous step). Observers use
-    /// it for cubic interpolation between steps.
-    pub fn rate_at_state(&mut self, model: &mut Model, y: &[f64]) -> Option<&[f64]> {
+    /// The trajectory through the last accepted step, which ended at `y`, if the method can
+    /// interpolate it: explicit methods by their rates at both ends (the one at `y` is the next
+    /// step's first stage, or its first-same-as-last stage), ROS34PW2 by its dense output. `None`
+    /// before the first step and for ROS2 (observers then interpolate linearly).
+    pub fn interpolant<'a>(&'a mut self, model: &mut Model, y: &'a [f64]) -> Option<Interpolant<'a>> {
+        let h = self.last_step?;
         match &mut self.method {
             Method::Explicit { work, .. } => {
                 work.ensure_rate(model, y);
-                Some(work.rate())
+                Some(Interpolant(Through::Hermite { y0: &self.start, f0: &self.start_rate, y1: y, f1: work.rate(), h }))
             }
-            Method::Rosenbrock(_) => None,
+            Method::Rosenbrock { tableau, work } => {
+                rosenbrock::has_dense_output(tableau).then(|| Interpolant(Through::Stages { tableau, y0: &self.start, k: work.stages(), h }))
+            }
         }
     }
 
     /// Advance `y` from `t` by one accepted step; on success `t` is the new time.
     pub fn step(&mut self, model: &mut Model, t: &mut f64, y: &mut [f64]) -> Result<()> {
         let n = model.n_beads();
+        let t0 = *t;
+        self.start.copy_from_slice(y);
         loop {
             let step = self.stats.steps + 1;
             let h = self.dt;
             let norm = match &mut self.method {
-                Method::Rosenbrock(work) => {
-                    work.step(model, y, h, self.tol.is_some());
-                    check_rate(work.first_rate(), n, h, step, *t)?;
+                Method::Rosenbrock { tableau, work } => {
+                    work.step(model, y, h, tableau, self.tol.is_some());
+                    // A stiff mode relaxes in one step (L-stability): only a non-finite step is refused.
+                    if work.proposal().iter().any(|x| !x.is_finite()) {
+                        return Err(Error::NonFinite { step, t: *t, what: "the Rosenbrock step" });
+                    }
                     self.tol.map(|tol| model.error_norm(work.error(), y, tol))
                 }
                 Method::Explicit { tableau, work, watch } => {
@@ -200,6 +255,7 @@ impl Stepper {
                     if let Some(watch) = watch {
                         watch.check(work.rate(), n, h, step, *t)?;
                     }
+                    self.start_rate.copy_from_slice(work.rate());
                     work.step(model, y, h, tableau, self.tol.is_some());
                     self.tol.map(|tol| model.error_norm(work.error(), y, tol))
                 }
@@ -225,9 +281,11 @@ impl Stepper {
             let Some(norm) = norm else {
                 self.accept(y, n);
                 *t += h;
+                self.last_step = Some(*t - t0);
                 return Ok(());
             };
-            let p = if self.integrator == Integrator::Ros2 { 1 } else { 2 };
+            // The embedded solution is one order lower.
+            let p = self.integrator.order() - 1;
             if !norm.is_finite() {
                 return Err(Error::NonFinite { step, t: *t, what: "the local error estimate" });
             }
@@ -235,6 +293,7 @@ impl Stepper {
             if norm <= 1.0 {
                 self.accept(y, n);
                 *t += h;
+                self.last_step = Some(*t - t0);
                 return Ok(());
             }
             self.stats.rejected += 1;
@@ -247,7 +306,7 @@ impl Stepper {
     /// The state the last step proposed, and its local error estimate (valid when adaptive).
     fn proposal(&self) -> (&[f64], &[f64]) {
         match &self.method {
-            Method::Rosenbrock(work) => (work.proposal(), work.error()),
+            Method::Rosenbrock { work, .. } => (work.proposal(), work.error()),
             Method::Explicit { work, .. } => (work.proposal(), work.error()),
         }
     }
@@ -255,7 +314,7 @@ impl Stepper {
     /// Take the proposed state as the new one.
     fn accept(&mut self, y: &mut [f64], n: usize) {
         match &mut self.method {
-            Method::Rosenbrock(work) => y.copy_from_slice(work.proposal()),
+            Method::Rosenbrock { work, .. } => y.copy_from_slice(work.proposal()),
             Method::Explicit { work, .. } => work.accept(y),
         }
         renormalize(y, n);

@@ -6,11 +6,12 @@
 //! its axis; the largest YZ-projection angle λyz; and the end-to-end length. What the shape does
 //! in each half rotation is measured in [`shape`].
 //!
-//! Layer: above [`crate::integrate`] in the run's order, though it needs only the state: it uses
-//! [`crate::physics`] (the chain's geometry) and nothing of the model or the steppers.
+//! Layer: above [`crate::integrate`] in the run's order: it uses [`crate::physics`] (the chain's
+//! geometry) and, to locate crossings between steps, the stepper's [`Interpolant`]; nothing of the model.
 
 pub(crate) mod shape;
 
+use crate::integrate::Interpolant;
 use crate::math::{Quat, Vec3};
 use crate::observe::shape::ShapeWatch;
 use crate::physics::geometry::ChainTopology;
@@ -19,7 +20,7 @@ use serde::Serialize;
 /// One passage of the end-to-end vector through the XZ plane.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Crossing {
-    /// Time, 1/γ̇ (linear interpolation between steps).
+    /// Time, 1/γ̇ (on the step's interpolant, [`Observer::observe`]).
     pub t: f64,
     /// Rock angle λxz, degrees.
     pub lambda_xz: f64,
@@ -51,9 +52,11 @@ pub fn lambda_xz(r: Vec3) -> f64 {
     r.x.abs().atan2(r.z.abs()).to_degrees()
 }
 
-/// A crossing counts once R_y has gone beyond this fraction of |R| on the far side. Sign flips of
-/// R_y below it are round-off (a fiber along Z) or a decaying step-to-step oscillation near the
-/// start plane, not rotations.
+/// A crossing counts once R_y has gone beyond this fraction of |R| on the far side (or beyond the
+/// run's tolerance, if larger: [`Observer::new`]). Sign flips of R_y below it are round-off (a
+/// fiber along Z), a decaying step-to-step oscillation near the start plane, or the error an
+/// adaptive method is allowed (bs32 at its stability bound keeps a fiber along Z bent by about
+/// its tolerance), not rotations.
 const CONFIRM: f64 = 1e-9;
 
 /// Follows a trajectory step by step.
@@ -61,10 +64,8 @@ pub struct Observer {
     /// R = Σ_h end_coef[h] e_h, with end_coef[h] = β_h,N−1 − β_h,0.
     end_coef: Vec<f64>,
     middle: usize,
-    prev: Option<(f64, Vec3, Quat)>,
-    /// The previous state and its rate (when the integrator had it), for cubic interpolation.
-    prev_state: Vec<f64>,
-    prev_rate: Option<Vec<f64>>,
+    /// The previous state's time, R, middle bead's orientation and centre height.
+    prev: Option<(f64, Vec3, Quat, f64)>,
     interp: Vec<f64>,
     spin: f64,
     /// Side of the XZ plane (sign of R_y) where R was last confirmed to be; 0 before it left the start.
@@ -82,6 +83,8 @@ pub struct Observer {
     /// Largest end-to-end length seen.
     pub max_length: f64,
     sample_every: u64,
+    /// The fraction of |R| beyond which a sign change of R_y counts.
+    confirm: f64,
     seen: u64,
     /// Sampled states, when asked for.
     pub samples: Vec<Sample>,
@@ -90,15 +93,14 @@ pub struct Observer {
 }
 
 impl Observer {
-    /// `sample_every`: keep a [`Sample`] every that many observed states (0: none).
-    pub fn new(topology: &ChainTopology, sample_every: u64) -> Self {
+    /// `sample_every`: keep a [`Sample`] every that many observed states (0: none); `tol`: the
+    /// run's local error tolerance in radians (0 for fixed steps), below which R_y is noise.
+    pub fn new(topology: &ChainTopology, sample_every: u64, tol: f64) -> Self {
         let n = topology.n;
         Observer {
             end_coef: (0..n).map(|h| topology.beta(h, n - 1) - topology.beta(h, 0)).collect(),
             middle: n / 2,
             prev: None,
-            prev_state: Vec::new(),
-            prev_rate: None,
             interp: Vec::new(),
             spin: 0.0,
             side: 0.0,
@@ -109,6 +111,7 @@ impl Observer {
             min_length: f64::INFINITY,
             max_length: 0.0,
             sample_every,
+            confirm: CONFIRM.max(tol),
             seen: 0,
             samples: Vec::new(),
             shape: ShapeWatch::new(topology),
@@ -126,22 +129,18 @@ impl Observer {
         r
     }
 
-    /// Where between the previous state and `y` (fraction of the step) R_y vanishes, and R there.
-    /// With rates at both ends, on the cubic Hermite interpolant of the state (error O(h⁴));
-    /// otherwise linearly between the two end-to-end vectors (error O(h²)).
-    fn locate_crossing(&mut self, r0: Vec3, r1: Vec3, y: &[f64], rate: Option<&[f64]>, h: f64) -> (f64, Vec3) {
+    /// Where between the previous state and `y` (fraction of the step) R_y vanishes, and R there:
+    /// on the step's interpolant if the stepper has one (cubic Hermite, error O(h⁴), or the
+    /// method's dense output), otherwise linearly between the two end-to-end vectors (error O(h²)).
+    fn locate_crossing(&mut self, r0: Vec3, r1: Vec3, len: usize, step: Option<&Interpolant>) -> (f64, Vec3) {
         let linear = r0.y / (r0.y - r1.y);
-        let (Some(f0), Some(f1)) = (self.prev_rate.as_ref(), rate) else {
+        let Some(step) = step else {
             return (linear, r0 + linear * (r1 - r0));
         };
-        let (y0, mut interp) = (&self.prev_state, std::mem::take(&mut self.interp));
-        interp.resize(y.len(), 0.0);
+        let mut interp = std::mem::take(&mut self.interp);
+        interp.resize(len, 0.0);
         let at = |s: f64, interp: &mut Vec<f64>| {
-            let (s2, s3) = (s * s, s * s * s);
-            let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, 3.0 * s2 - 2.0 * s3, s3 - s2);
-            for i in 0..y.len() {
-                interp[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y[i] + h11 * h * f1[i];
-            }
+            step.state_at(s, interp);
             self.end_to_end(interp)
         };
         // Illinois false position on [0, 1], where R_y changes sign.
@@ -168,8 +167,9 @@ impl Observer {
         (s, r)
     }
 
-    /// Take in the state `y` at time `t`, with its rate ẏ if the integrator has it.
-    pub fn observe(&mut self, t: f64, y: &[f64], rate: Option<&[f64]>) {
+    /// Take in the state `y` at time `t`, with the trajectory through the step that ended there
+    /// if the stepper has it ([`crate::integrate::Stepper::interpolant`]).
+    pub fn observe(&mut self, t: f64, y: &[f64], step: Option<&Interpolant>) {
         let y_cm = 4 * self.end_coef.len() + 1;
         let mut abs = Quat::IDENTITY;
         let mut r = Vec3::ZERO;
@@ -198,19 +198,19 @@ impl Observer {
                     self.confirm(Crossing { t, lambda_xz: lambda_xz(r), spin: 0.0, y_cm: y[y_cm] });
                 }
             }
-            Some((t0, r0, m0)) => {
+            Some((t0, r0, m0, y_cm0)) => {
                 // Spin increment: the axial part of the rotation from m0 to `middle`.
                 let d = middle * Quat { w: m0.w, v: -m0.v };
                 let d = if d.w < 0.0 { Quat { w: -d.w, v: -d.v } } else { d };
                 let axis = (m0.rotate(Vec3::X) + middle.rotate(Vec3::X)).normalized();
                 let dspin = 2.0 * d.v.dot(axis).atan2(d.w);
                 if r0.y * r.y < 0.0 {
-                    let (f, rc) = self.locate_crossing(r0, r, y, rate, t - t0);
-                    let y_cm = (1.0 - f) * self.prev_state[y_cm] + f * y[y_cm];
+                    let (f, rc) = self.locate_crossing(r0, r, y.len(), step);
+                    let y_cm = (1.0 - f) * y_cm0 + f * y[y_cm];
                     self.pending = Some(Crossing { t: t0 + f * (t - t0), lambda_xz: lambda_xz(rc), spin: self.spin + f * dspin, y_cm });
                 }
                 self.spin += dspin;
-                if r.y.abs() > CONFIRM * length {
+                if r.y.abs() > self.confirm * length {
                     let side = r.y.signum();
                     if self.side != 0.0 && side != self.side {
                         if let Some(crossing) = self.pending.take() {
@@ -228,14 +228,7 @@ impl Observer {
             self.samples.push(Sample { t, end_to_end: r.to_array(), theta, phi, centre_of_mass });
         }
         self.seen += 1;
-        self.prev = Some((t, r, middle));
-        self.prev_state.clear();
-        self.prev_state.extend_from_slice(y);
-        match (rate, &mut self.prev_rate) {
-            (Some(f), Some(p)) => p.copy_from_slice(f),
-            (Some(f), slot) => *slot = Some(f.to_vec()),
-            (None, slot) => *slot = None,
-        }
+        self.prev = Some((t, r, middle, y[y_cm]));
     }
 
     /// Record a crossing; it ends the half rotation begun at the one before (if any).

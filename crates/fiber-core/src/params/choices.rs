@@ -60,6 +60,13 @@ choice! {
         /// implicitly (linearised), so the step is not bound by ρ. Two LU factorisations per step.
         /// Adaptive when `tol` is set (embedded first-order estimate).
         Ros2 = "ros2",
+        /// ROS34PW2 (Rang & Angermann 2005), a third-order, L-stable Rosenbrock-W method with the
+        /// joints' stiffness as ROS2 takes it: four solves per step (one of Z + γhK), an embedded
+        /// second-order estimate and a third-order dense output for the crossings.
+        Ros34pw2 = "ros34pw2",
+        /// The method chosen from the run's stiffness and tolerance (`crate::run::setup`); a run
+        /// always resolves it to one of the others, the one reported and stored.
+        Auto = "auto",
     }
 }
 

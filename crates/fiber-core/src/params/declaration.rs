@@ -178,19 +178,26 @@ pub const PARAMS: &[Param] = &[
     param(
         "dt",
         Number,
-        Derived("fixed explicit steps: 1/(3.9·k_bend), at most 0.01; ros2 and adaptive runs: 0.01"),
+        Derived("fixed explicit steps: 1/(3.9·k_bend), at most 0.01; Rosenbrock and adaptive runs: 0.01"),
         Range::Positive,
         "1/γ̇",
         "Time step (the first step of an adaptive run).",
     ),
-    param("integrator", Kind::Choice(Integrator::NAMES), is(Value::Choice("euler")), Range::Named, "", "Time integrator (explicit Euler is the paper's)."),
+    param(
+        "integrator",
+        Kind::Choice(Integrator::NAMES),
+        is(Value::Choice("auto")),
+        Range::Named,
+        "",
+        "Time integrator: `auto` chooses bs32 or ros34pw2 from the stiffness and `tol` (stored as the method chosen); explicit Euler is the paper's.",
+    ),
     param(
         "tol",
         Number,
-        Derived("none (fixed steps; NaN in /jobs); 1e-6 for bs32"),
+        Derived("none (fixed steps; NaN in /jobs); 1e-6 for bs32 and auto"),
         Range::Positive,
         "rad",
-        "Local error tolerance: set, the step adapts (bs32, ros2).",
+        "Local error tolerance: set, the step adapts (bs32, ros2, ros34pw2).",
     ),
     param(
         "t_max",
@@ -320,7 +327,7 @@ mod tests {
             assert_eq!(Flow::from_name(f.name()), Some(*f));
             assert_eq!(*f as usize, i);
         }
-        assert_eq!(Integrator::NAMES, ["euler", "heun", "rk4", "bs32", "ros2"]);
+        assert_eq!(Integrator::NAMES, ["euler", "heun", "rk4", "bs32", "ros2", "ros34pw2", "auto"]);
         assert_eq!(Integrator::from_name("rk45"), None);
     }
 

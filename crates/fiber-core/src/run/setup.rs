@@ -46,18 +46,18 @@ pub struct Run {
 
 impl Run {
     /// Memory the run's model and stepper hold, bytes: with the dense solver the 3N×3N system
-    /// (ROS2 keeps one more of that size, its own LU of Z + γhK), the N×N Gram matrix and with wall
+    /// (a Rosenbrock method keeps one more of that size, its own LU of Z + γhK), the N×N Gram matrix and with wall
     /// resistance two N×N sums; with interactions the 6N×6N mobility, its product with the
-    /// constraints (6N×3N) and the hinges' system (3N×3N), and for ROS2 three more 3N×3N.
+    /// constraints (6N×3N) and the hinges' system (3N×3N), and for a Rosenbrock method three more 3N×3N.
     /// Everything else, the chain solver included, is O(N) and left out.
     pub fn memory_bytes(&self) -> f64 {
         let n = self.fiber.n_beads as f64;
         if self.hydrodynamics != Hydrodynamics::FreeDraining {
-            let shifted = if self.integrator == Integrator::Ros2 { 27.0 } else { 0.0 };
+            let shifted = if self.integrator.is_stiffness_aware() { 27.0 } else { 0.0 };
             return 8.0 * (36.0 + 18.0 + 9.0 + shifted) * n * n;
         }
         let (dense, square) = match self.solver {
-            Solver::Lu => (if self.integrator == Integrator::Ros2 { 2.0 } else { 1.0 }, if self.wall == Wall::Hydro { 3.0 } else { 1.0 }),
+            Solver::Lu => (if self.integrator.is_stiffness_aware() { 2.0 } else { 1.0 }, if self.wall == Wall::Hydro { 3.0 } else { 1.0 }),
             Solver::Chain => (0.0, 0.0),
         };
         8.0 * (dense * 9.0 * n * n + square * n * n)
@@ -87,18 +87,20 @@ impl RunSpec {
         if self.wall != Wall::None && d_cm0 <= 0.5 {
             return Err(invalid("d_cm0", d_cm0, "more than a bead radius (0.5) from the wall: the straight start puts every bead at d_cm0"));
         }
-        let tol = match self.tol {
-            Some(tol) => {
-                check("tol", tol)?;
-                if !self.integrator.has_error_estimate() {
-                    return Err(invalid("tol", tol, format!("no `tol` with integrator `{}` (only bs32 and ros2 adapt their step)", self.integrator.name())));
-                }
-                Some(tol)
+        let given_tol = self.tol.map(|tol| check("tol", tol)).transpose()?;
+        let integrator = match self.integrator {
+            Integrator::Auto => automatic(&fiber, given_tol.unwrap_or(DEFAULT_TOL)),
+            chosen => chosen,
+        };
+        let tol = match given_tol {
+            Some(tol) if !integrator.has_error_estimate() => {
+                return Err(invalid("tol", tol, format!("no `tol` with integrator `{}` (only bs32, ros2 and ros34pw2 adapt their step)", integrator.name())));
             }
-            None if self.integrator.needs_tolerance() => Some(1e-6),
+            Some(tol) => Some(tol),
+            None if integrator.needs_tolerance() || self.integrator == Integrator::Auto => Some(DEFAULT_TOL),
             None => None,
         };
-        let dt = check("dt", self.dt.unwrap_or_else(|| default_dt(&fiber, self.integrator, tol)))?;
+        let dt = check("dt", self.dt.unwrap_or_else(|| default_dt(&fiber, integrator, tol)))?;
         let t_max = match self.t_max {
             Some(t) => t,
             None => 2.0 * periods * RigidChain::of(&fiber).period() / self.flow.shear_rate(d_cm0 - 0.5 * height, height),
@@ -113,7 +115,7 @@ impl RunSpec {
             height,
             periods,
             dt,
-            integrator: self.integrator,
+            integrator,
             tol,
             t_max,
             wall: self.wall,
@@ -151,10 +153,35 @@ fn check_hydrodynamics(hydrodynamics: Hydrodynamics, wall: Wall, solver: Solver)
     }
 }
 
+/// The tolerance of an adaptive run that names none.
+const DEFAULT_TOL: f64 = 1e-6;
+
+/// `integrator` = "auto": the method for a fiber and a tolerance, from the parameters alone (a
+/// rerun makes the same choice). An explicit step is held to about 2.5/ρ by the fastest elastic
+/// mode (ρ ≈ 3.9·k(B)*, N = 15); ROS34PW2's only by accuracy ([`ros34pw2_step`]). One ROS34PW2 step costs about three
+/// bs32 steps (four solves, one with Z + γhK, three stage corrections) and is less accurate at the
+/// same tol, so it is chosen once its step is the longer by more than six times: ρ·h ≥ 15
+/// (k(B)* ≳ 55 at tol = 10⁻⁶; docs/accuracy.md has the measurements behind the numbers).
+fn automatic(fiber: &Fiber, tol: f64) -> Integrator {
+    let rho = 3.9 * fiber.max_k_bend();
+    if rho * ros34pw2_step(tol) >= 15.0 {
+        Integrator::Ros34pw2
+    } else {
+        Integrator::Bs32
+    }
+}
+
+/// The mean step ROS34PW2 takes at `tol` on the Table II fibers: 0.066 at 10⁻⁶ (N = 15,
+/// k(B)* = 50–100, 24 rotations: 28 000–29 800 steps over t ≈ 1920), and as tol^(1/3) for the
+/// local error of its second-order estimate (measured: 0.032 at 10⁻⁷).
+pub fn ros34pw2_step(tol: f64) -> f64 {
+    0.066 * (tol / 1e-6).cbrt()
+}
+
 /// Fixed explicit steps: 1/ρ with ρ ≈ 3.9·k(B)*, half explicit Euler's stability limit, at most
-/// 0.01. ROS2 and adaptive runs: 0.01 (accuracy, not stability, bounds them; adaptive runs start there).
+/// 0.01. Rosenbrock and adaptive runs: 0.01 (accuracy, not stability, bounds them; adaptive runs start there).
 fn default_dt(fiber: &Fiber, integrator: Integrator, tol: Option<f64>) -> f64 {
-    if tol.is_some() || integrator == Integrator::Ros2 {
+    if tol.is_some() || integrator.is_stiffness_aware() {
         0.01
     } else {
         (1.0 / (3.9 * fiber.max_k_bend())).min(0.01)

@@ -240,14 +240,14 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
     assert_eq!(y.len(), state_len(n), "state vector of the wrong length");
     let mut model = Model::with_solver(run.fiber.clone(), run.scene(), run.solver);
     let mut stepper = Stepper::new(run.integrator, run.dt, run.tol, y.len());
-    let mut observer = Observer::new(model.topology(), recording.sample_every);
+    let mut observer = Observer::new(model.topology(), recording.sample_every, run.tol.unwrap_or(0.0));
     let wanted_crossings = 1 + (2.0 * run.periods).ceil() as usize;
     let mut t = 0.0;
     let mut album = Album { every: recording.snapshots, next_t: 0.0, snapshots: Vec::new() };
     if album.wants(t, 0) {
         album.take(&mut model, t, &y);
     }
-    observer.observe(t, &y, stepper.rate_at_state(&mut model, &y));
+    observer.observe(t, &y, None);
     let stop = loop {
         if observer.crossings.len() >= wanted_crossings {
             break Stop::Rotations;
@@ -262,7 +262,7 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
             album.take(&mut model, t, &y);
         }
         let seen = observer.crossings.len();
-        observer.observe(t, &y, stepper.rate_at_state(&mut model, &y));
+        observer.observe(t, &y, stepper.interpolant(&mut model, &y).as_ref());
         if observer.crossings.len() > seen {
             album.keep_since(&observer.crossings);
         }

@@ -2,7 +2,7 @@
 //! sweep's jobs start (longest first) and the balance of its shards. No timing enters, so every
 //! shard of a sweep computes the same estimate, on any machine.
 
-use fiber_core::{Hydrodynamics, Integrator, Run, Solver, Wall};
+use fiber_core::{ros34pw2_step, Hydrodynamics, Integrator, Run, Solver, Wall};
 
 /// Seconds per evaluation of the rates (one solve), calibrated on this project's 2-core machine
 /// (`examples/solver_cost.rs`, docs/solver_cost.csv; within 25 % there from N = 15 to 1000):
@@ -20,13 +20,15 @@ pub fn seconds_per_solve(run: &Run) -> f64 {
         Hydrodynamics::RpyWall => Some(3.5),
     };
     if let Some(factor) = interactions {
-        return dense * factor * if run.integrator == Integrator::Ros2 { 2.2 } else { 1.0 };
+        return dense * factor * if run.integrator.is_stiffness_aware() { 2.2 } else { 1.0 };
     }
     let solve = match run.solver {
         Solver::Lu => dense,
         Solver::Chain => 1.5e-7 * n,
     };
-    solve * if run.wall == Wall::Hydro { 1.2 } else { 1.0 }
+    // ROS34PW2's stages add a correction with Z + γhK to each solve: 1.5× (N = 15, the chain).
+    let stages = if run.integrator == Integrator::Ros34pw2 { 1.5 } else { 1.0 };
+    solve * stages * if run.wall == Wall::Hydro { 1.2 } else { 1.0 }
 }
 
 /// Solves per step of each integrator (ROS2: its two stage solves).
@@ -35,18 +37,21 @@ pub fn solves_per_step(integrator: Integrator) -> f64 {
         Integrator::Euler => 1.0,
         Integrator::Heun | Integrator::Ros2 => 2.0,
         Integrator::Bs32 => 3.0,
-        Integrator::Rk4 => 4.0,
+        Integrator::Rk4 | Integrator::Ros34pw2 => 4.0,
+        Integrator::Auto => unreachable!("`auto` is resolved when the run is validated"),
     }
 }
 
 /// Steps a job will take, roughly: fixed steps exactly over the expected run time (`periods`
 /// rigid periods); adaptive explicit steps at their stability bound (ρ ≈ 3.9·k(B)*, BS32 stable to
 /// about 2.5/ρ), which is what bs32 takes at tol ≤ 1e-6 for k(B)* ≥ 10 (measured: 156 steps per
-/// unit time at k(B)* = 100, 17 at 10); adaptive ROS2 as if at its first step.
+/// unit time at k(B)* = 100, 17 at 10); adaptive ROS34PW2 at its accuracy-bound step
+/// ([`ros34pw2_step`]); adaptive ROS2 as if at its first step.
 pub fn estimated_steps(run: &Run) -> f64 {
     let span = run.t_max / 2.0;
     match (run.integrator, run.tol) {
         (Integrator::Bs32, Some(_)) => span * 3.9 * run.fiber.max_k_bend() / 2.5,
+        (Integrator::Ros34pw2, Some(tol)) => span / ros34pw2_step(tol),
         _ => span / run.dt,
     }
 }
@@ -55,9 +60,10 @@ pub fn estimated_steps(run: &Run) -> f64 {
 /// of the tolerance leaves a stability-bound explicit run where it was (measured: the Table II
 /// checks cost 0.99× their runs) and costs a third-order method 10^(1/3) ≈ 2.2× when accuracy binds.
 fn refinement_cost(run: &Run) -> f64 {
-    match run.tol {
-        None => 2.0,
-        Some(_) => 1.0,
+    match (run.integrator, run.tol) {
+        (_, None) => 2.0,
+        (Integrator::Ros34pw2, Some(_)) => 10f64.cbrt(),
+        (_, Some(_)) => 1.0,
     }
 }
 
