@@ -171,7 +171,8 @@ fn auto_chooses_by_the_stiffness_and_the_tolerance() {
     for (k_bend, tol, expected) in [
         (10.0, None, Integrator::Bs32),
         (30.0, None, Integrator::Bs32),
-        (70.0, None, Integrator::Ros34pw2),
+        (70.0, None, Integrator::Bs32),
+        (100.0, None, Integrator::Ros34pw2),
         (2500.0, None, Integrator::Ros34pw2),
         (100.0, Some(1e-9), Integrator::Bs32),
     ] {

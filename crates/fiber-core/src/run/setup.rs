@@ -158,13 +158,14 @@ const DEFAULT_TOL: f64 = 1e-6;
 
 /// `integrator` = "auto": the method for a fiber and a tolerance, from the parameters alone (a
 /// rerun makes the same choice). An explicit step is held to about 2.5/ρ by the fastest elastic
-/// mode (ρ ≈ 3.9·k(B)*, N = 15); ROS34PW2's only by accuracy ([`ros34pw2_step`]). One ROS34PW2 step costs about three
-/// bs32 steps (four solves, one with Z + γhK, three stage corrections) and is less accurate at the
-/// same tol, so it is chosen once its step is the longer by more than six times: ρ·h ≥ 15
-/// (k(B)* ≳ 55 at tol = 10⁻⁶; docs/accuracy.md has the measurements behind the numbers).
+/// mode (ρ ≈ 3.9·k(B)*, N = 15); ROS34PW2's only by accuracy ([`ros34pw2_step`]). One ROS34PW2 step
+/// costs about three bs32 steps (four solves, one with Z + γhK, three stage corrections), and at
+/// the same tol its λxz is the less accurate (at k(B)* = 70 on Table II: 0.11° from the converged
+/// value, bs32 0.001°), so it is chosen once its step is the longer by eight times: ρ·h ≥ 20
+/// (k(B)* ≳ 78 at tol = 10⁻⁶; docs/accuracy.md has the measurements behind the numbers).
 fn automatic(fiber: &Fiber, tol: f64) -> Integrator {
     let rho = 3.9 * fiber.max_k_bend();
-    if rho * ros34pw2_step(tol) >= 15.0 {
+    if rho * ros34pw2_step(tol) >= 20.0 {
         Integrator::Ros34pw2
     } else {
         Integrator::Bs32
