@@ -1,5 +1,7 @@
 //! Rosenbrock-W methods: linearly implicit, with an approximation A of the Jacobian that need not
-//! be exact (W-methods keep their order for any A, and are L-stable when A holds the stiff part).
+//! be exact (W-methods keep their order for any A on non-stiff problems, and are L-stable when A
+//! holds the stiff part; on stiff fibers both methods here converge at order 2, because the
+//! joints' K leaves out couplings the stiff modes amplify: docs/accuracy.md, "Fewer steps").
 //! With W = I − γ h A, a step of s stages is written in transformed variables (Hairer & Wanner
 //! IV.7), so that no product with A is needed, only solves with W:
 //!
