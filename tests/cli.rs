@@ -577,6 +577,31 @@ fn resume_of_a_file_of_the_previous_schema_names_the_default_that_changed() {
     assert!(stderr.contains("results schema 1.4") && stderr.contains("made `auto` the default of `integrator`, which was `euler`"), "{stderr}");
 }
 
+/// An output that is an input (the sweep file of `run`, a shard of `merge`, under any spelling of
+/// its path) is refused, with `--force` too, and the input is left as it was.
+#[test]
+fn an_output_that_is_an_input_is_refused_even_with_force() {
+    let dir = scratch("input-output");
+    let sweep = dir.join("s.toml");
+    let text = std::fs::read_to_string(fixture("good/tiny.toml")).unwrap();
+    std::fs::write(&sweep, &text).unwrap();
+    let roundabout = dir.join("..").join(dir.file_name().unwrap()).join("s.toml");
+    for out in [&sweep, &roundabout] {
+        let done = fibersweep(&["run", &sweep.display().to_string(), "-o", &out.display().to_string(), "--force"]);
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("an input of this command") && stderr.contains("not even --force"), "{stderr}");
+        assert_eq!(std::fs::read_to_string(&sweep).unwrap(), text, "the sweep file is untouched");
+    }
+    let shard = dir.join("s.h5");
+    assert!(run_sweep(&sweep.display().to_string(), &shard, &[]).status.success());
+    let before = std::fs::read(&shard).unwrap();
+    let merged = fibersweep(&["merge", &shard.display().to_string(), &shard.display().to_string(), "--force"]);
+    assert_eq!(merged.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&merged.stderr).contains("an input of this command"));
+    assert_eq!(std::fs::read(&shard).unwrap(), before, "the shard is untouched");
+}
+
 #[test]
 fn failed_jobs_are_kept_on_resume_unless_retried() {
     for (name, jobs) in [("one_job_fails", 3), ("faults", 2)] {

@@ -55,6 +55,7 @@ pub struct Merged {
 
 /// Merge the results files `shards` into `output` (see the module notes).
 pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> Result<Merged> {
+    output::refuse_inputs(output, &shards.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     if !force && (output.exists() || journal::path_for(output).exists()) {
         bail!("{}: exists; choose another output, or pass --force to overwrite it", output.display());
     }

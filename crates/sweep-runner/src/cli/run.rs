@@ -75,6 +75,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
     }
+    output::refuse_inputs(&output, &[&args.sweep])?;
     let output::Output { mut writer, mut journal, done } = output::open(&output, &sweep, &args.sweep.display().to_string(), args.force, args.retry_failed)?;
     let pending: Vec<Job> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).cloned().collect();
     if !done.is_empty() && !args.quiet {

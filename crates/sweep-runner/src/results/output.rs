@@ -21,6 +21,33 @@ pub struct Output {
     pub done: BTreeSet<u64>,
 }
 
+/// Refuse an output (or its journal) that is one of the command's `inputs` (the sweep file, a
+/// shard): writing it would destroy the input, so not even `--force` may.
+pub fn refuse_inputs(output: &Path, inputs: &[&Path]) -> Result<()> {
+    let journal = journal::path_for(output);
+    for input in inputs {
+        for written in [output, journal.as_path()] {
+            if same_file(written, input) {
+                bail!(
+                    "{}: is {}, an input of this command: expected another output path (a run writes its results file and journal there; not even --force writes over an input)",
+                    written.display(),
+                    input.display()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Whether two paths name one existing file (the same device and inode: links and `..` included).
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
 /// Start afresh (replacing any results file and journal), or resume unless `force`.
 pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_failed: bool) -> Result<Output> {
     let journal_path = journal::path_for(output);

@@ -143,6 +143,9 @@ impl Sweep {
                 return Err(bad(&format!("grid.{key}"), "empty axis: expected at least one value".into()));
             }
             let values = list.iter().map(|v| point::value_of(p, v)).collect::<std::result::Result<Vec<_>, _>>().map_err(|e| bad(&format!("grid.{key}"), e))?;
+            if let Some(repeated) = values.iter().enumerate().find_map(|(i, v)| values[..i].contains(v).then_some(v)) {
+                return Err(bad(&format!("grid.{key}"), format!("{repeated} twice: expected each value once (a repeated value runs the same job twice)")));
+            }
             axes.push(Axis { key: p.key, values });
         }
         let every_job: Point = fixed.iter().cloned().chain(axes.iter().map(|a| (a.key, a.values[0].clone()))).collect();
