@@ -554,10 +554,8 @@ fn resume_is_refused_for_a_changed_sweep_and_shrugs_at_a_comment() {
 #[test]
 fn resume_of_a_file_of_the_previous_schema_names_the_default_that_changed() {
     let dir = scratch("old-schema");
+    let out = run_sweep_text(&dir, "s", "[fixed]\nn_beads = 4\nk_bend = 10\nperiods = 1\n[grid]\nc0 = [inf, 0.5]\n");
     let sweep = dir.join("s.toml");
-    let out = dir.join("s.h5");
-    std::fs::write(&sweep, "[fixed]\nn_beads = 4\nk_bend = 10\nperiods = 1\n[grid]\nc0 = [inf, 0.5]\n").unwrap();
-    assert!(run_sweep(&sweep.display().to_string(), &out, &[]).status.success());
     // What a 1.4 file of the same sweep file looks like: its schema, and an identity of its own
     // (its jobs resolved `integrator` to euler).
     {
@@ -593,8 +591,7 @@ fn an_output_that_is_an_input_is_refused_even_with_force() {
         assert!(stderr.contains("an input of this command") && stderr.contains("not even --force"), "{stderr}");
         assert_eq!(std::fs::read_to_string(&sweep).unwrap(), text, "the sweep file is untouched");
     }
-    let shard = dir.join("s.h5");
-    assert!(run_sweep(&sweep.display().to_string(), &shard, &[]).status.success());
+    let shard = run_sweep_text(&dir, "s", &text);
     let before = std::fs::read(&shard).unwrap();
     let merged = fibersweep(&["merge", &shard.display().to_string(), &shard.display().to_string(), "--force"]);
     assert_eq!(merged.status.code(), Some(2));

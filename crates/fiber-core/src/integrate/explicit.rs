@@ -1,6 +1,6 @@
 //! Explicit Runge–Kutta methods as Butcher tableaux, run by one routine.
 
-use super::Integrator;
+use super::{stage_state, Integrator};
 use crate::model::Model;
 
 /// A Butcher tableau; `error` holds b − b̂ of an embedded pair. `fsal`: the last stage is
@@ -81,14 +81,7 @@ impl Work {
     /// Propose y + h Σ b_i k_i (and the error estimate h Σ e_i k_i); k[0] must be valid.
     pub(crate) fn step(&mut self, model: &mut Model, y: &[f64], h: f64, tableau: &Tableau, estimate: bool) {
         for (i, row) in tableau.a.iter().enumerate().skip(1) {
-            self.stage.copy_from_slice(y);
-            for (j, a) in row.iter().enumerate() {
-                if *a != 0.0 {
-                    for (s, k) in self.stage.iter_mut().zip(&self.k[j]) {
-                        *s += h * a * k;
-                    }
-                }
-            }
+            stage_state(&mut self.stage, y, h, row, &self.k);
             model.rates(&self.stage, &mut self.k[i]);
         }
         let stages = tableau.b.len();

@@ -134,6 +134,19 @@ fn check_rate(rate: &[f64], n: usize, dt: f64, step: u64, t: f64) -> Result<()> 
     Ok(())
 }
 
+/// `stage` = y + h Σ_j a_j k_j over the nonzero a_j: where a stage of an explicit Runge–Kutta or a
+/// Rosenbrock method evaluates the rates.
+fn stage_state(stage: &mut [f64], y: &[f64], h: f64, a: &[f64], k: &[Vec<f64>]) {
+    stage.copy_from_slice(y);
+    for (a, k) in a.iter().zip(k) {
+        if *a != 0.0 {
+            for (s, k) in stage.iter_mut().zip(k) {
+                *s += h * a * k;
+            }
+        }
+    }
+}
+
 /// The next step size from an error norm (≤ 1 accepted) for an estimate of order `p` (local error
 /// O(h^{p+1})): the classic controller with safety 0.9, growth at most 5×, shrink at most 5×.
 fn next_step(h: f64, norm: f64, p: u32) -> f64 {

@@ -25,6 +25,7 @@
 //! length is bounded by accuracy, not by ρ ≈ 3.7·k(B)*. The model does the solves
 //! ([`Model::shifted_rates`], [`Model::shifted_correction`]); a method only combines them.
 
+use super::stage_state;
 use crate::model::Model;
 
 /// Most stages of a method here.
@@ -175,14 +176,7 @@ impl Work {
         for i in 1..tableau.stages {
             let (done, rest) = self.k.split_at_mut(i);
             let k = &mut rest[0];
-            self.stage.copy_from_slice(y);
-            for (kj, alpha) in done.iter().zip(&tableau.alpha[i]) {
-                if *alpha != 0.0 {
-                    for (stage, kj) in self.stage.iter_mut().zip(kj) {
-                        *stage += h * alpha * kj;
-                    }
-                }
-            }
+            stage_state(&mut self.stage, y, h, &tableau.alpha[i][..i], done);
             // r = f(stage) + Σ β_ij k_j, then k_i = W⁻¹ r.
             model.rates(&self.stage, k);
             for (kj, beta) in done.iter().zip(&tableau.beta[i]) {

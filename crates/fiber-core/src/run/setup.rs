@@ -164,12 +164,18 @@ const DEFAULT_TOL: f64 = 1e-6;
 /// value, bs32 0.001°), so it is chosen once its step is the longer by eight times: ρ·h ≥ 20
 /// (k(B)* ≳ 78 at tol = 10⁻⁶; docs/accuracy.md has the measurements behind the numbers).
 fn automatic(fiber: &Fiber, tol: f64) -> Integrator {
-    let rho = 3.9 * fiber.max_k_bend();
-    if rho * ros34pw2_step(tol) >= 20.0 {
+    if fastest_joint_rate(fiber) * ros34pw2_step(tol) >= 20.0 {
         Integrator::Ros34pw2
     } else {
         Integrator::Bs32
     }
+}
+
+/// ρ, the decay rate of the fastest elastic mode, taken as 3.9·k(B)*: a little above the 3.7·k(B)*
+/// measured at N = 15 (explicit Euler stable to dt = 2/ρ, docs/accuracy.md), so that steps and
+/// choices made from it err on the safe side. It is what holds an explicit step.
+pub fn fastest_joint_rate(fiber: &Fiber) -> f64 {
+    3.9 * fiber.max_k_bend()
 }
 
 /// The mean step ROS34PW2 takes at `tol` on the Table II fibers: 0.066 at 10⁻⁶ (N = 15,
@@ -185,6 +191,6 @@ fn default_dt(fiber: &Fiber, integrator: Integrator, tol: Option<f64>) -> f64 {
     if tol.is_some() || integrator.is_stiffness_aware() {
         0.01
     } else {
-        (1.0 / (3.9 * fiber.max_k_bend())).min(0.01)
+        (1.0 / fastest_joint_rate(fiber)).min(0.01)
     }
 }

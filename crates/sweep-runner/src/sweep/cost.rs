@@ -2,7 +2,7 @@
 //! sweep's jobs start (longest first) and the balance of its shards. No timing enters, so every
 //! shard of a sweep computes the same estimate, on any machine.
 
-use fiber_core::{ros34pw2_step, Hydrodynamics, Integrator, Run, Solver, Wall};
+use fiber_core::{fastest_joint_rate, ros34pw2_step, Hydrodynamics, Integrator, Run, Solver, Wall};
 
 /// Seconds per evaluation of the rates (one solve), calibrated on this project's 2-core machine
 /// (`examples/solver_cost.rs`, docs/solver_cost.csv; within 25 % there from N = 15 to 1000):
@@ -50,7 +50,7 @@ pub fn solves_per_step(integrator: Integrator) -> f64 {
 pub fn estimated_steps(run: &Run) -> f64 {
     let span = run.t_max / 2.0;
     match (run.integrator, run.tol) {
-        (Integrator::Bs32, Some(_)) => span * 3.9 * run.fiber.max_k_bend() / 2.5,
+        (Integrator::Bs32, Some(_)) => span * fastest_joint_rate(&run.fiber) / 2.5,
         (Integrator::Ros34pw2, Some(tol)) => span / ros34pw2_step(tol),
         _ => span / run.dt,
     }
