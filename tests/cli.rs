@@ -298,7 +298,7 @@ fn good_and_shipped_sweep_files_pass_a_dry_run() {
     assert!(String::from_utf8_lossy(&table2.stdout).contains("jobs: 84"), "6 k(B)* × 7 C0 × 2 flows");
 }
 
-/// The writer flushes after every job and holds no lock: the file can be read while the sweep
+/// The writer flushes after every job and holds no HDF5 file lock: the file can be read while the sweep
 /// runs, and a sweep killed outright keeps every job it wrote.
 #[test]
 fn finished_jobs_are_readable_during_the_sweep_and_survive_a_kill() {
@@ -526,6 +526,64 @@ fn kill_and_resume(name: &str, cycles: usize, mut seed: u64, jobs: usize) {
     assert!(valid.status.success(), "{}", String::from_utf8_lossy(&valid.stderr));
     let status = String::from_utf8(fibersweep(&["status", &out.display().to_string()]).stdout).unwrap();
     assert!(status.contains(&format!("jobs: {jobs}; done {jobs} (ok {jobs}, failed 0, unconverged 0); missing 0")) && status.contains("complete"), "{status}");
+}
+
+/// Spawn `fibersweep run SWEEP -o OUT --quiet` with `extra`, and wait until it holds the lock.
+fn spawn_writer(sweep: &Path, out: &Path, extra: &[&str]) -> std::process::Child {
+    let mut args = vec!["run".to_string(), sweep.display().to_string(), "-o".into(), out.display().to_string(), "--quiet".into()];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    let child = Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(&args).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let (lock, started) = (PathBuf::from(format!("{}.lock", out.display())), std::time::Instant::now());
+    while !std::fs::read_to_string(&lock).is_ok_and(|t| t.contains(&format!("pid = {}", child.id()))) {
+        assert!(started.elapsed().as_secs() < 30, "the first run never took the lock");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child
+}
+
+/// Two runs on one output: the second is refused at once naming the first, which completes
+/// with the file an uninterrupted run writes; `status` meanwhile shows the run and its jobs in
+/// flight. A holder killed with -9: the next run takes its lock over and finishes, nothing lost or twice.
+#[test]
+fn a_second_writer_is_refused_and_a_dead_one_s_lock_is_taken_over() {
+    let dir = scratch("lock");
+    let sweep = dir.join("slow.toml");
+    // Six jobs of about a second each: the first run outlives a heartbeat.
+    std::fs::write(&sweep, SLOW_SWEEP.replace("periods = 2", "periods = 8").replace(", 16, 17, 18, 19, 20, 21", "")).unwrap();
+    let reference = dir.join("reference.h5");
+    assert!(run_sweep(&sweep.display().to_string(), &reference, &[]).status.success());
+    let out = dir.join("slow.h5");
+    let first = spawn_writer(&sweep, &out, &["--threads", "1"]);
+    let started = std::time::Instant::now();
+    let second = run_sweep(&sweep.display().to_string(), &out, &[]);
+    let refused_in = started.elapsed();
+    let stderr = stderr_of(&second);
+    assert_eq!(second.status.code(), Some(2), "{stderr}");
+    assert!(refused_in.as_secs_f64() < 1.0, "refused after {refused_in:?}");
+    assert!(
+        stderr.contains("another fibersweep is writing it") && stderr.contains(&format!("pid {}", first.id())) && stderr.contains("fibersweep status"),
+        "{stderr}"
+    );
+    let merged = fibersweep(&["merge", &out.display().to_string(), &reference.display().to_string(), "--force"]);
+    assert!(stderr_of(&merged).contains("another fibersweep is writing it"), "merge onto a written output is refused too");
+    std::thread::sleep(std::time::Duration::from_millis(5500)); // one heartbeat
+    let status = String::from_utf8(fibersweep(&["status", &out.display().to_string()]).stdout).unwrap();
+    assert!(status.contains(&format!("running: pid {}", first.id())) && status.contains("in flight: jobs "), "{status}");
+    let done = first.wait_with_output().unwrap();
+    assert!(done.status.success(), "{}", stderr_of(&done));
+    assert_eq!(format!("{:?}", comparable(&reference)), format!("{:?}", comparable(&out)), "the first run's file is an uninterrupted run's");
+    assert!(!dir.join("slow.h5.lock").exists(), "a finished run leaves no lock");
+
+    let killed = dir.join("killed.h5");
+    let mut child = spawn_writer(&sweep, &killed, &["--threads", "1"]);
+    std::thread::sleep(std::time::Duration::from_millis(600));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let resumed = run_sweep(&sweep.display().to_string(), &killed, &[]);
+    let stderr = stderr_of(&resumed);
+    assert!(resumed.status.success(), "{stderr}");
+    assert!(stderr.contains(&format!("took over the lock of pid {}", child.id())) && stderr.contains("that process is gone"), "{stderr}");
+    assert_eq!(format!("{:?}", comparable(&reference)), format!("{:?}", comparable(&killed)), "nothing lost or twice");
 }
 
 #[test]

@@ -5,6 +5,7 @@
 //! so `fibersweep status` reads it and `fibersweep run` on it runs only what a partial merge lacks.
 
 use crate::results::journal;
+use crate::results::lock::WriterLock;
 use crate::results::output;
 use crate::results::reader::Contents;
 use crate::results::series::Record;
@@ -56,6 +57,10 @@ pub struct Merged {
 /// Merge the results files `shards` into `output` (see the module notes).
 pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> Result<Merged> {
     output::refuse_inputs(output, &shards.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
+    let (_lock, takeover) = WriterLock::acquire(output, &crate::cli::run::command_line())?;
+    if let Some(message) = takeover {
+        eprintln!("{message}");
+    }
     if !force && (output.exists() || journal::path_for(output).exists()) {
         bail!("{}: exists; choose another output, or pass --force to overwrite it", output.display());
     }

@@ -1,6 +1,7 @@
 //! `fibersweep run`: jobs on a rayon pool, one writer (this thread) owning the HDF5 file.
 
 use crate::job::{execute, JobResult, Status};
+use crate::results::lock::{self, WriterLock};
 use crate::results::output;
 use crate::results::series::Record;
 use crate::sweep::cost;
@@ -9,11 +10,12 @@ use crate::sweep::{costs, Job, Sweep};
 use anyhow::{Context, Result};
 use fiber_core::params::Value;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::collections::BTreeSet;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::mpsc;
+use std::sync::{mpsc, Mutex};
 use std::time::Instant;
 
 /// `fibersweep run`'s arguments.
@@ -76,6 +78,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
     }
     output::refuse_inputs(&output, &[&args.sweep])?;
+    let (mut lock, takeover) = WriterLock::acquire(&output, &command_line())?;
+    if let Some(message) = takeover {
+        eprintln!("{message}");
+    }
     let output::Output { mut writer, mut journal, done } = output::open(&output, &sweep, &args.sweep.display().to_string(), args.force, args.retry_failed)?;
     let pending: Vec<Job> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).cloned().collect();
     if !done.is_empty() && !args.quiet {
@@ -86,7 +92,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let total = pending.len();
     let bar = progress_bar(total as u64, args.quiet);
     let log_lines = !args.quiet && bar.is_hidden();
-    let running = AtomicUsize::new(0);
+    let running = Mutex::new(BTreeSet::new());
     let abort = AtomicBool::new(false);
     let (mut failed, mut unconverged) = (0usize, 0usize);
     let started = Instant::now();
@@ -103,9 +109,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     if abort.load(Ordering::Relaxed) {
                         break;
                     }
-                    running.fetch_add(1, Ordering::Relaxed);
+                    in_flight(running).insert(pending[i].id);
                     let result = execute(sweep, pending[i].clone());
-                    running.fetch_sub(1, Ordering::Relaxed);
+                    in_flight(running).remove(&pending[i].id);
                     // The writer only hangs up after a write error; then `abort` is set.
                     let _ = tx.send(result);
                 }
@@ -115,13 +121,20 @@ pub fn run(args: Args) -> Result<ExitCode> {
         // SIGTERM between results: then the pool stops taking jobs and, the last write done, the
         // process ends (jobs still running are lost; the journal holds every one reported).
         let mut written = 0;
+        let mut last_beat = Instant::now();
         loop {
             if interrupted() {
                 abort.store(true, Ordering::Relaxed);
                 bar.finish_and_clear();
                 let done = done.len() + written;
                 eprintln!("interrupted: {done} of {} jobs are done and in {}; running the same command again resumes", sweep.jobs.len(), output.display());
+                lock.release();
                 std::process::exit(130);
+            }
+            if last_beat.elapsed() >= lock::HEARTBEAT {
+                last_beat = Instant::now();
+                // A heartbeat that cannot be written only hides this run from `status`.
+                let _ = lock.beat(in_flight(running).iter().copied().collect());
             }
             let result = match rx.recv_timeout(std::time::Duration::from_millis(100)) {
                 Ok(result) => result,
@@ -143,7 +156,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             if log_lines {
                 eprintln!("{}", job_line(&result));
             }
-            bar.set_message(format!("{} running, {failed} failed, {unconverged} unconverged", running.load(Ordering::Relaxed)));
+            bar.set_message(format!("{} running, {failed} failed, {unconverged} unconverged", in_flight(running).len()));
             bar.inc(1);
         }
         None
@@ -161,6 +174,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The jobs running now (a worker that panicked outside a job cannot poison the bookkeeping).
+fn in_flight(running: &Mutex<BTreeSet<u64>>) -> std::sync::MutexGuard<'_, BTreeSet<u64>> {
+    running.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// The command line, as the lock and the results file record it.
+pub fn command_line() -> String {
+    std::env::args().collect::<Vec<_>>().join(" ")
 }
 
 /// The CPUs Slurm gave this task, when it says.

@@ -3,6 +3,7 @@
 
 use crate::job::Status;
 use crate::results::journal;
+use crate::results::lock;
 use crate::results::reader::Results;
 use anyhow::Result;
 use std::path::PathBuf;
@@ -28,6 +29,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
         records.len(),
         job_count.map_or("?".into(), |n| n.saturating_sub(records.len()).to_string())
     );
+    match lock::read(&args.results) {
+        Some(h) if h.alive() => {
+            let jobs = h.in_flight.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
+            println!("running: {}; in flight: {}", h.describe(), if jobs.is_empty() { "none".into() } else { format!("jobs {jobs}") });
+        }
+        Some(h) => println!("not running: the lock of {} was left behind (the next run takes it over)", h.describe()),
+        None => println!("not running"),
+    }
     // The results file is rebuilt from the journal on resume; say whether it holds every job now.
     let rows = Results::read(&args.results).map(|r| r.rows.len());
     match (rows, job_count) {
