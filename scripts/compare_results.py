@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Whether two results files hold the same outcomes: every /jobs field, message and series of each
-job, bit for bit, but the wall times and where a job's series sit in the file.
+job, bit for bit, but the wall times, where a job's series sit in the file, and which run wrote it when.
 
 Usage: python3 scripts/compare_results.py A.h5 B.h5   (exit 0: the same; 1: what differs)
 """
@@ -11,7 +11,7 @@ import numpy as np
 
 from fibersweep_results import GROUP
 
-SKIP = {"wall_time", "check_wall_time"} | {f"{group}_offset" for group in GROUP.values()}
+SKIP = {"wall_time", "check_wall_time", "run_index", "finished_at"} | {f"{group}_offset" for group in GROUP.values()}
 
 
 def by_job(path):

@@ -58,9 +58,15 @@ def validate(path, complete=False):
         job_count = int(f.attrs["job_count"])
         ids = rows["job_id"]
         need(len(set(ids.tolist())) == n, "job_id repeats")
-        # A shard's jobs keep their ids in the whole sweep.
-        id_bound = int(f.attrs.get("sweep_job_count", job_count))
-        need(bool(np.all(ids < id_bound)), "job_id beyond the sweep's jobs")
+        # A shard's jobs keep their ids in the whole sweep; a sweep that grew numbers its new jobs
+        # after every id its versions used, so only an ungrown sweep's ids are grid positions.
+        if json.loads(f.attrs["sweep_history"]) == []:
+            id_bound = int(f.attrs.get("sweep_job_count", job_count))
+            need(bool(np.all(ids < id_bound)), "job_id beyond the sweep's jobs")
+        runs = [json.loads(r) for r in f["runs"].asstr()[:]]
+        keys = {"command", "host", "pid", "threads", "version", "commit", "tree", "started", "finished", "source"}
+        need(len(runs) > 0 and all(set(r) == keys for r in runs), f"/runs records lack the provenance keys {sorted(keys)}")
+        need(bool(np.all(rows["run_index"] < len(runs))), "a row's run_index names no /runs record")
         if complete:
             need(n == job_count, f"{n} rows of {job_count} jobs")
 

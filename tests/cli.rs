@@ -403,7 +403,7 @@ fn one_names_what_is_wrong_with_a_job_or_a_point() {
     std::fs::write(&point, "k_bnd = 30\nc0 = 0.3\n").unwrap();
     let point = point.display().to_string();
     for (args, expect) in [
-        (vec!["one", "--job", &sweep, "8"], "job 8: expected an id below 8"),
+        (vec!["one", "--job", &sweep, "8"], "job 8: expected one of its 8 ids (0–7)"),
         (vec!["one", "--job", &sweep, "0", "--k-bend", "5"], "`k_bend`: --job reruns a job exactly"),
         (vec!["one", "--k-bend", "10"], "`c0`: missing: expected --c0"),
         (vec!["one", "--sweep-point", &point], "`k_bnd`: unknown key"),
@@ -601,24 +601,164 @@ fn resume_is_refused_for_a_changed_sweep_and_shrugs_at_a_comment() {
     let stderr = String::from_utf8_lossy(&changed.stderr);
     assert_eq!(changed.status.code(), Some(2));
     assert!(
-        stderr.contains("holds another sweep") && stderr.contains("was fixed.k_bend = 10, now fixed.k_bend = 20") && stderr.contains("--force"),
+        stderr.contains("no longer has 2 of its finished jobs: job 0 (c0=inf), job 1 (c0=0.5)")
+            && stderr.contains("was fixed.k_bend = 10, now fixed.k_bend = 20")
+            && stderr.contains("--prune")
+            && stderr.contains("--force"),
         "{stderr}"
     );
     assert_eq!(Results::read(&out).unwrap().rows.len(), 2, "the refused run wrote nothing");
 }
 
+/// Each command that wrote a file leaves its record in `/runs` (the checkout's commit, this host,
+/// the command line, threads, start and end), each job names the one that computed it, a merge
+/// keeps every shard's records, and `status` prints them.
+#[test]
+fn a_results_file_says_where_it_came_from() {
+    use sweep_runner::results::reader::Reader;
+    let dir = scratch("provenance");
+    let sweep = dir.join("s.toml");
+    std::fs::write(&sweep, "[fixed]\nn_beads = 4\nk_bend = 10\nperiods = 1\n[grid]\nc0 = [inf, 0.5, 0.2]\n").unwrap();
+    let s = sweep.display().to_string();
+    let shards: Vec<PathBuf> = (0..2).map(|i| dir.join(format!("shard-{i}.h5"))).collect();
+    for (i, shard) in shards.iter().enumerate() {
+        assert!(run_sweep(&s, shard, &["--shard", &format!("{i}/2"), "--threads", "2"]).status.success());
+    }
+    let merged = dir.join("merged.h5");
+    assert!(fibersweep(&["merge", &merged.display().to_string(), &shards[0].display().to_string(), &shards[1].display().to_string()]).status.success());
+    let git = |args: &[&str]| String::from_utf8(Command::new("git").args(args).current_dir(workspace()).output().unwrap().stdout).unwrap().trim().to_string();
+    let host = String::from_utf8(Command::new("hostname").output().unwrap().stdout).unwrap().trim().to_string();
+    let commit = git(&["rev-parse", "HEAD"]);
+    let runs = Reader::open(&merged).unwrap().runs().unwrap();
+    assert_eq!(runs.len(), 3, "each shard's run and the merge: {runs:?}");
+    for (run, source) in runs.iter().zip([Some(&shards[0]), Some(&shards[1]), None]) {
+        assert_eq!(run.host, host);
+        assert_eq!(run.commit, if commit.is_empty() { "unknown".to_string() } else { commit.clone() }, "the commit of the checkout");
+        assert!(["clean", "dirty"].contains(&run.tree.as_str()) || commit.is_empty());
+        assert_eq!(run.version, env!("CARGO_PKG_VERSION"));
+        assert!(run.finished.as_deref().is_some_and(|f| f >= run.started.as_str()), "{run:?}");
+        assert_eq!(run.source.as_deref(), source.map(|p| p.display().to_string()).as_deref());
+    }
+    assert!(runs[0].command.contains(" run ") && runs[0].command.contains("--shard 0/2") && runs[0].threads == 2, "{:?}", runs[0]);
+    assert!(runs[2].command.contains(" merge "), "{:?}", runs[2]);
+    let rows = Results::read(&merged).unwrap().rows;
+    let shard_of = |id: u64| Results::read(&shards[0]).unwrap().rows.iter().any(|r| r.job_id == id);
+    for row in &rows {
+        assert_eq!(row.outcome.run_index, if shard_of(row.job_id) { 0 } else { 1 }, "job {} names its shard's run", row.job_id);
+        let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_secs_f64();
+        assert!(row.outcome.finished_at > now - 600.0 && row.outcome.finished_at <= now, "finished_at {}", row.outcome.finished_at);
+    }
+    let status = String::from_utf8(fibersweep(&["status", &merged.display().to_string()]).stdout).unwrap();
+    assert!(status.contains(&format!("run 2: {}", runs[2].started)) && status.contains(&format!("on {host}")) && status.contains("not running"), "{status}");
+}
+
+/// Rows of a results file by job id, in full (wall times, offsets, run and time included).
+fn rows_by_id(path: &Path) -> std::collections::BTreeMap<u64, (JobRow, Vec<u64>)> {
+    let results = Results::read(path).unwrap();
+    results.rows.iter().map(|r| (r.job_id, (r.clone(), results.lambda_xz_of(r).iter().map(|x| x.to_bits()).collect()))).collect()
+}
+
+/// A sweep that grows by an axis value and by a new key (at its default for the jobs done) keeps
+/// its finished jobs bit for bit under their ids and runs only the new ones; the file equals a
+/// fresh run of the grown sweep job by job; shrinking is refused naming the jobs, unless
+/// --prune; ids are never reused; shards grow alike and merge into the single run's file; and
+/// `one --job OUT.h5 ID` reruns a grown job exactly.
+#[test]
+fn a_sweep_that_grows_keeps_its_finished_jobs_and_runs_only_the_new_ones() {
+    let dir = scratch("grow");
+    let sweep = dir.join("s.toml");
+    let (s, out) = (sweep.display().to_string(), dir.join("s.h5"));
+    let v1 = "[fixed]\nn_beads = 4\nk_bend = 10\nperiods = 1\n[grid]\nc0 = [inf, 0.5]\n";
+    let v2 = "[fixed]\nn_beads = 4\nk_bend = 10\nperiods = 1\n[grid]\nc0 = [inf, 0.5, 0.2]\nk1 = [0.1, 0.3]\n";
+    std::fs::write(&sweep, v1).unwrap();
+    assert!(run_sweep(&s, &out, &[]).status.success());
+    let before = rows_by_id(&out);
+    // Not quiet: what a resume found is said on stderr.
+    let resume = |output: &Path, extra: &[&str]| {
+        let out = output.display().to_string();
+        let done = fibersweep(&[&["run", s.as_str(), "-o", out.as_str()], extra].concat());
+        (done.status.code(), stderr_of(&done))
+    };
+    std::fs::write(&sweep, v2).unwrap();
+    let (code, stderr) = resume(&out, &[]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains("the sweep grew (")
+            && stderr.contains("now jobs = 6; grid.c0 = [inf, 0.5, 0.2]; grid.k1 = [0.1, 0.3]")
+            && stderr.contains("2 done jobs kept, 4 to run; 0 dropped"),
+        "{stderr}"
+    );
+    let (_, again) = resume(&out, &[]);
+    assert!(again.contains("resuming: 6 of 6 jobs already done, 0 to run"), "{again}");
+    let after = rows_by_id(&out);
+    assert_eq!(after.keys().copied().collect::<Vec<_>>(), (0..6).collect::<Vec<_>>());
+    for (id, row) in &before {
+        assert_eq!(format!("{:?}", after[id]), format!("{row:?}"), "finished job {id} unchanged, bit for bit");
+    }
+    // (inf, 0.1) and (0.5, 0.1) were jobs 0 and 1; the new jobs took 2–5 in grid order.
+    let point = |id: u64| (after[&id].0.number("c0"), after[&id].0.number("k1"));
+    assert_eq!((0..6).map(point).collect::<Vec<_>>(), [(f64::INFINITY, 0.1), (0.5, 0.1), (f64::INFINITY, 0.3), (0.5, 0.3), (0.2, 0.1), (0.2, 0.3)]);
+    let new_runs: Vec<u32> = (0..6).map(|id| after[&id].0.outcome.run_index).collect();
+    assert_eq!(new_runs, [0, 0, 1, 1, 1, 1], "only the new jobs ran in the second run");
+    // Job by job (by parameters: a fresh run numbers the grid afresh), a fresh run of the grown sweep.
+    let fresh = run_sweep_text(&dir, "fresh", v2);
+    let by_point = |path: &Path| {
+        let mut rows: Vec<String> = comparable(path).into_iter().map(|(r, series)| format!("{:?} {series:?}", JobRow { job_id: 0, ..r })).collect();
+        rows.sort();
+        rows
+    };
+    assert_eq!(by_point(&out), by_point(&fresh));
+    let rerun = fibersweep(&["one", "--job", &out.display().to_string(), "5", "--json"]);
+    assert!(rerun.status.success(), "{}", stderr_of(&rerun));
+    let v: serde_json::Value = serde_json::from_slice(&rerun.stdout).unwrap();
+    let lambda: Vec<u64> = v["lambda_xz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap().to_bits()).collect();
+    assert_eq!((v["c0"].as_f64(), v["k1"].as_f64(), &lambda), (Some(0.2), Some(0.3), &after[&5].1), "one --job OUT.h5 5 is grown job 5");
+
+    // Shrinking: refused naming the jobs it would drop; --prune drops them and keeps the rest.
+    std::fs::write(&sweep, v2.replace("0.5, ", "")).unwrap();
+    let (code, stderr) = resume(&out, &[]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("no longer has 2 of its finished jobs: job 1 (c0=0.5 k1=0.1), job 3 (c0=0.5 k1=0.3)") && stderr.contains("--prune"), "{stderr}");
+    let (_, pruned) = resume(&out, &["--prune"]);
+    assert!(pruned.contains("4 done jobs kept, 0 to run; 2 dropped"), "{pruned}");
+    // A value back again is a new job: the ids 1 and 3 are not reused.
+    std::fs::write(&sweep, v2).unwrap();
+    let (_, back) = resume(&out, &[]);
+    assert!(back.contains("4 done jobs kept, 2 to run; 0 dropped"), "{back}");
+    let ids: Vec<u64> = rows_by_id(&out).keys().copied().collect();
+    assert_eq!(ids, [0, 2, 4, 5, 6, 7]);
+
+    // Shards of v1 grown to v2 and merged: the file of the single grown run, job by job and id by id.
+    std::fs::write(&sweep, v1).unwrap();
+    let shards: Vec<PathBuf> = (0..2).map(|i| dir.join(format!("shard-{i}.h5"))).collect();
+    let single = dir.join("single.h5");
+    assert!(run_sweep(&s, &single, &[]).status.success());
+    for (i, shard) in shards.iter().enumerate() {
+        assert!(run_sweep(&s, shard, &["--shard", &format!("{i}/2")]).status.success());
+    }
+    std::fs::write(&sweep, v2).unwrap();
+    assert!(run_sweep(&s, &single, &[]).status.success());
+    for (i, shard) in shards.iter().enumerate() {
+        let (_, grown) = resume(shard, &["--shard", &format!("{i}/2")]);
+        assert!(grown.contains("1 done jobs kept, 2 to run; 0 dropped"), "shard {i}: {grown}");
+    }
+    let merged = dir.join("merged.h5");
+    let m = fibersweep(&["merge", &merged.display().to_string(), &shards[0].display().to_string(), &shards[1].display().to_string()]);
+    assert!(m.status.success(), "{}", stderr_of(&m));
+    assert_eq!(format!("{:?}", comparable(&merged)), format!("{:?}", comparable(&single)));
+}
+
 /// A file written before 1.5 (when the default integrator was explicit Euler) is refused on
 /// resume with the change that made the difference, not with a bare "another sweep".
 #[test]
-fn resume_of_a_file_of_the_previous_schema_names_the_default_that_changed() {
+fn resume_of_a_file_of_the_previous_schema_names_what_changed() {
     let dir = scratch("old-schema");
     let out = run_sweep_text(&dir, "s", "[fixed]\nn_beads = 4\nk_bend = 10\nperiods = 1\n[grid]\nc0 = [inf, 0.5]\n");
     let sweep = dir.join("s.toml");
-    // What a 1.4 file of the same sweep file looks like: its schema, and an identity of its own
-    // (its jobs resolved `integrator` to euler).
+    // What a 1.5 file of the same sweep file looks like: its schema, and an identity of its own.
     {
         let file = hdf5::File::open_rw(&out).unwrap();
-        file.attr("schema_version").unwrap().write_scalar(&"1.4".parse::<hdf5::types::VarLenUnicode>().unwrap()).unwrap();
+        file.attr("schema_version").unwrap().write_scalar(&"1.5".parse::<hdf5::types::VarLenUnicode>().unwrap()).unwrap();
     }
     let journal = std::fs::read(fiber_journal(&out)).unwrap();
     // The header: a magic line, then the identity as a u32 length and its 16 hex digits.
@@ -630,7 +770,7 @@ fn resume_of_a_file_of_the_previous_schema_names_the_default_that_changed() {
     let again = run_sweep(&sweep.display().to_string(), &out, &[]);
     let stderr = String::from_utf8_lossy(&again.stderr);
     assert_eq!(again.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("results schema 1.4") && stderr.contains("made `auto` the default of `integrator`, which was `euler`"), "{stderr}");
+    assert!(stderr.contains("results schema 1.5") && stderr.contains(sweep_runner::SCHEMA_CHANGE), "{stderr}");
 }
 
 /// An output that is an input (the sweep file of `run`, a shard of `merge`, under any spelling of

@@ -8,6 +8,7 @@ use fiber_core::Class;
 use std::path::PathBuf;
 use std::time::Instant;
 use sweep_runner::job::Status as StatusCode;
+use sweep_runner::results::provenance::RunRecord;
 use sweep_runner::results::JobRow;
 use sweep_runner::results::{ClassCode, DriftCode, JobOutcome, Per, Record, Writer, SERIES};
 use sweep_runner::sweep::point::values_of;
@@ -55,6 +56,8 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         snapshot_count: 0,
         xyz_offset: 0,
         xyz_count: 0,
+        run_index: 0,
+        finished_at: 0.0,
     }
 }
 
@@ -91,7 +94,7 @@ fn main() -> anyhow::Result<()> {
     println!("{} jobs: parsed and checked in {:.2} s", sweep.jobs.len(), started.elapsed().as_secs_f64());
 
     let started = Instant::now();
-    let (shard_of, _) = shard::assign(&costs(&sweep.jobs, sweep.converge), shards);
+    let (shard_of, _) = shard::assign(&costs(&sweep.jobs, sweep.converge), shards, &[]);
     println!("assigned to {shards} shards in {:.3} s", started.elapsed().as_secs_f64());
 
     let started = Instant::now();
@@ -109,7 +112,7 @@ fn main() -> anyhow::Result<()> {
                 Record { row: JobRow { job_id: job.id, params: values_of(&job.run), outcome: outcome(49, 24) }, message: String::new(), series: series(t, 24) }
             })
             .collect();
-        Writer::create(&path, &part, "bench.toml")?.append_all(&records)?;
+        Writer::create(&path, &part, "bench.toml", &[RunRecord::this("merge_bench".into(), 1)])?.append_all(&records)?;
         paths.push(path);
     }
     println!("wrote {shards} shard files in {:.2} s", started.elapsed().as_secs_f64());
@@ -123,7 +126,7 @@ fn main() -> anyhow::Result<()> {
 
     // The balance of the shipped Table II sweep split 4 ways, by the estimates every shard computes.
     let table2 = Sweep::load(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../sweeps/table2.toml")))?;
-    let (_, load) = shard::assign(&costs(&table2.jobs, table2.converge), 4);
+    let (_, load) = shard::assign(&costs(&table2.jobs, table2.converge), 4, &[]);
     let mean = load.iter().sum::<f64>() / load.len() as f64;
     println!(
         "Table II in 4 shards: estimates {:?} CPU-s, largest over mean {:.4}",

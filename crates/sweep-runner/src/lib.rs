@@ -19,10 +19,10 @@ pub mod sweep;
 
 /// Version of the results file's layout; bump on any change a reader could notice. Part of a
 /// sweep's identity (the journal's records are packed in the layout), so it sits below every layer.
-pub const SCHEMA_VERSION: &str = "1.5";
+pub const SCHEMA_VERSION: &str = "1.6";
 
 /// What the current layout changed from the one before, for the message that refuses an older file.
-pub const SCHEMA_CHANGE: &str = "1.5 added the integrators `ros34pw2` and `auto` and made `auto` the default of `integrator`, which was `euler`: a sweep that names no integrator now runs bs32 or ros34pw2, as `auto` chooses";
+pub const SCHEMA_CHANGE: &str = "1.6 added where a file came from (`/runs`, one record per command that wrote it, and each row's `run_index` and `finished_at`) and `sweep_history`, the versions a sweep grew from";
 
 /// FNV-1a, 64 bits: the journal records' checksum and the sweep identity's hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

@@ -1,17 +1,19 @@
 //! `fibersweep merge OUT.h5 SHARD.h5...`: the shards of one sweep (`fibersweep run --shard`) into
 //! the results file a single machine would have written: every job once, in job-id order, each
 //! row and series as its shard computed it. Shards of another sweep, duplicate jobs and (unless
-//! `--partial`) missing ones are refused by name. The merged file gets a journal like any sweep's,
+//! `--partial`) missing ones are refused by name. The merged file keeps every shard's runs (each
+//! naming its shard's file) and its own. It gets a journal like any sweep's,
 //! so `fibersweep status` reads it and `fibersweep run` on it runs only what a partial merge lacks.
 
 use crate::results::journal;
 use crate::results::lock::WriterLock;
 use crate::results::output;
+use crate::results::provenance::RunRecord;
 use crate::results::reader::Contents;
 use crate::results::series::Record;
 use crate::sweep::Sweep;
 use anyhow::{bail, Result};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -67,8 +69,12 @@ pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> R
     let mut first: Option<(&Path, Contents)> = None;
     let mut by_id: BTreeMap<u64, (Record, &Path)> = BTreeMap::new();
     let mut duplicates = Vec::new();
+    // Every shard's runs, each naming its shard; its jobs' run_index moved along with them.
+    let mut runs: Vec<RunRecord> = Vec::new();
     for path in shards {
         let mut contents = Contents::read(path)?;
+        let offset = runs.len() as u32;
+        runs.extend(contents.runs.drain(..).map(|r| RunRecord { source: r.source.clone().or_else(|| Some(path.display().to_string())), ..r }));
         if let Some((first_path, first)) = &first {
             if contents.sweep_id != first.sweep_id {
                 bail!(
@@ -80,7 +86,8 @@ pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> R
                 );
             }
         }
-        for record in std::mem::take(&mut contents.records) {
+        for mut record in std::mem::take(&mut contents.records) {
+            record.row.outcome.run_index += offset;
             let id = record.row.job_id;
             if let Some((_, other)) = by_id.insert(id, (record, path)) {
                 duplicates.push(format!("job {id} is in {} and {}", other.display(), path.display()));
@@ -93,7 +100,7 @@ pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> R
         bail!("{} duplicate jobs: {}{}", duplicates.len(), duplicates[..duplicates.len().min(10)].join("; "), if duplicates.len() > 10 { "; ..." } else { "" });
     }
     // The sweep as the shards ran it: the merged file is written as a single run of it would be.
-    let sweep = Sweep::parse(&first.sweep_toml, &first.sweep_file)?;
+    let sweep = Sweep::parse(&first.sweep_toml, &first.sweep_file)?.grown_from(&first.history)?;
     if sweep.identity() != first.sweep_id {
         bail!(
             "{}: sweep {} resolves to sweep {} with this fibersweep (another version's defaults): merge with the fibersweep that ran the shards",
@@ -102,10 +109,11 @@ pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> R
             sweep.identity()
         );
     }
-    if let Some((id, (_, path))) = by_id.range(sweep.total_jobs as u64..).next() {
+    let ids: BTreeSet<u64> = sweep.jobs.iter().map(|j| j.id).collect();
+    if let Some((id, (_, path))) = by_id.iter().find(|(id, _)| !ids.contains(id)) {
         bail!("{}: job {id} is not a job of its sweep ({} jobs)", path.display(), sweep.total_jobs);
     }
-    let missing: Vec<u64> = (0..sweep.total_jobs as u64).filter(|id| !by_id.contains_key(id)).collect();
+    let missing: Vec<u64> = ids.iter().copied().filter(|id| !by_id.contains_key(id)).collect();
     if !missing.is_empty() && !partial {
         bail!(
             "{} of {} jobs are missing (ids {}): merge once their shards are done (resubmit a shard that died: it resumes), or pass --partial",
@@ -115,12 +123,14 @@ pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> R
         );
     }
     let records: Vec<Record> = by_id.into_values().map(|(record, _)| record).collect();
-    output::create(output, &journal::path_for(output), &sweep, &first.sweep_file, &records)?;
-    Ok(Merged { jobs: records.len(), total: sweep.total_jobs, missing, sweep_file: first.sweep_file })
+    let total = sweep.total_jobs;
+    runs.push(RunRecord::this(crate::cli::run::command_line(), 1));
+    output::create(output, &journal::path_for(output), sweep, &first.sweep_file, &records, runs)?.finish()?;
+    Ok(Merged { jobs: records.len(), total, missing, sweep_file: first.sweep_file })
 }
 
 /// Sorted ids as ranges: 0–3, 7, 9–12.
-fn ranges(ids: &[u64]) -> String {
+pub fn ranges(ids: &[u64]) -> String {
     let mut out: Vec<String> = Vec::new();
     let mut i = 0;
     while i < ids.len() {

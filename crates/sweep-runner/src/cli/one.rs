@@ -1,6 +1,7 @@
 //! `fibersweep one`: a single fiber from the straight start, reported as a table or as JSON.
 
 use crate::cli::options::{flag, ParamOptions};
+use crate::results::reader::Reader;
 use crate::sweep::point::{self, values_of, Point};
 use crate::sweep::rules::Rules;
 use crate::sweep::Sweep;
@@ -20,8 +21,9 @@ pub struct Args {
     /// sweep's [fixed]); options given here override it.
     #[arg(long, value_name = "FILE.toml", conflicts_with = "job")]
     sweep_point: Option<PathBuf>,
-    /// Rerun job ID of a sweep file exactly (the run its sweep runs, judged by its drift rule).
-    #[arg(long, num_args = 2, value_names = ["SWEEP.toml", "ID"])]
+    /// Rerun job ID of a sweep file exactly (the run its sweep runs, judged by its drift rule), or of
+    /// the sweep a results file holds (its ids, for a sweep that grew).
+    #[arg(long, num_args = 2, value_names = ["SWEEP.toml|OUT.h5", "ID"])]
     job: Option<Vec<String>>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -44,9 +46,12 @@ fn setup(args: &Args) -> Result<(Run, Rules, Option<u64>)> {
         if let Some((key, _)) = args.params.given.first() {
             bail!("`{key}`: --job reruns a job exactly: expected no parameter options with it (vary one with --sweep-point)");
         }
-        let sweep = Sweep::load(Path::new(sweep_file))?;
+        let sweep = held_sweep(Path::new(sweep_file))?;
         let id: u64 = id.parse().map_err(|_| anyhow!("{sweep_file}: job `{id}`: expected a job id, an integer"))?;
-        let job = sweep.jobs.iter().find(|j| j.id == id).ok_or_else(|| anyhow!("{sweep_file}: job {id}: expected an id below {}", sweep.jobs.len()))?;
+        let job = sweep.jobs.iter().find(|j| j.id == id).ok_or_else(|| {
+            let ids: Vec<u64> = sweep.jobs.iter().map(|j| j.id).collect();
+            anyhow!("{sweep_file}: job {id}: expected one of its {} ids ({})", ids.len(), crate::cli::merge::ranges(&ids))
+        })?;
         return Ok((job.run.clone(), sweep.rules, Some(id)));
     }
     let mut point = match &args.sweep_point {
@@ -59,6 +64,22 @@ fn setup(args: &Args) -> Result<(Run, Rules, Option<u64>)> {
     }
     let run = point::spec_of(&point).map_err(|e| anyhow!(e))?.validate()?;
     Ok((run, Rules::default(), None))
+}
+
+/// The sweep of a sweep file, or the one a results file holds (with the ids of its history).
+fn held_sweep(file: &Path) -> Result<Sweep> {
+    const HDF5_SIGNATURE: &[u8] = b"\x89HDF\r\n\x1a\n";
+    let mut head = [0u8; 8];
+    let is_results = std::fs::File::open(file).and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head)).is_ok() && head == HDF5_SIGNATURE;
+    if !is_results {
+        return Sweep::load(file);
+    }
+    let read = || -> hdf5::Result<(String, Vec<String>)> {
+        let reader = Reader::open(file)?;
+        Ok((reader.attr("sweep_toml")?, reader.history()?))
+    };
+    let (text, history) = read().with_context(|| format!("{}: cannot read as a fibersweep results file", file.display()))?;
+    Sweep::parse(&text, &file.display().to_string())?.grown_from(&history)
 }
 
 fn read_point(file: &Path) -> Result<Point> {

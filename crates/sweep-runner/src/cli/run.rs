@@ -3,6 +3,7 @@
 use crate::job::{execute, JobResult, Status};
 use crate::results::lock::{self, WriterLock};
 use crate::results::output;
+use crate::results::provenance::RunRecord;
 use crate::results::series::Record;
 use crate::sweep::cost;
 use crate::sweep::shard::Shard;
@@ -46,15 +47,16 @@ pub struct Args {
     /// When resuming, run the jobs that failed again (by default they stay as recorded).
     #[arg(long)]
     retry_failed: bool,
+    /// When resuming a sweep that changed, drop the finished jobs it no longer has (by default such
+    /// a change is refused, naming them) and keep the rest.
+    #[arg(long)]
+    prune: bool,
 }
 
 /// Run (or resume) the sweep, or with `--dry-run` print its plan.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let mut sweep = Sweep::load(&args.sweep)?;
-    let mut shard_loads = Vec::new();
-    if let Some(text) = &args.shard {
-        (sweep, shard_loads) = sweep.restrict_to(Shard::parse(text, |name| std::env::var(name).ok())?);
-    }
+    let sweep = Sweep::load(&args.sweep)?;
+    let shard = args.shard.as_deref().map(|text| Shard::parse(text, |name| std::env::var(name).ok())).transpose()?;
     let threads = match args.threads {
         Some(n) => Some(n),
         None => slurm_cpus()?,
@@ -63,13 +65,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
         let label = if job.label.is_empty() { String::new() } else { format!(" ({})", job.label) };
         crate::cli::resources::check_memory(&job.run, &format!("{}: job {}{label}: ", args.sweep.display(), job.id))?;
     }
+    let threads = threads.unwrap_or_else(rayon::current_num_threads);
     if args.dry_run {
-        print_plan(&sweep, &shard_loads, threads.unwrap_or_else(rayon::current_num_threads));
+        let (sweep, shard_loads) = match shard {
+            Some(shard) => sweep.restrict_to(shard)?,
+            None => (sweep, Vec::new()),
+        };
+        print_plan(&sweep, &shard_loads, threads);
         return Ok(ExitCode::SUCCESS);
     }
     let output = args.output.clone().unwrap_or_else(|| {
         let stem = args.sweep.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
-        match sweep.shard {
+        match shard {
             Some(shard) => Path::new("results").join(format!("{stem}-shard-{}.h5", shard.index)),
             None => Path::new("results").join(format!("{stem}.h5")),
         }
@@ -82,12 +89,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if let Some(message) = takeover {
         eprintln!("{message}");
     }
-    let output::Output { mut writer, mut journal, done } = output::open(&output, &sweep, &args.sweep.display().to_string(), args.force, args.retry_failed)?;
+    let options = output::Options { force: args.force, retry_failed: args.retry_failed, prune: args.prune };
+    let mut opened = output::open(&output, sweep, shard, &args.sweep.display().to_string(), options, RunRecord::this(command_line(), threads))?;
+    let (sweep, done, run_index) = (opened.sweep.clone(), opened.done.clone(), opened.run_index());
     let pending: Vec<Job> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).cloned().collect();
-    if !done.is_empty() && !args.quiet {
-        eprintln!("{}: resuming: {} of {} jobs already done, {} to run", output.display(), done.len(), sweep.jobs.len(), pending.len());
+    if let Some(note) = opened.note.as_ref().filter(|_| !args.quiet) {
+        eprintln!("{note}");
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     watch_signals();
     let total = pending.len();
     let bar = progress_bar(total as u64, args.quiet);
@@ -136,30 +145,35 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 // A heartbeat that cannot be written only hides this run from `status`.
                 let _ = lock.beat(in_flight(running).iter().copied().collect());
             }
-            let result = match rx.recv_timeout(std::time::Duration::from_millis(100)) {
+            let first = match rx.recv_timeout(std::time::Duration::from_millis(100)) {
                 Ok(result) => result,
                 Err(mpsc::RecvTimeoutError::Timeout) => continue,
                 Err(mpsc::RecvTimeoutError::Disconnected) => break,
             };
-            // On disk in the journal before anything else: then the job counts as done.
-            let record = Record::of(&result);
-            if let Err(e) = journal.append(&record).and_then(|_| writer.append(&record)) {
+            // Every result waiting now is written at once: one fsync for a batch of short jobs.
+            let results: Vec<JobResult> = std::iter::once(first).chain(rx.try_iter().take(MAX_BATCH - 1)).collect();
+            let finished_at = unix_seconds();
+            let records: Vec<Record> = results.iter().map(|r| Record::of(r).written_by(run_index, finished_at)).collect();
+            // On disk in the journal before anything else: then the jobs count as done.
+            if let Err(e) = opened.journal.extend(&records).and_then(|_| opened.writer.append_all(&records)) {
                 abort.store(true, Ordering::Relaxed);
                 return Some(e);
             }
-            written += 1;
-            match result.status {
-                Status::Failed => failed += 1,
-                Status::Unconverged => unconverged += 1,
-                Status::Ok => {}
-            }
-            if log_lines {
-                eprintln!("{}", job_line(&result));
+            written += results.len();
+            for result in &results {
+                match result.status {
+                    Status::Failed => failed += 1,
+                    Status::Unconverged => unconverged += 1,
+                    Status::Ok => {}
+                }
+                if log_lines {
+                    eprintln!("{}", job_line(result));
+                }
             }
             bar.set_message(format!("{} running, {failed} failed, {unconverged} unconverged", in_flight(running).len()));
-            bar.inc(1);
+            bar.inc(results.len() as u64);
         }
-        None
+        opened.finish().err()
     });
     bar.finish_and_clear();
     if let Some(e) = write_error {
@@ -174,6 +188,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Most results written in one batch (one journal fsync, one HDF5 append).
+const MAX_BATCH: usize = 256;
+
+fn unix_seconds() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(f64::NAN, |d| d.as_secs_f64())
 }
 
 /// The jobs running now (a worker that panicked outside a job cannot poison the bookkeeping).

@@ -18,7 +18,7 @@ pub struct Args {
 
 /// Print how far the sweep has got.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let (header, records, _) = journal::read(&journal::path_for(&args.results))?;
+    let (journal::Contents { header, records, runs }, _) = journal::read(&journal::path_for(&args.results))?;
     let count = |s: Status| records.iter().filter(|r| r.row.outcome.status == s).count();
     let (ok, failed, unconverged) = (count(Status::Ok), count(Status::Failed), count(Status::Unconverged));
     let job_count = header.description.iter().find_map(|l| l.strip_prefix("jobs = ")).and_then(|n| n.parse::<usize>().ok());
@@ -29,6 +29,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
         records.len(),
         job_count.map_or("?".into(), |n| n.saturating_sub(records.len()).to_string())
     );
+    if header.history.len() > 1 {
+        println!("grown: version {} of the sweep (the results file's sweep_history keeps the earlier ones)", header.history.len());
+    }
+    for (i, run) in runs.iter().enumerate() {
+        println!("run {i}: {}", run.describe());
+    }
     match lock::read(&args.results) {
         Some(h) if h.alive() => {
             let jobs = h.in_flight.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");

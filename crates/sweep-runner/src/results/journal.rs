@@ -4,11 +4,15 @@
 //! was left in; resuming rebuilds the results file from it. Records are length-prefixed and
 //! checksummed, so a record torn by the crash is recognised and dropped.
 //!
-//! Layout: the header `fibersweep journal 1\n`, the sweep's identity and its description (each a
-//! u32 length and UTF-8), then records of `u32 length, u64 FNV-1a checksum, payload`, the payload
-//! being the packed `/jobs` row, the message and the series of `series::SERIES` (each a u64 count and f64s),
-//! little-endian except the packed row (native order: a journal is read where it was written).
+//! Layout: the header `fibersweep journal 3\n`, the sweep's identity, its description (each a
+//! u32 length and UTF-8) and its history (a u32 count of texts: the sweep file of every version
+//! the output has held, the current one last), then records of `u32 length, u64 FNV-1a checksum,
+//! payload`. A payload is a kind byte and then, for a job (0), the packed `/jobs` row, the message
+//! and the series of `series::SERIES` (each a u64 count and f64s); for a run (1), its
+//! [`RunRecord`] as JSON (a later record of the same run, when it ends, replaces the first).
+//! Little-endian except the packed row (native order: a journal is read where it was written).
 
+use super::provenance::{self, RunRecord};
 use super::row::JobRow;
 use super::series::{Record, SERIES};
 use crate::fnv1a64;
@@ -17,7 +21,9 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8] = b"fibersweep journal 2\n";
+const MAGIC: &[u8] = b"fibersweep journal 3\n";
+const JOB: u8 = 0;
+const RUN: u8 = 1;
 
 /// The journal of a results file.
 pub fn path_for(results: &Path) -> PathBuf {
@@ -32,6 +38,18 @@ pub struct Header {
     pub identity: String,
     /// The sweep's description, for saying what changed.
     pub description: Vec<String>,
+    /// The sweep file of every version the output has held, the current one last.
+    pub history: Vec<String>,
+}
+
+/// What a journal holds: its header, the jobs' records and the runs that wrote them.
+pub struct Contents {
+    /// The header.
+    pub header: Header,
+    /// Every whole job record, in the order written.
+    pub records: Vec<Record>,
+    /// The runs, each in its last state.
+    pub runs: Vec<RunRecord>,
 }
 
 /// An open journal, appended to as jobs finish.
@@ -45,9 +63,24 @@ fn put_text(out: &mut Vec<u8>, text: &str) {
     out.extend(text.as_bytes());
 }
 
+fn framed(payload: Vec<u8>) -> Vec<u8> {
+    let mut out = Vec::with_capacity(payload.len() + 12);
+    out.extend((payload.len() as u32).to_le_bytes());
+    out.extend(fnv1a64(&payload).to_le_bytes());
+    out.extend(payload);
+    out
+}
+
+fn encode_run(run: &RunRecord) -> Vec<u8> {
+    let mut payload = vec![RUN];
+    put_text(&mut payload, &run.to_json());
+    framed(payload)
+}
+
 fn encode(record: &Record) -> Vec<u8> {
     let row = record.row.pack();
     let mut payload = Vec::with_capacity(row.len() + 64);
+    payload.push(JOB);
     payload.extend((row.len() as u32).to_le_bytes());
     payload.extend(row);
     put_text(&mut payload, &record.message);
@@ -55,11 +88,7 @@ fn encode(record: &Record) -> Vec<u8> {
         payload.extend((series.len() as u64).to_le_bytes());
         series.iter().for_each(|x| payload.extend(x.to_le_bytes()));
     }
-    let mut out = Vec::with_capacity(payload.len() + 12);
-    out.extend((payload.len() as u32).to_le_bytes());
-    out.extend(fnv1a64(&payload).to_le_bytes());
-    out.extend(payload);
-    out
+    framed(payload)
 }
 
 /// Reads values off a byte slice; `None` once it runs out.
@@ -83,7 +112,26 @@ impl<'a> Cursor<'a> {
     }
 }
 
-fn decode(payload: &[u8]) -> Option<Record> {
+/// A journal entry: a job's record or a run's.
+enum Entry {
+    Job(Record),
+    Run(RunRecord),
+}
+
+fn decode(payload: &[u8]) -> Option<Entry> {
+    let (&kind, rest) = payload.split_first()?;
+    match kind {
+        JOB => decode_job(rest).map(Entry::Job),
+        RUN => {
+            let mut c = Cursor(rest);
+            let run = RunRecord::from_json(&c.text()?).ok()?;
+            c.0.is_empty().then_some(Entry::Run(run))
+        }
+        _ => None,
+    }
+}
+
+fn decode_job(payload: &[u8]) -> Option<Record> {
     let mut c = Cursor(payload);
     let n = c.u32()? as usize;
     let row = JobRow::unpack(c.take(n)?).ok()?;
@@ -99,47 +147,43 @@ fn decode(payload: &[u8]) -> Option<Record> {
 
 impl Journal {
     /// Start a journal (replacing any file at `path`).
-    pub fn create(path: &Path, identity: &str, description: &[String]) -> Result<Journal> {
-        let mut header = MAGIC.to_vec();
-        put_text(&mut header, identity);
-        put_text(&mut header, &description.join("\n"));
+    pub fn create(path: &Path, header: &Header) -> Result<Journal> {
+        let mut bytes = MAGIC.to_vec();
+        put_text(&mut bytes, &header.identity);
+        put_text(&mut bytes, &header.description.join("\n"));
+        bytes.extend((header.history.len() as u32).to_le_bytes());
+        header.history.iter().for_each(|text| put_text(&mut bytes, text));
         let mut file = File::create(path).with_context(|| format!("{}: cannot create the journal", path.display()))?;
-        file.write_all(&header).and_then(|_| file.sync_all()).with_context(|| format!("{}: cannot write the journal", path.display()))?;
+        file.write_all(&bytes).and_then(|_| file.sync_all()).with_context(|| format!("{}: cannot write the journal", path.display()))?;
         Ok(Journal { file, path: path.to_owned() })
     }
 
     /// Read a journal: its header and every whole record. A torn or corrupt tail (the crash's
     /// unfinished write) is cut off, and the journal is left open for appending after the last
     /// whole record.
-    pub fn open(path: &Path) -> Result<(Journal, Header, Vec<Record>)> {
-        let (header, records, valid) = read(path)?;
+    pub fn open(path: &Path) -> Result<(Journal, Contents)> {
+        let (contents, valid) = read(path)?;
         let mut file = OpenOptions::new().read(true).write(true).open(path).with_context(|| format!("{}: cannot open the journal", path.display()))?;
         file.set_len(valid as u64).and_then(|_| file.seek(SeekFrom::End(0))).with_context(|| format!("{}: cannot trim the journal", path.display()))?;
-        Ok((Journal { file, path: path.to_owned() }, header, records))
+        Ok((Journal { file, path: path.to_owned() }, contents))
     }
 
-    /// Append one record and wait until it is on disk.
-    pub fn append(&mut self, record: &Record) -> Result<()> {
-        let bytes = encode(record);
-        self.file
-            .write_all(&bytes)
-            .and_then(|_| self.file.sync_data())
-            .with_context(|| format!("{}: cannot append job {}", self.path.display(), record.row.job_id))
-    }
-
-    /// Append many records, then wait once until they are on disk.
+    /// Append job records, then wait once until they are on disk.
     pub fn extend(&mut self, records: &[Record]) -> Result<()> {
-        if records.is_empty() {
+        self.write(records.iter().map(encode))
+    }
+
+    /// Append the records of runs (a run's later state replaces its earlier one on reading).
+    pub fn note_runs(&mut self, runs: &[RunRecord]) -> Result<()> {
+        self.write(runs.iter().map(encode_run))
+    }
+
+    fn write(&mut self, entries: impl Iterator<Item = Vec<u8>>) -> Result<()> {
+        let bytes: Vec<u8> = entries.flatten().collect();
+        if bytes.is_empty() {
             return Ok(());
         }
-        let mut out = std::io::BufWriter::new(&self.file);
-        records
-            .iter()
-            .try_for_each(|r| out.write_all(&encode(r)))
-            .and_then(|_| out.flush())
-            .with_context(|| format!("{}: cannot write the journal", self.path.display()))?;
-        drop(out);
-        self.file.sync_all().with_context(|| format!("{}: cannot write the journal", self.path.display()))
+        self.file.write_all(&bytes).and_then(|_| self.file.sync_data()).with_context(|| format!("{}: cannot write the journal", self.path.display()))
     }
 
     /// Rename the journal (atomically, over any file at `path`); it stays open for appending.
@@ -150,9 +194,9 @@ impl Journal {
     }
 }
 
-/// Read a journal without changing it (while a sweep appends to it, say): its header, its whole
-/// records, and the length they take.
-pub fn read(path: &Path) -> Result<(Header, Vec<Record>, usize)> {
+/// Read a journal without changing it (while a sweep appends to it, say): what it holds, and the
+/// length its whole records take.
+pub fn read(path: &Path) -> Result<(Contents, usize)> {
     let mut bytes = Vec::new();
     File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).with_context(|| format!("{}: cannot read the journal", path.display()))?;
     let Some(rest) = bytes.strip_prefix(MAGIC) else {
@@ -162,17 +206,23 @@ pub fn read(path: &Path) -> Result<(Header, Vec<Record>, usize)> {
         bail!("{}: not a fibersweep journal", path.display())
     };
     let mut c = Cursor(rest);
-    let (Some(identity), Some(description)) = (c.text(), c.text()) else { bail!("{}: the journal's header is cut short", path.display()) };
-    let header = Header { identity, description: description.lines().map(str::to_string).collect() };
-    let mut records = Vec::new();
+    let history = |c: &mut Cursor| (0..c.u32()?).map(|_| c.text()).collect::<Option<Vec<_>>>();
+    let (Some(identity), Some(description), Some(history)) = (c.text(), c.text(), history(&mut c)) else {
+        bail!("{}: the journal's header is cut short", path.display())
+    };
+    let header = Header { identity, description: description.lines().map(str::to_string).collect(), history };
+    let (mut records, mut runs) = (Vec::new(), Vec::new());
     let mut valid = bytes.len() - c.0.len();
     while let (Some(n), Some(sum)) = (c.u32(), c.u64()) {
         let Some(payload) = c.take(n as usize) else { break };
-        let Some(record) = (fnv1a64(payload) == sum).then(|| decode(payload)).flatten() else { break };
-        records.push(record);
+        match (fnv1a64(payload) == sum).then(|| decode(payload)).flatten() {
+            Some(Entry::Job(record)) => records.push(record),
+            Some(Entry::Run(run)) => runs.push(run),
+            None => break,
+        }
         valid = bytes.len() - c.0.len();
     }
-    Ok((header, records, valid))
+    Ok((Contents { header, records, runs: provenance::fold(runs) }, valid))
 }
 
 #[cfg(test)]

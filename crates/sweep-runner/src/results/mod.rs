@@ -13,6 +13,7 @@ pub mod journal;
 pub mod lock;
 pub mod outcome;
 pub mod output;
+pub mod provenance;
 pub mod reader;
 pub mod row;
 pub mod series;

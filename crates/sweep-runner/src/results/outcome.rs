@@ -161,6 +161,10 @@ pub struct JobOutcome {
     pub xyz_offset: u64,
     /// Its coordinates (3 N per snapshot).
     pub xyz_count: u64,
+    /// The run that computed it: its index in `/runs`.
+    pub run_index: u32,
+    /// When it finished, Unix seconds.
+    pub finished_at: f64,
 }
 
 impl JobOutcome {
@@ -199,10 +203,10 @@ impl JobOutcome {
         }
     }
 
-    /// The outcome without what depends on when and where it was written (wall times, offsets):
-    /// what two runs of the same job must agree on.
+    /// The outcome without what depends on when and where it was written (wall times, offsets,
+    /// the run and the time that wrote it): what two runs of the same job must agree on.
     pub fn placed_nowhere(self) -> JobOutcome {
-        let mut o = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, ..self };
+        let mut o = JobOutcome { wall_time: 0.0, check_wall_time: 0.0, run_index: 0, finished_at: 0.0, ..self };
         Per::ALL.into_iter().for_each(|per| *o.group_mut(per).0 = 0);
         o
     }

@@ -1,13 +1,18 @@
 //! Opening a sweep's output: a fresh results file and journal, or (by default, when they exist)
 //! the journal of an interrupted run of the same sweep, from which the results file is rebuilt so
-//! that only the missing jobs are left to run. A different sweep is refused with what changed.
+//! that only the missing jobs are left to run. A sweep that grew (new values, new keys at their
+//! defaults for the jobs done) keeps every finished job it still has; one that would drop
+//! finished jobs is refused naming them (unless `prune`), and one whose rules changed is refused
+//! with what changed.
 
-use super::journal::{self, Journal};
+use super::journal::{self, Header, Journal};
+use super::provenance::RunRecord;
 use super::series::Record;
 use super::writer::Writer;
 use crate::job::Status;
+use crate::sweep::shard::Shard;
 use crate::sweep::Sweep;
-use anyhow::{bail, Result};
+use anyhow::{anyhow, bail, Result};
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -19,6 +24,38 @@ pub struct Output {
     pub journal: Journal,
     /// Ids of the jobs already in the file (not to be run again).
     pub done: BTreeSet<u64>,
+    /// The sweep as the output holds it now (grown, with its ids; this shard's jobs).
+    pub sweep: Sweep,
+    /// Every run that wrote the output; this one last.
+    pub runs: Vec<RunRecord>,
+    /// What a resume found: how many jobs were done, or how the sweep grew.
+    pub note: Option<String>,
+}
+
+impl Output {
+    /// The index in `/runs` of this run, which its jobs' `run_index` name.
+    pub fn run_index(&self) -> u32 {
+        self.runs.len() as u32 - 1
+    }
+
+    /// Record that this run ended (its `finished` time).
+    pub fn finish(&mut self) -> Result<()> {
+        let index = self.runs.len() - 1;
+        self.runs[index].finished = Some(super::provenance::now());
+        self.journal.note_runs(&self.runs[index..])?;
+        self.writer.set_run(index, &self.runs[index])
+    }
+}
+
+/// What `open` may do to an existing output.
+#[derive(Clone, Copy, Default)]
+pub struct Options {
+    /// Start over, whatever the output holds.
+    pub force: bool,
+    /// Run failed jobs again.
+    pub retry_failed: bool,
+    /// Let a changed sweep drop the finished jobs it no longer has.
+    pub prune: bool,
 }
 
 /// Refuse an output (or its journal) that is one of the command's `inputs` (the sweep file, a
@@ -48,11 +85,21 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Start afresh (replacing any results file and journal), or resume unless `force`.
-pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_failed: bool) -> Result<Output> {
+/// `sweep`, or with `shard` that shard's share of it.
+fn share(sweep: Sweep, shard: Option<Shard>) -> Result<Sweep> {
+    Ok(match shard {
+        Some(shard) => sweep.restrict_to(shard)?.0,
+        None => sweep,
+    })
+}
+
+/// Start afresh (replacing any results file and journal), or resume unless `force`: the same
+/// sweep, or one that grew (every finished job it still has is kept, under its id). `run` is
+/// this command's provenance.
+pub fn open(output: &Path, sweep: Sweep, shard: Option<Shard>, sweep_file: &str, options: Options, run: RunRecord) -> Result<Output> {
     let journal_path = journal::path_for(output);
-    if force || (!output.exists() && !journal_path.exists()) {
-        return create(output, &journal_path, sweep, sweep_file, &[]);
+    if options.force || (!output.exists() && !journal_path.exists()) {
+        return create(output, &journal_path, share(sweep, shard)?, sweep_file, &[], vec![run]);
     }
     if !journal_path.exists() {
         bail!(
@@ -61,35 +108,83 @@ pub fn open(output: &Path, sweep: &Sweep, sweep_file: &str, force: bool, retry_f
             journal_path.display()
         );
     }
-    let (_, header, records) = Journal::open(&journal_path)?;
-    if header.identity != sweep.output_identity() {
-        bail!(
-            "{}: holds another sweep ({}); this one is {}: {}; choose another -o, or pass --force to start over",
-            output.display(),
-            header.identity,
-            sweep.output_identity(),
-            changes(&header.description, &sweep.description(), super::reader::schema_version(output).as_deref())
-        );
-    }
+    let (_, held) = Journal::open(&journal_path)?;
+    let Some((current, earlier)) = held.header.history.split_last() else { bail!("{}: the journal names no sweep", journal_path.display()) };
     // Keep the first record of each job; a failed one only if it is not to be retried.
     let mut seen = BTreeSet::new();
-    let kept: Vec<Record> = records.into_iter().filter(|r| !(retry_failed && r.row.outcome.status == Status::Failed) && seen.insert(r.row.job_id)).collect();
+    let finished: Vec<Record> =
+        held.records.into_iter().filter(|r| !(options.retry_failed && r.row.outcome.status == Status::Failed) && seen.insert(r.row.job_id)).collect();
+    let same = share(sweep.clone().grown_from(earlier)?, shard)?;
+    let another = |now: &Sweep, why: &str| {
+        anyhow!(
+            "{}: holds another sweep ({}); this one is {}: {}{why}; choose another -o, or pass --force to start over",
+            output.display(),
+            held.header.identity,
+            now.output_identity(),
+            changes(&held.header.description, &now.description(), super::reader::schema_version(output).as_deref())
+        )
+    };
+    let (sweep, note, kept) = if same.output_identity() == held.header.identity {
+        let note =
+            format!("{}: resuming: {} of {} jobs already done, {} to run", output.display(), finished.len(), same.jobs.len(), same.jobs.len() - finished.len());
+        (same, (!finished.is_empty()).then_some(note), finished)
+    } else {
+        // The sweep the output holds, as this fibersweep reads it: growth needs it unchanged.
+        let before = share(Sweep::parse(current, sweep_file)?.grown_from(earlier)?, shard)?;
+        if before.output_identity() != held.header.identity {
+            return Err(another(&same, ""));
+        }
+        if before.settings() != same.settings() {
+            return Err(another(&same, " (a sweep grows only while the settings that judge its jobs stay the same)"));
+        }
+        let grown = share(sweep.grown_from(&held.header.history)?, shard)?;
+        let ids: BTreeSet<u64> = grown.jobs.iter().map(|j| j.id).collect();
+        let (kept, mut orphaned): (Vec<Record>, Vec<Record>) = finished.into_iter().partition(|r| ids.contains(&r.row.job_id));
+        orphaned.sort_by_key(|r| r.row.job_id);
+        let what = changes(&before.description(), &grown.description(), None);
+        if !orphaned.is_empty() && !options.prune {
+            let label = |id: u64| before.jobs.iter().find(|j| j.id == id).map_or(String::new(), |j| format!(" ({})", j.label));
+            let named: Vec<String> = orphaned.iter().take(10).map(|r| format!("job {}{}", r.row.job_id, label(r.row.job_id))).collect();
+            bail!(
+                "{}: the changed sweep ({what}) no longer has {} of its finished jobs: {}{}; pass --prune to drop them and keep the other {}, or --force to start over",
+                output.display(),
+                orphaned.len(),
+                named.join(", "),
+                if orphaned.len() > 10 { ", ..." } else { "" },
+                kept.len()
+            );
+        }
+        let note = format!(
+            "{}: the sweep grew ({what}): {} done jobs kept, {} to run; {} dropped",
+            output.display(),
+            kept.len(),
+            grown.jobs.len() - kept.len(),
+            orphaned.len()
+        );
+        (grown, Some(note), kept)
+    };
     // The journal is the record: rebuild the results file from it (the old one may be the one a
     // crash left half-written), and the journal itself without the records left out, into a new
     // file renamed over the old one, so that a crash now loses nothing either.
-    let mut opened = create(output, &journal_path.with_extension("journal.resume"), sweep, sweep_file, &kept)?;
+    let runs = held.runs.into_iter().chain([run]).collect();
+    let mut opened = create(output, &journal_path.with_extension("journal.resume"), sweep, sweep_file, &kept, runs)?;
     opened.journal.move_to(&journal_path)?;
+    opened.note = note;
     Ok(opened)
 }
 
-/// A new results file and journal of `sweep` holding `records`: the journal at `journal_at` first
-/// (fsynced), then the file, so that no record is ever only in the file.
-pub fn create(output: &Path, journal_at: &Path, sweep: &Sweep, sweep_file: &str, records: &[Record]) -> Result<Output> {
-    let mut journal = Journal::create(journal_at, &sweep.output_identity(), &sweep.description())?;
+/// A new results file and journal of `sweep` holding `records` written by `runs` (this one
+/// last): the journal at `journal_at` first (fsynced), then the file, so that no record is ever
+/// only in the file.
+pub fn create(output: &Path, journal_at: &Path, sweep: Sweep, sweep_file: &str, records: &[Record], runs: Vec<RunRecord>) -> Result<Output> {
+    let history = sweep.history.iter().chain([&sweep.text]).cloned().collect();
+    let header = Header { identity: sweep.output_identity(), description: sweep.description(), history };
+    let mut journal = Journal::create(journal_at, &header)?;
+    journal.note_runs(&runs)?;
     journal.extend(records)?;
-    let mut writer = Writer::create(output, sweep, sweep_file)?;
+    let mut writer = Writer::create(output, &sweep, sweep_file, &runs)?;
     writer.append_all(records)?;
-    Ok(Output { writer, journal, done: records.iter().map(|r| r.row.job_id).collect() })
+    Ok(Output { writer, journal, done: records.iter().map(|r| r.row.job_id).collect(), sweep, runs, note: None })
 }
 
 /// What differs between two sweep descriptions, for a person; `schema`, the results file's

@@ -3,6 +3,7 @@
 //! messages and λxz, for tables and checks) and [`Contents`] (every record, for a merge).
 
 use super::outcome::{ClassCode, Per};
+use super::provenance::RunRecord;
 use super::row::{read_rows, JobRow};
 use super::series::{series_index, Element, Record, SERIES};
 use crate::{SCHEMA_CHANGE, SCHEMA_VERSION};
@@ -45,7 +46,21 @@ impl Reader {
 
     /// The failure messages, row for row.
     pub fn messages(&self) -> hdf5::Result<Vec<String>> {
-        Ok(self.file.dataset("messages")?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect())
+        self.strings("messages")
+    }
+
+    fn strings(&self, name: &str) -> hdf5::Result<Vec<String>> {
+        Ok(self.file.dataset(name)?.read_raw::<VarLenUnicode>()?.into_iter().map(|m| m.as_str().to_string()).collect())
+    }
+
+    /// The runs that wrote the file (`/runs`), which rows name by `run_index`.
+    pub fn runs(&self) -> hdf5::Result<Vec<RunRecord>> {
+        self.strings("runs")?.iter().map(|t| RunRecord::from_json(t).map_err(|e| hdf5::Error::from(format!("/runs: {e:#}")))).collect()
+    }
+
+    /// The sweep files of the versions the file's sweep grew from (`sweep_history`).
+    pub fn history(&self) -> hdf5::Result<Vec<String>> {
+        serde_json::from_str(&self.attr("sweep_history")?).map_err(|e| format!("sweep_history: {e}").into())
     }
 
     /// The whole series `SERIES[k]` over every job, as a record keeps it (codes as numbers).
@@ -113,8 +128,12 @@ pub struct Contents {
     pub sweep_toml: String,
     /// The sweep file's path, as given to `run`.
     pub sweep_file: String,
+    /// The sweep files of the versions the sweep grew from, oldest first.
+    pub history: Vec<String>,
     /// Every job's record, in the order written.
     pub records: Vec<Record>,
+    /// The runs that wrote them (`run_index` of each record).
+    pub runs: Vec<RunRecord>,
 }
 
 impl Contents {
@@ -130,7 +149,14 @@ impl Contents {
                 .enumerate()
                 .map(|(i, (row, message))| Record { row, message, series: series.iter_mut().map(|s| std::mem::take(&mut s[i])).collect() })
                 .collect();
-            Ok(Contents { sweep_id: file.attr("sweep_id")?, sweep_toml: file.attr("sweep_toml")?, sweep_file: file.attr("sweep_file")?, records })
+            Ok(Contents {
+                sweep_id: file.attr("sweep_id")?,
+                sweep_toml: file.attr("sweep_toml")?,
+                sweep_file: file.attr("sweep_file")?,
+                history: file.history()?,
+                records,
+                runs: file.runs()?,
+            })
         })
     }
 }

@@ -93,6 +93,14 @@ impl Record {
     }
 }
 
+impl Record {
+    /// The record as run `run_index` of the output wrote it, when the job finished (Unix seconds).
+    pub fn written_by(mut self, run_index: u32, finished_at: f64) -> Record {
+        (self.row.outcome.run_index, self.row.outcome.finished_at) = (run_index, finished_at);
+        self
+    }
+}
+
 /// The row of a result whose series have `counts` entries per [`Per`] group (offsets left 0).
 fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
     let [crossing_count, rotation_count, snapshot_count, xyz_count] = counts;
@@ -146,6 +154,8 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         snapshot_count: snapshot_count as u64,
         xyz_offset: 0,
         xyz_count: xyz_count as u64,
+        run_index: 0,
+        finished_at: f64::NAN,
     };
     result.classes.iter().for_each(|c| *outcome.count_mut(*c) += 1);
     JobRow { job_id: result.job.id, params: values_of(run), outcome }

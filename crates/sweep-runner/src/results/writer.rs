@@ -1,7 +1,8 @@
-//! The one writer of a results file: it creates the layout and appends each finished job the
-//! moment it finishes, then flushes, so a reader sees every finished job.
+//! The one writer of a results file: it creates the layout and appends finished jobs as they
+//! come (every job already in the journal), then flushes, so a reader sees every finished job.
 
 use super::outcome::{ClassCode, Per};
+use super::provenance::RunRecord;
 use super::row::RowBytes;
 use super::series::{Element, Record, SERIES};
 use crate::sweep::rules::THRESHOLDS;
@@ -17,6 +18,7 @@ pub struct Writer {
     file: File,
     jobs: Dataset,
     messages: Dataset,
+    runs: Dataset,
     series: Vec<Dataset>,
     rows: usize,
     /// Entries written so far in each [`Per`] group.
@@ -45,8 +47,8 @@ fn append<T: H5Type>(ds: &Dataset, at: usize, values: &[T]) -> hdf5::Result<()> 
 }
 
 impl Writer {
-    /// Create (or overwrite) the results file of `sweep`.
-    pub fn create(path: &Path, sweep: &Sweep, sweep_file: &str) -> Result<Writer> {
+    /// Create (or overwrite) the results file of `sweep`, written by `runs`.
+    pub fn create(path: &Path, sweep: &Sweep, sweep_file: &str, runs: &[RunRecord]) -> Result<Writer> {
         let open = || -> hdf5::Result<Writer> {
             // Without the writer's lock, h5py and `fibersweep table` can open the file while the
             // sweep runs (HDF5 ≥ 1.10 otherwise refuses: "unable to lock file"). One writer only.
@@ -56,6 +58,7 @@ impl Writer {
             attr_text(&file, "sweep_file", sweep_file)?;
             attr_text(&file, "sweep_toml", &sweep.text)?;
             attr_text(&file, "sweep_id", &sweep.identity())?;
+            attr_text(&file, "sweep_history", &serde_json::to_string(&sweep.history).expect("strings serialise"))?;
             attr_text(&file, "created", &humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string())?;
             attr_text(&file, "axes", &sweep.axes.iter().map(|a| a.key).collect::<Vec<_>>().join(","))?;
             file.new_attr::<u64>().create("job_count")?.write_scalar(&(sweep.jobs.len() as u64))?;
@@ -70,6 +73,8 @@ impl Writer {
             file.create_group("series")?;
             let jobs = extendable::<RowBytes>(&file, "jobs", 64)?;
             let messages = extendable::<VarLenUnicode>(&file, "messages", 64)?;
+            let records = extendable::<VarLenUnicode>(&file, "runs", 16)?;
+            append(&records, 0, &runs.iter().map(|r| text(&r.to_json())).collect::<Vec<_>>())?;
             let series = SERIES
                 .iter()
                 .map(|d| match d.element {
@@ -78,14 +83,18 @@ impl Writer {
                 })
                 .collect::<hdf5::Result<Vec<_>>>()?;
             file.flush()?;
-            Ok(Writer { file, jobs, messages, series, rows: 0, written: [0; 4] })
+            Ok(Writer { file, jobs, messages, runs: records, series, rows: 0, written: [0; 4] })
         };
         open().with_context(|| format!("{}: cannot create the results file", path.display()))
     }
 
-    /// Append one finished job and flush; its row's offsets are set to where its series land.
-    pub fn append(&mut self, record: &Record) -> Result<()> {
-        self.append_all(std::slice::from_ref(record))
+    /// Replace the record of run `index` (when it ends) and flush.
+    pub fn set_run(&mut self, index: usize, run: &RunRecord) -> Result<()> {
+        let write = || -> hdf5::Result<()> {
+            self.runs.write_slice(&[text(&run.to_json())], index..index + 1)?;
+            self.file.flush()
+        };
+        write().with_context(|| format!("{}: cannot record the end of the run", self.file.filename()))
     }
 
     /// Append finished jobs in one write per dataset, then flush.

@@ -30,6 +30,7 @@ use fiber_core::{Run, Snapshots};
 use point::Point;
 use rules::Rules;
 use shard::Shard;
+use std::collections::HashMap;
 use std::path::Path;
 
 /// The keys of `[sweep]` that are not thresholds of [`rules::THRESHOLDS`].
@@ -82,6 +83,10 @@ pub struct Sweep {
     id: String,
     /// Set when `jobs` is one shard's share of the sweep's.
     pub shard: Option<Shard>,
+    /// The sweep files of the versions an output held before this one, oldest first (empty for a
+    /// sweep run afresh): they fix the ids (and shards) of the jobs this version keeps
+    /// ([`Sweep::grown_from`]).
+    pub history: Vec<String>,
     /// Jobs of the whole sweep.
     pub total_jobs: usize,
 }
@@ -173,20 +178,103 @@ impl Sweep {
             })?;
             jobs.push(Job { id: id as u64, label, run });
         }
-        let mut sweep = Sweep { text: text.to_string(), fixed, axes, total_jobs: jobs.len(), jobs, converge, rules, record, id: String::new(), shard: None };
+        let mut sweep = Sweep {
+            text: text.to_string(),
+            fixed,
+            axes,
+            total_jobs: jobs.len(),
+            jobs,
+            converge,
+            rules,
+            record,
+            id: String::new(),
+            shard: None,
+            history: Vec::new(),
+        };
         sweep.id = sweep.hash();
         Ok(sweep)
     }
 
-    /// Only the jobs of `shard` ([`shard::assign`]), and every shard's estimated CPU seconds.
-    pub fn restrict_to(mut self, shard: Shard) -> (Sweep, Vec<f64>) {
-        let (shard_of, loads) = shard::assign(&costs(&self.jobs, self.converge), shard.count);
+    /// Only the jobs of `shard` ([`shard::assign`]), and every shard's estimated CPU seconds. A
+    /// grown sweep's shares grow with it: each version's jobs kept from the one before stay in
+    /// their shard, and only its new jobs are spread over the shards.
+    pub fn restrict_to(mut self, shard: Shard) -> Result<(Sweep, Vec<f64>)> {
+        let mut shard_by_key: HashMap<String, usize> = HashMap::new();
+        let mut assign = |jobs: &[Job], converge: bool| {
+            let given: Vec<Option<usize>> = jobs.iter().map(|j| shard_by_key.get(&key_of(&j.run)).copied()).collect();
+            let (shard_of, loads) = shard::assign(&costs(jobs, converge), shard.count, &given);
+            shard_by_key = jobs.iter().zip(&shard_of).map(|(j, &s)| (key_of(&j.run), s)).collect();
+            (shard_of, loads)
+        };
+        for version in self.earlier()? {
+            assign(&version.jobs, version.converge);
+        }
+        let (shard_of, loads) = assign(&self.jobs, self.converge);
         // `retain` visits the jobs in order, as `shard_of` lists them.
         let mut mine = shard_of.iter().map(|&s| s == shard.index);
         self.jobs.retain(|_| mine.next().unwrap_or(false));
         self.shard = Some(shard);
-        (self, loads)
+        Ok((self, loads))
     }
+
+    /// This sweep as the next version of an output that held the sweep files `earlier` (oldest
+    /// first): a job it shares with the last of them (the same resolved parameters) keeps that
+    /// one's id, a new job takes the next id no version has used, in grid order. So the ids of
+    /// finished jobs never change, and every shard of an output computes the same ones. With no
+    /// history, ids are the grid positions. Apply before [`Sweep::restrict_to`].
+    pub fn grown_from(mut self, earlier: &[String]) -> Result<Sweep> {
+        if earlier.is_empty() {
+            return Ok(self);
+        }
+        self.history = earlier.to_vec();
+        let (mut ids, mut next) = (HashMap::new(), 0);
+        let mut number = |jobs: &mut [Job]| {
+            let mut now = HashMap::with_capacity(jobs.len());
+            for job in jobs {
+                let key = key_of(&job.run);
+                job.id = ids.get(&key).copied().unwrap_or_else(|| {
+                    next += 1;
+                    next - 1
+                });
+                now.insert(key, job.id);
+            }
+            ids = now;
+        };
+        for mut version in self.earlier()? {
+            number(&mut version.jobs);
+        }
+        number(&mut self.jobs);
+        self.jobs.sort_by_key(|j| j.id);
+        self.id = self.hash();
+        Ok(self)
+    }
+
+    /// The earlier versions of [`Sweep::history`], parsed, with their ids as grid positions.
+    fn earlier(&self) -> Result<Vec<Sweep>> {
+        let name = |k: usize| format!("version {} of {} of the sweep (as the output's history keeps it)", k + 1, self.history.len() + 1);
+        self.history.iter().enumerate().map(|(k, text)| Sweep::parse(text, &name(k))).collect()
+    }
+
+    /// The description's lines that say how jobs are judged and kept (not which jobs there
+    /// are): a grown sweep must agree with the one before on them.
+    pub fn settings(&self) -> Vec<String> {
+        let jobs = |l: &String| ["jobs = ", "shard = ", "fixed.", "grid."].iter().any(|p| l.starts_with(p));
+        let mut lines: Vec<String> = self.description().into_iter().filter(|l| !jobs(l)).collect();
+        lines.extend(self.shard.map(|s| format!("shard {s}")));
+        lines
+    }
+}
+
+/// A run's resolved parameters, exact to the bit: what identifies a job across versions of a sweep.
+pub fn key_of(run: &Run) -> String {
+    let mut key = String::new();
+    for v in point::values_of(run) {
+        match v {
+            Value::Number(x) => key += &format!(" {:016x}", x.to_bits()),
+            other => key += &format!(" {other}"),
+        }
+    }
+    key
 }
 
 impl Sweep {
@@ -232,13 +320,7 @@ impl Sweep {
         // The layout the journal's records are packed in belongs to the identity too.
         let mut text = format!("schema {}\n{}", crate::SCHEMA_VERSION, self.description().join("\n"));
         for job in &self.jobs {
-            text += &format!("\n{}", job.id);
-            for v in point::values_of(&job.run) {
-                match v {
-                    Value::Number(x) => text += &format!(" {:016x}", x.to_bits()),
-                    other => text += &format!(" {other}"),
-                }
-            }
+            text += &format!("\n{}{}", job.id, key_of(&job.run));
         }
         format!("{:016x}", crate::fnv1a64(text.as_bytes()))
     }

@@ -52,20 +52,25 @@ impl Shard {
 }
 
 /// The shard of every job (by position, of jobs estimated to take `cost` CPU seconds each) and
-/// each shard's estimated CPU seconds: the longest first, each to the lightest shard so far.
+/// each shard's estimated CPU seconds: a job `given` a shard (one a grown sweep kept) stays in it,
+/// the others go longest first, each to the lightest shard so far.
 /// O(J log J + J log N): a sweep of 10⁵ jobs in 10³ shards is assigned in milliseconds.
-pub fn assign(cost: &[f64], count: usize) -> (Vec<usize>, Vec<f64>) {
-    let order = cost::longest_first(cost);
-    // The lightest shard on top (a min-heap by load, then index).
-    let mut lightest: BinaryHeap<Reverse<Load>> = (0..count).map(|shard| Reverse(Load { seconds: 0.0, shard })).collect();
+pub fn assign(cost: &[f64], count: usize, given: &[Option<usize>]) -> (Vec<usize>, Vec<f64>) {
+    let mut load = vec![0.0; count];
     let mut shard_of = vec![0; cost.len()];
+    for (i, shard) in given.iter().enumerate().filter_map(|(i, s)| s.filter(|&s| s < count).map(|s| (i, s))) {
+        shard_of[i] = shard;
+        load[shard] += cost[i];
+    }
+    let order = cost::longest_first(cost).into_iter().filter(|&i| given.get(i).copied().flatten().is_none_or(|s| s >= count));
+    // The lightest shard on top (a min-heap by load, then index).
+    let mut lightest: BinaryHeap<Reverse<Load>> = load.iter().enumerate().map(|(shard, &seconds)| Reverse(Load { seconds, shard })).collect();
     for i in order {
         let Some(Reverse(mut top)) = lightest.pop() else { break };
         shard_of[i] = top.shard;
         top.seconds += cost[i];
         lightest.push(Reverse(top));
     }
-    let mut load = vec![0.0; count];
     for Reverse(l) in lightest {
         load[l.shard] = l.seconds;
     }
@@ -122,8 +127,8 @@ mod tests {
         let sweep = Sweep::parse(text, "test").unwrap();
         for count in [1, 3, 4, 7] {
             let costs: Vec<f64> = sweep.jobs.iter().map(|j| cost::job_seconds(&j.run, false)).collect();
-            let (shard_of, load) = assign(&costs, count);
-            assert_eq!(assign(&costs, count), (shard_of.clone(), load.clone()));
+            let (shard_of, load) = assign(&costs, count, &[]);
+            assert_eq!(assign(&costs, count, &[]), (shard_of.clone(), load.clone()));
             assert!(shard_of.iter().all(|&s| s < count));
             for (s, l) in load.iter().enumerate() {
                 let sum: f64 = costs.iter().zip(&shard_of).filter(|(_, &o)| o == s).map(|(c, _)| c).sum();
