@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
-"""Benchmark of the sweep runner: its overhead on tiny jobs (jobs per second, and the time per job
-outside the simulation), and its parallel efficiency on Table II-sized jobs (1 thread against 2).
+"""Benchmark of the sweep runner: its bookkeeping on tiny jobs (jobs per second, and the whole
+run against the sum of the jobs' own times), its parallel efficiency on Table II-sized jobs (1
+thread against 2), and with --million a sweep of 10^6 jobs: its dry run (time, peak memory), the
+sweep itself, and `status` of its journal.
 
-    python3 scripts/bench_runner.py [--tiny 2000] [--sized 8]
+    python3 scripts/bench_runner.py [--tiny 2000] [--sized 8] [--million] [--bin PATH]
 
-Builds fibersweep in release mode first. Figures are ratios of runs made one after the other here,
-so a busy machine moves them; run it on an otherwise idle machine.
+Builds fibersweep in release mode first (unless --bin names another build, to compare two back to
+back). Figures are ratios of runs made one after the other here, so a busy machine moves them; run
+it on an otherwise idle machine. --million writes about 1.2 GB to the temporary directory.
 """
 import argparse
+import os
 import pathlib
 import subprocess
 import sys
@@ -28,10 +32,17 @@ def sweep(path, fixed, grid):
     return path
 
 
-def timed_run(sweep_file, out, threads):
+def timed(*args):
+    """Wall seconds and peak memory (MB) of one fibersweep command (its output kept quiet)."""
     started = time.perf_counter()
-    subprocess.run([BIN, "run", sweep_file, "-o", out, "--threads", str(threads), "--quiet"], check=True)
-    wall = time.perf_counter() - started
+    child = subprocess.Popen([BIN, *map(str, args)], stdout=subprocess.DEVNULL)
+    _, status, usage = os.wait4(child.pid, 0)
+    assert status == 0, f"fibersweep {' '.join(map(str, args))} failed"
+    return time.perf_counter() - started, usage.ru_maxrss / 1024
+
+
+def timed_run(sweep_file, out, threads):
+    wall, _ = timed("run", sweep_file, "-o", out, "--threads", threads, "--quiet")
     with h5py.File(out, "r") as f:
         jobs = f["jobs"][:]
     assert (jobs["status"] == 0).all(), "a benchmark job failed"
@@ -42,19 +53,26 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tiny", type=int, default=2000, help="number of tiny jobs")
     p.add_argument("--sized", type=int, default=8, help="number of Table II-sized jobs")
+    p.add_argument("--million", action="store_true", help="also the 10^6-job sweep (about 3 minutes)")
+    p.add_argument("--bin", type=pathlib.Path, help="the fibersweep to measure (default: build this checkout's)")
     a = p.parse_args()
-    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "sweep-runner"], cwd=ROOT, check=True)
+    global BIN
+    if a.bin:
+        BIN = a.bin.resolve()
+    else:
+        subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "sweep-runner"], cwd=ROOT, check=True)
+    tiny_fixed = {"n_beads": 2, "k1": 0.1, "k2": 0.1, "k_bend": 10, "integrator": '"euler"', "dt": 0.01, "t_max": 0.3}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
-        tiny = sweep(tmp / "tiny.toml",
-                     {"n_beads": 3, "k1": 0.1, "k2": 0.1, "k_bend": 10, "periods": 0.5, "integrator": '"rk4"', "dt": 0.05},
-                     {"c0": [round(0.1 + i / a.tiny, 6) for i in range(a.tiny)]})
+        tiny = sweep(tmp / "tiny.toml", tiny_fixed, {"c0": [round(0.1 + i / a.tiny, 6) for i in range(a.tiny)]})
         wall, jobs = timed_run(tiny, tmp / "tiny.h5", 1)
         compute = jobs["wall_time"].sum()
-        print(f"tiny jobs (N = 3, half a rotation, {int(jobs['steps'].mean())} steps each), 1 thread:")
+        print(f"tiny jobs (N = 2, {int(jobs['steps'].mean())} Euler steps each), 1 thread:")
         print(f"  {len(jobs)} jobs in {wall:.2f} s: {len(jobs) / wall:.0f} jobs/s;"
               f" simulation {compute / len(jobs) * 1e3:.3f} ms/job, everything else (parse, write, flush, start-up)"
-              f" {(wall - compute) / len(jobs) * 1e3:.3f} ms/job")
+              f" {(wall - compute) / len(jobs) * 1e3:.3f} ms/job; the run {wall / compute:.2f}x its jobs' own times")
+        if a.million:
+            million(tmp, tiny_fixed)
 
         sized = sweep(tmp / "sized.toml",
                       {"n_beads": 15, "k1": 0.1, "k2": 0.1, "k_bend": 10, "periods": 6, "integrator": '"bs32"', "tol": 1e-6},
@@ -67,6 +85,19 @@ def main():
               f" each job runs {j2['wall_time'].mean() / j1['wall_time'].mean():.2f}x slower when both threads compute")
         print(f"  threads busy with jobs {j2['wall_time'].sum() / (2 * w2):.0%} of the 2-thread run"
               " (the rest is load imbalance at the end, start-up and writing)")
+
+
+def million(tmp, fixed):
+    """The 10^6-job sweep: two axes of 1000 values of the tiny job."""
+    values = [round(0.1 + i * 0.001, 6) for i in range(1000)]
+    big = sweep(tmp / "million.toml", {k: v for k, v in fixed.items() if k != "k_bend"}, {"k_bend": values, "c0": values})
+    wall, mb = timed("run", big, "--dry-run")
+    print(f"10^6 jobs: dry run (read, check and estimate every job) {wall:.2f} s, peak {mb:.0f} MB")
+    out = tmp / "million.h5"
+    wall, mb = timed("run", big, "-o", out, "--quiet")
+    print(f"  the sweep, all threads: {wall:.1f} s ({1e6 / wall:.0f} jobs/s), peak {mb:.0f} MB")
+    wall, mb = timed("status", out)
+    print(f"  status of its journal ({(tmp / 'million.h5.journal').stat().st_size / 1e6:.0f} MB): {wall:.2f} s, peak {mb:.0f} MB")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ import sys
 import h5py
 import numpy as np
 
-from fibersweep_results import GROUP
+from fibersweep import GROUP
 
 SKIP = {"wall_time", "check_wall_time", "run_index", "finished_at"} | {f"{group}_offset" for group in GROUP.values()}
 

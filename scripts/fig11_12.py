@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fibersweep_results import load, series
+from fibersweep import load, series
 
 FLOWS = {"simple": 0, "parabolic": 1}
 

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fibersweep_results import load
+from fibersweep import load
 
 ZETA_T, ZETA_R = 3.0, 1.0  # bead translational and rotational resistance, units of πσ²η·σ^k
 

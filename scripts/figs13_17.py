@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fibersweep_results import load, series, snapshots
+from fibersweep import load, series, snapshots
 from table3 import class_names
 
 # (figure, k(B)*, C0, flow code, the paper's class, caption)

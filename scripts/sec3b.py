@@ -56,7 +56,7 @@ def ar_e_from_period(t):
 
 def table(path):
     sys.path.insert(0, str(ROOT / "scripts"))
-    from fibersweep_results import load
+    from fibersweep import load
 
     import h5py
 

@@ -15,7 +15,7 @@ import tomllib
 import h5py
 import numpy as np
 
-from fibersweep_results import axes, load
+from fibersweep import axes, load
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 ARROW = {1: "↑", 0: "×", -1: "↓"}

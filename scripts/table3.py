@@ -14,7 +14,7 @@ import argparse
 import h5py
 import numpy as np
 
-from fibersweep_results import load
+from fibersweep import load
 from table2 import FAILED, OK, UNCONVERGED, show
 
 LABELS = ("rigid", "1", "2", "3A", "3B", "3C1", "3C2")

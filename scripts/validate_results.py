@@ -9,12 +9,17 @@ codes. With --complete, also that every job of the sweep has a row. Exit status 
 """
 import argparse
 import json
+import pathlib
 import sys
 
 import h5py
 import numpy as np
 
-from fibersweep_results import GROUP, SCHEMA
+from fibersweep import GROUP
+
+# The checkout's schema and the pages that must describe every field.
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+SCHEMA = ROOT / "results-schema" / "schema.json"
 
 
 def validate(path, complete=False):
@@ -111,7 +116,7 @@ def validate(path, complete=False):
         need(not any(messages[i] for i in np.flatnonzero(ok)), "an ok row with a message")
 
     # Outcome fields are described in results-schema/README.md, parameters in the README's table.
-    readme = (SCHEMA.parent / "README.md").read_text() + (SCHEMA.parent.parent / "README.md").read_text()
+    readme = (ROOT / "results-schema" / "README.md").read_text() + (ROOT / "README.md").read_text()
     for fld in fields:
         need(f"`{fld['name']}`" in readme, f"field {fld['name']!r} is not described in results-schema/README.md or README.md")
     return problems

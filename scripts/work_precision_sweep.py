@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fibersweep_results import load
+from fibersweep import load
 
 INTEGRATORS = {0: "euler", 1: "heun", 2: "rk4", 3: "bs32", 4: "ros2", 5: "ros34pw2"}
 RK4, OK = 2, 0

@@ -62,7 +62,7 @@ fn the_command_line_options_are_the_parameters_with_their_defaults() {
 #[test]
 fn every_parameter_is_a_sweep_key_and_a_sweep_fills_the_declared_defaults() {
     let sweep = Sweep::parse(DEFAULTS_SWEEP, "defaults.toml").unwrap();
-    let values = values_of(&sweep.jobs[0].run);
+    let values = values_of(&sweep.job(&sweep.jobs[0]).run);
     for (key, default) in declared_defaults() {
         let i = PARAMS.iter().position(|p| p.key == key).unwrap();
         assert_eq!(&values[i], resolved(key, default), "`{key}`");

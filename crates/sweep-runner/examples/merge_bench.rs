@@ -94,20 +94,21 @@ fn main() -> anyhow::Result<()> {
     println!("{} jobs: parsed and checked in {:.2} s", sweep.jobs.len(), started.elapsed().as_secs_f64());
 
     let started = Instant::now();
-    let (shard_of, _) = shard::assign(&costs(&sweep.jobs, sweep.converge), shards, &[]);
+    let (shard_of, _) = shard::assign(&costs(&sweep.jobs), shards, &[]);
     println!("assigned to {shards} shards in {:.3} s", started.elapsed().as_secs_f64());
 
     let started = Instant::now();
     let mut paths = Vec::new();
     for index in 0..shards {
         let mut part = sweep.clone();
-        part.jobs = sweep.jobs.iter().zip(&shard_of).filter(|(_, s)| **s == index).map(|(j, _)| j.clone()).collect();
+        part.jobs = sweep.jobs.iter().zip(&shard_of).filter(|(_, s)| **s == index).map(|(j, _)| *j).collect();
         part.shard = Some(Shard { index, count: shards });
         let path = dir.join(format!("shard-{index}.h5"));
         let records: Vec<Record> = part
             .jobs
             .iter()
-            .map(|job| {
+            .map(|slot| {
+                let job = sweep.job(slot);
                 let t: Vec<f64> = (0..49).map(|i| job.id as f64 + i as f64).collect();
                 Record { row: JobRow { job_id: job.id, params: values_of(&job.run), outcome: outcome(49, 24) }, message: String::new(), series: series(t, 24) }
             })
@@ -126,7 +127,7 @@ fn main() -> anyhow::Result<()> {
 
     // The balance of the shipped Table II sweep split 4 ways, by the estimates every shard computes.
     let table2 = Sweep::load(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../sweeps/table2.toml")))?;
-    let (_, load) = shard::assign(&costs(&table2.jobs, table2.converge), 4, &[]);
+    let (_, load) = shard::assign(&costs(&table2.jobs), 4, &[]);
     let mean = load.iter().sum::<f64>() / load.len() as f64;
     println!(
         "Table II in 4 shards: estimates {:?} CPU-s, largest over mean {:.4}",

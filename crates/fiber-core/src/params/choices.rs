@@ -14,9 +14,7 @@ macro_rules! choice {
         }
         impl $name {
             /// Every choice, in the order of its codes.
-            /// Every choice, in the order of its codes.
             pub const ALL: &'static [$name] = &[$($name::$variant,)+];
-            /// Every choice's name, in the same order.
             /// Every choice's name, in the same order.
             pub const NAMES: &'static [&'static str] = &[$($text,)+];
             /// The name used in files and on the command line.

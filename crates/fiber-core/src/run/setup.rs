@@ -3,7 +3,7 @@
 //! the defaults that need the physics (the step from the stiffness, `t_max` from the rigid period).
 
 use crate::error::{invalid, Result};
-use crate::params::{check, Fiber, Flow, Hydrodynamics, Integrator, RunSpec, Solver, Wall};
+use crate::params::{check, Fiber, Flow, Hydrodynamics, Integrator, RunSpec, Solver, Value, Wall};
 use crate::physics::rigid::RigidChain;
 use crate::physics::scene::Scene;
 use serde::Serialize;
@@ -45,6 +45,41 @@ pub struct Run {
 }
 
 impl Run {
+    /// The value of parameter `key` as sweeps store it (a per-joint one as its first joint's, an
+    /// unset `tol` as NaN), without serde: a sweep keys each of its jobs by these (sweep-runner's
+    /// tests hold them to the serialised run for every key).
+    pub fn value(&self, key: &str) -> Option<Value> {
+        let f = &self.fiber;
+        let first = |v: &[f64]| Value::Number(v[0]);
+        Some(match key {
+            "n_beads" => Value::Count(f.n_beads),
+            "k1" => Value::Number(f.k1),
+            "k2" => Value::Number(f.k2),
+            "k_bend" => first(&f.k_bend),
+            "k_twist" => first(&f.k_twist),
+            "theta_eq" => first(&f.theta_eq),
+            "phi_eq" => first(&f.phi_eq),
+            "f0" => Value::Number(f.f0),
+            "excluded_volume" => Value::Choice(f.excluded_volume.name()),
+            "twist_reading" => Value::Choice(f.twist_reading.name()),
+            "c0" => Value::Number(self.c0),
+            "flow" => Value::Choice(self.flow.name()),
+            "height" => Value::Number(self.height),
+            "periods" => Value::Number(self.periods),
+            "dt" => Value::Number(self.dt),
+            "integrator" => Value::Choice(self.integrator.name()),
+            "tol" => Value::Number(self.tol.unwrap_or(f64::NAN)),
+            "t_max" => Value::Number(self.t_max),
+            "wall" => Value::Choice(self.wall.name()),
+            "d_shift" => Value::Number(self.d_shift),
+            "eps_min" => Value::Number(self.eps_min),
+            "d_cm0" => Value::Number(self.d_cm0),
+            "solver" => Value::Choice(self.solver.name()),
+            "hydrodynamics" => Value::Choice(self.hydrodynamics.name()),
+            _ => return None,
+        })
+    }
+
     /// Memory the run's model and stepper hold, bytes: with the dense solver the 3N×3N system
     /// (a Rosenbrock method keeps one more of that size, its own LU of Z + γhK), the N×N Gram matrix and with wall
     /// resistance two N×N sums; with interactions the 6N×6N mobility, its product with the

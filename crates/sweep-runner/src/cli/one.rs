@@ -48,7 +48,7 @@ fn setup(args: &Args) -> Result<(Run, Rules, Option<u64>)> {
         }
         let sweep = held_sweep(Path::new(sweep_file))?;
         let id: u64 = id.parse().map_err(|_| anyhow!("{sweep_file}: job `{id}`: expected a job id, an integer"))?;
-        let job = sweep.jobs.iter().find(|j| j.id == id).ok_or_else(|| {
+        let job = sweep.job_of_id(id).ok_or_else(|| {
             let ids: Vec<u64> = sweep.jobs.iter().map(|j| j.id).collect();
             anyhow!("{sweep_file}: job {id}: expected one of its {} ids ({})", ids.len(), crate::cli::merge::ranges(&ids))
         })?;

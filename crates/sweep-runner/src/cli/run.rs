@@ -7,7 +7,7 @@ use crate::results::provenance::RunRecord;
 use crate::results::series::Record;
 use crate::sweep::cost;
 use crate::sweep::shard::Shard;
-use crate::sweep::{costs, Job, Sweep};
+use crate::sweep::{costs, Slot, Sweep};
 use anyhow::{Context, Result};
 use fiber_core::params::Value;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -61,7 +61,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Some(n) => Some(n),
         None => slurm_cpus()?,
     };
-    if let Some(job) = sweep.jobs.iter().max_by(|a, b| a.run.memory_bytes().total_cmp(&b.run.memory_bytes())) {
+    if let Some(job) = sweep.heaviest.map(|slot| sweep.job(&slot)) {
         let label = if job.label.is_empty() { String::new() } else { format!(" ({})", job.label) };
         crate::cli::resources::check_memory(&job.run, &format!("{}: job {}{label}: ", args.sweep.display(), job.id))?;
     }
@@ -92,7 +92,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let options = output::Options { force: args.force, retry_failed: args.retry_failed, prune: args.prune };
     let mut opened = output::open(&output, sweep, shard, &args.sweep.display().to_string(), options, RunRecord::this(command_line(), threads))?;
     let (sweep, done, run_index) = (opened.sweep.clone(), opened.done.clone(), opened.run_index());
-    let pending: Vec<Job> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).cloned().collect();
+    let pending: Vec<Slot> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).copied().collect();
     if let Some(note) = opened.note.as_ref().filter(|_| !args.quiet) {
         eprintln!("{note}");
     }
@@ -111,7 +111,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         scope.spawn(move || {
             // Longest jobs first, each worker taking the next one when it is free: the sweep does
             // not end with one thread still on a long job the others could have shared.
-            let order = cost::longest_first(&costs(pending, sweep.converge));
+            let order = cost::longest_first(&costs(pending));
             let next = AtomicUsize::new(0);
             pool.broadcast(|_| {
                 while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
@@ -119,7 +119,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                         break;
                     }
                     in_flight(running).insert(pending[i].id);
-                    let result = execute(sweep, pending[i].clone());
+                    let result = execute(sweep, sweep.job(&pending[i]));
                     in_flight(running).remove(&pending[i].id);
                     // The writer only hangs up after a write error; then `abort` is set.
                     let _ = tx.send(result);
@@ -281,10 +281,10 @@ fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize) {
             largest / mean
         );
     }
-    let cpu: f64 = sweep.jobs.iter().map(|j| cost::job_seconds(&j.run, sweep.converge)).sum();
+    let cpu: f64 = sweep.jobs.iter().map(|j| j.seconds).sum();
     // A step or a run length far off the scale of any study makes an estimate no sweep can meet.
-    let absurd: Vec<&Job> = sweep.jobs.iter().filter(|j| cost::estimated_steps(&j.run) > ABSURD_STEPS).collect();
-    for job in absurd.iter().take(5) {
+    let absurd: Vec<&Slot> = sweep.jobs.iter().filter(|j| j.steps > ABSURD_STEPS).collect();
+    for job in absurd.iter().take(5).map(|slot| sweep.job(slot)) {
         println!(
             "job {} ({}): about {:.1e} steps (dt = {}, periods = {}): absurd, check `dt` and `periods`",
             job.id,

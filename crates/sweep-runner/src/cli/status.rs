@@ -4,8 +4,8 @@
 use crate::job::Status;
 use crate::results::journal;
 use crate::results::lock;
-use crate::results::reader::Results;
-use anyhow::Result;
+use crate::results::reader::Reader;
+use anyhow::{Context, Result};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -18,16 +18,16 @@ pub struct Args {
 
 /// Print how far the sweep has got.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let (journal::Contents { header, records, runs }, _) = journal::read(&journal::path_for(&args.results))?;
-    let count = |s: Status| records.iter().filter(|r| r.row.outcome.status == s).count();
-    let (ok, failed, unconverged) = (count(Status::Ok), count(Status::Failed), count(Status::Unconverged));
+    let journal::Summary { header, runs, counts } = journal::summary(&journal::path_for(&args.results))?;
+    let [ok, failed, unconverged] = [Status::Ok, Status::Failed, Status::Unconverged].map(|s| counts[s as usize]);
+    let done = ok + failed + unconverged;
     let job_count = header.description.iter().find_map(|l| l.strip_prefix("jobs = ")).and_then(|n| n.parse::<usize>().ok());
     println!("{}: sweep {}", args.results.display(), header.identity);
     let total = job_count.map_or("?".to_string(), |n| n.to_string());
     println!(
         "jobs: {total}; done {} (ok {ok}, failed {failed}, unconverged {unconverged}); missing {}",
-        records.len(),
-        job_count.map_or("?".into(), |n| n.saturating_sub(records.len()).to_string())
+        done,
+        job_count.map_or("?".into(), |n| n.saturating_sub(done).to_string())
     );
     if header.history.len() > 1 {
         println!("grown: version {} of the sweep (the results file's sweep_history keeps the earlier ones)", header.history.len());
@@ -44,7 +44,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         None => println!("not running"),
     }
     // The results file is rebuilt from the journal on resume; say whether it holds every job now.
-    let rows = Results::read(&args.results).map(|r| r.rows.len());
+    let rows = Reader::open(&args.results)
+        .and_then(|r| r.row_count())
+        .with_context(|| format!("{}: cannot read as a fibersweep results file", args.results.display()));
     match (rows, job_count) {
         (Ok(rows), Some(n)) if rows == n => println!("complete: {} holds all {n} jobs", args.results.display()),
         (Ok(rows), _) => println!("incomplete: {} holds {rows} jobs; running the sweep again resumes it", args.results.display()),

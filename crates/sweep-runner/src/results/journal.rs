@@ -112,25 +112,6 @@ impl<'a> Cursor<'a> {
     }
 }
 
-/// A journal entry: a job's record or a run's.
-enum Entry {
-    Job(Record),
-    Run(RunRecord),
-}
-
-fn decode(payload: &[u8]) -> Option<Entry> {
-    let (&kind, rest) = payload.split_first()?;
-    match kind {
-        JOB => decode_job(rest).map(Entry::Job),
-        RUN => {
-            let mut c = Cursor(rest);
-            let run = RunRecord::from_json(&c.text()?).ok()?;
-            c.0.is_empty().then_some(Entry::Run(run))
-        }
-        _ => None,
-    }
-}
-
 fn decode_job(payload: &[u8]) -> Option<Record> {
     let mut c = Cursor(payload);
     let n = c.u32()? as usize;
@@ -197,32 +178,108 @@ impl Journal {
 /// Read a journal without changing it (while a sweep appends to it, say): what it holds, and the
 /// length its whole records take.
 pub fn read(path: &Path) -> Result<(Contents, usize)> {
-    let mut bytes = Vec::new();
-    File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).with_context(|| format!("{}: cannot read the journal", path.display()))?;
-    let Some(rest) = bytes.strip_prefix(MAGIC) else {
-        if bytes.starts_with(&MAGIC[..MAGIC.len() - 2]) {
+    let mut records = Vec::new();
+    let (header, runs, valid) = scan(path, |payload| match decode_job(payload) {
+        Some(record) => {
+            records.push(record);
+            true
+        }
+        None => false,
+    })?;
+    Ok((Contents { header, records, runs }, valid))
+}
+
+/// How many jobs a journal holds, by status, without decoding them (`fibersweep status`).
+pub struct Summary {
+    /// The header.
+    pub header: Header,
+    /// The runs, each in its last state.
+    pub runs: Vec<RunRecord>,
+    /// Job records: ok, failed, unconverged.
+    pub counts: [usize; 3],
+}
+
+/// Count a journal's job records by status, streaming: a journal of 10⁶ jobs in about a second.
+pub fn summary(path: &Path) -> Result<Summary> {
+    let mut counts = [0; 3];
+    let (header, runs, _) = scan(path, |payload| match super::row::packed_status(payload.get(4..).unwrap_or_default()) {
+        Some((_, status)) => {
+            counts[status as usize] += 1;
+            true
+        }
+        None => false,
+    })?;
+    Ok(Summary { header, runs, counts })
+}
+
+/// Reads a journal from the start, a buffer at a time.
+struct Stream {
+    reader: std::io::BufReader<File>,
+    at: usize,
+}
+
+impl Stream {
+    fn fill(&mut self, buf: &mut Vec<u8>, n: usize) -> Option<()> {
+        buf.resize(n, 0);
+        self.reader.read_exact(buf).ok()?;
+        self.at += n;
+        Some(())
+    }
+    fn u32(&mut self) -> Option<u32> {
+        let mut b = Vec::new();
+        self.fill(&mut b, 4)?;
+        Some(u32::from_le_bytes(b.try_into().ok()?))
+    }
+    fn text(&mut self) -> Option<String> {
+        let n = self.u32()? as usize;
+        let mut b = Vec::new();
+        self.fill(&mut b, n)?;
+        String::from_utf8(b).ok()
+    }
+}
+
+/// Walk a journal: its header, then each whole, checksummed entry in order, runs folded and a job
+/// record's payload (after its kind byte) given to `job`, until the end, a torn or corrupt entry,
+/// or `job` returning false. Returns the header, the runs and the length of the entries accepted.
+fn scan(path: &Path, mut job: impl FnMut(&[u8]) -> bool) -> Result<(Header, Vec<RunRecord>, usize)> {
+    let file = File::open(path).with_context(|| format!("{}: cannot read the journal", path.display()))?;
+    let mut s = Stream { reader: std::io::BufReader::with_capacity(1 << 20, file), at: 0 };
+    let mut magic = Vec::new();
+    if s.fill(&mut magic, MAGIC.len()).is_none() || magic != MAGIC {
+        if magic.starts_with(&MAGIC[..MAGIC.len() - 2]) {
             bail!("{}: a journal of another fibersweep version (its records are laid out otherwise): start the sweep over with --force", path.display())
         }
         bail!("{}: not a fibersweep journal", path.display())
-    };
-    let mut c = Cursor(rest);
-    let history = |c: &mut Cursor| (0..c.u32()?).map(|_| c.text()).collect::<Option<Vec<_>>>();
-    let (Some(identity), Some(description), Some(history)) = (c.text(), c.text(), history(&mut c)) else {
+    }
+    let history = |s: &mut Stream| (0..s.u32()?).map(|_| s.text()).collect::<Option<Vec<_>>>();
+    let (Some(identity), Some(description), Some(history)) = (s.text(), s.text(), history(&mut s)) else {
         bail!("{}: the journal's header is cut short", path.display())
     };
     let header = Header { identity, description: description.lines().map(str::to_string).collect(), history };
-    let (mut records, mut runs) = (Vec::new(), Vec::new());
-    let mut valid = bytes.len() - c.0.len();
-    while let (Some(n), Some(sum)) = (c.u32(), c.u64()) {
-        let Some(payload) = c.take(n as usize) else { break };
-        match (fnv1a64(payload) == sum).then(|| decode(payload)).flatten() {
-            Some(Entry::Job(record)) => records.push(record),
-            Some(Entry::Run(run)) => runs.push(run),
-            None => break,
+    let (mut runs, mut valid, mut frame, mut payload) = (Vec::new(), s.at, Vec::new(), Vec::new());
+    while s.fill(&mut frame, 12).is_some() {
+        let n = u32::from_le_bytes(frame[..4].try_into().expect("4 bytes")) as usize;
+        let sum = u64::from_le_bytes(frame[4..].try_into().expect("8 bytes"));
+        if s.fill(&mut payload, n).is_none() || fnv1a64(&payload) != sum {
+            break;
         }
-        valid = bytes.len() - c.0.len();
+        let accepted = match payload.split_first() {
+            Some((&JOB, rest)) => job(rest),
+            Some((&RUN, rest)) => match Cursor(rest).text().and_then(|t| RunRecord::from_json(&t).ok()) {
+                Some(run) => {
+                    runs.push(run);
+                    true
+                }
+                None => false,
+            },
+            _ => false,
+        };
+        if !accepted {
+            break;
+        }
+        valid = s.at;
     }
-    Ok((Contents { header, records, runs: provenance::fold(runs) }, valid))
+    Ok((header, provenance::fold(runs), valid))
 }
 
 #[cfg(test)]

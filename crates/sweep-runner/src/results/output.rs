@@ -143,7 +143,7 @@ pub fn open(output: &Path, sweep: Sweep, shard: Option<Shard>, sweep_file: &str,
         orphaned.sort_by_key(|r| r.row.job_id);
         let what = changes(&before.description(), &grown.description(), None);
         if !orphaned.is_empty() && !options.prune {
-            let label = |id: u64| before.jobs.iter().find(|j| j.id == id).map_or(String::new(), |j| format!(" ({})", j.label));
+            let label = |id: u64| before.job_of_id(id).map_or(String::new(), |j| format!(" ({})", j.label));
             let named: Vec<String> = orphaned.iter().take(10).map(|r| format!("job {}{}", r.row.job_id, label(r.row.job_id))).collect();
             bail!(
                 "{}: the changed sweep ({what}) no longer has {} of its finished jobs: {}{}; pass --prune to drop them and keep the other {}, or --force to start over",

@@ -39,6 +39,11 @@ impl Reader {
         Ok(self.file.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())
     }
 
+    /// How many `/jobs` rows there are (without reading them).
+    pub fn row_count(&self) -> hdf5::Result<usize> {
+        Ok(self.file.dataset("jobs")?.size())
+    }
+
     /// The `/jobs` rows, in the order written.
     pub fn rows(&self) -> hdf5::Result<Vec<JobRow>> {
         read_rows(&self.file.dataset("jobs")?)

@@ -6,6 +6,7 @@
 //! `#[repr(C)]` struct.
 
 use super::outcome::JobOutcome;
+use crate::job::Status;
 use fiber_core::params::{Kind, Value, PARAMS};
 use hdf5::types::{CompoundField, CompoundType, EnumMember, EnumType, FloatSize, IntSize, TypeDescriptor};
 use hdf5::H5Type;
@@ -206,6 +207,21 @@ impl JobRow {
         let outcome = unsafe { row.0.as_ptr().add(OUTCOME_OFFSET).cast::<JobOutcome>().read() };
         Ok(JobRow { job_id, params, outcome })
     }
+}
+
+/// The job id and status of a packed row ([`JobRow::pack`]), without decoding the rest: what
+/// `fibersweep status` counts over a journal of 10⁶ jobs.
+pub fn packed_status(bytes: &[u8]) -> Option<(u64, Status)> {
+    static AT: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    let at = *AT.get_or_init(|| layout().fields.iter().take_while(|f| f.name != "status").map(|f| f.ty.size()).sum());
+    let id = u64::from_ne_bytes(bytes.get(..8)?.try_into().ok()?);
+    let status = match *bytes.get(at)? {
+        0 => Status::Ok,
+        1 => Status::Failed,
+        2 => Status::Unconverged,
+        _ => return None,
+    };
+    Some((id, status))
 }
 
 #[cfg(test)]

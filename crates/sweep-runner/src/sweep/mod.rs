@@ -25,9 +25,10 @@ pub mod rules;
 pub mod shard;
 
 use anyhow::{anyhow, bail, Result};
-use fiber_core::params::{param_of, Value};
-use fiber_core::{Run, Snapshots};
+use fiber_core::params::{param_of, Value, PARAMS};
+use fiber_core::{Run, RunSpec, Snapshots};
 use point::Point;
+use rayon::prelude::*;
 use rules::Rules;
 use shard::Shard;
 use std::collections::HashMap;
@@ -45,11 +46,11 @@ pub struct Axis {
     pub values: Vec<Value>,
 }
 
-/// One job: a point of the grid.
+/// One job: a point of the grid, with its run.
 #[derive(Clone, Debug)]
 pub struct Job {
     /// Position in the grid, row-major over the axes sorted by name (last axis fastest): the same
-    /// sweep file always gives the same ids.
+    /// sweep file always gives the same ids (a sweep that grew: [`Sweep::grown_from`]).
     pub id: u64,
     /// `key=value` of each axis.
     pub label: String,
@@ -57,9 +58,25 @@ pub struct Job {
     pub run: Run,
 }
 
-/// Each job's estimated CPU seconds (with its finer run when `converge`).
-pub fn costs(jobs: &[Job], converge: bool) -> Vec<f64> {
-    jobs.iter().map(|j| cost::job_seconds(&j.run, converge)).collect()
+/// A job as a sweep keeps it: its id, its place in the grid and its estimates. Its run is made
+/// again when it is needed ([`Sweep::job`]), so a sweep of 10⁶ jobs holds 48 bytes a job.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slot {
+    /// The job's id ([`Job::id`]).
+    pub id: u64,
+    /// Its position in the grid (row-major over the axes sorted by key, the last fastest).
+    pub position: u64,
+    /// Its estimated CPU seconds ([`cost::job_seconds`], with the finer run when the sweep converges).
+    pub seconds: f64,
+    /// Its estimated steps ([`cost::estimated_steps`]).
+    pub steps: f64,
+    /// Its resolved parameters, hashed ([`key_of`]): what a job is known by across versions.
+    pub key: u128,
+}
+
+/// Each job's estimated CPU seconds (with its finer run when the sweep converges).
+pub fn costs(jobs: &[Slot]) -> Vec<f64> {
+    jobs.iter().map(|j| j.seconds).collect()
 }
 
 /// A parsed, checked sweep.
@@ -71,8 +88,12 @@ pub struct Sweep {
     pub fixed: Point,
     /// The grid axes, sorted by key.
     pub axes: Vec<Axis>,
-    /// The jobs (all, or this shard's).
-    pub jobs: Vec<Job>,
+    /// The jobs (all, or this shard's), by id.
+    pub jobs: Vec<Slot>,
+    /// Every job's run before its axis values are set.
+    base: RunSpec,
+    /// The job whose run needs the most memory.
+    pub heaviest: Option<Slot>,
     /// Whether each job is also run one refinement finer.
     pub converge: bool,
     /// What its jobs are judged by (`[sweep] lambda_tol`, `[drift]`, `[classify]`).
@@ -158,25 +179,29 @@ impl Sweep {
             bail!("{file}: `{key}`: missing: expected it in [fixed] or [grid]");
         }
 
-        let total: usize = axes.iter().map(|a| a.values.len()).product();
-        let mut jobs = Vec::with_capacity(total);
-        for id in 0..total {
-            let mut point = fixed.clone();
-            let mut rest = id;
-            let mut label = Vec::new();
-            for axis in axes.iter().rev() {
-                let value = &axis.values[rest % axis.values.len()];
-                rest /= axis.values.len();
-                point.push((axis.key, value.clone()));
-                label.push(format!("{}={}", axis.key, value));
+        let total = axes.iter().try_fold(1u64, |n, a| n.checked_mul(a.values.len() as u64)).ok_or_else(|| anyhow!("{file}: [grid]: more jobs than 2⁶⁴"))?;
+        let base = point::spec_of(&every_job).map_err(|e| anyhow!("{file}: {e}"))?;
+        // Every job checked, in parallel: its run made from the base, estimated, keyed, dropped.
+        let checked: Vec<Result<(Slot, f64), String>> = (0..total)
+            .into_par_iter()
+            .map(|position| {
+                let values = axis_values(&axes, position);
+                let run = run_of(&base, &values).map_err(|e| match values.is_empty() {
+                    true => format!("{file}: {e}"),
+                    false => format!("{file}: job {position} ({}): {e}", label_of(&values)),
+                })?;
+                let slot = Slot { id: position, position, seconds: cost::job_seconds(&run, converge), steps: cost::estimated_steps(&run), key: key_of(&run) };
+                Ok((slot, run.memory_bytes()))
+            })
+            .collect();
+        let mut jobs = Vec::with_capacity(checked.len());
+        let mut heaviest: Option<(Slot, f64)> = None;
+        for job in checked {
+            let (slot, memory) = job.map_err(|e| anyhow!(e))?;
+            if heaviest.is_none_or(|(_, most)| memory > most) {
+                heaviest = Some((slot, memory));
             }
-            label.reverse();
-            let label = label.join(" ");
-            let run = point::spec_of(&point).map_err(|e| anyhow!("{file}: {e}"))?.validate().map_err(|e| match label.is_empty() {
-                true => anyhow!("{file}: {e}"),
-                false => anyhow!("{file}: job {id} ({label}): {e}"),
-            })?;
-            jobs.push(Job { id: id as u64, label, run });
+            jobs.push(slot);
         }
         let mut sweep = Sweep {
             text: text.to_string(),
@@ -184,6 +209,8 @@ impl Sweep {
             axes,
             total_jobs: jobs.len(),
             jobs,
+            base,
+            heaviest: heaviest.map(|(slot, _)| slot),
             converge,
             rules,
             record,
@@ -195,21 +222,33 @@ impl Sweep {
         Ok(sweep)
     }
 
+    /// The job of `slot`, its run made again (as it was checked when the sweep was read).
+    pub fn job(&self, slot: &Slot) -> Job {
+        let values = axis_values(&self.axes, slot.position);
+        let run = run_of(&self.base, &values).expect("every job's run was checked when the sweep was read");
+        Job { id: slot.id, label: label_of(&values), run }
+    }
+
+    /// The job of id `id`, if the sweep (or shard) has it.
+    pub fn job_of_id(&self, id: u64) -> Option<Job> {
+        self.jobs.binary_search_by_key(&id, |s| s.id).ok().map(|i| self.job(&self.jobs[i]))
+    }
+
     /// Only the jobs of `shard` ([`shard::assign`]), and every shard's estimated CPU seconds. A
     /// grown sweep's shares grow with it: each version's jobs kept from the one before stay in
     /// their shard, and only its new jobs are spread over the shards.
     pub fn restrict_to(mut self, shard: Shard) -> Result<(Sweep, Vec<f64>)> {
-        let mut shard_by_key: HashMap<String, usize> = HashMap::new();
-        let mut assign = |jobs: &[Job], converge: bool| {
-            let given: Vec<Option<usize>> = jobs.iter().map(|j| shard_by_key.get(&key_of(&j.run)).copied()).collect();
-            let (shard_of, loads) = shard::assign(&costs(jobs, converge), shard.count, &given);
-            shard_by_key = jobs.iter().zip(&shard_of).map(|(j, &s)| (key_of(&j.run), s)).collect();
+        let mut shard_by_key: HashMap<u128, usize> = HashMap::new();
+        let mut assign = |jobs: &[Slot]| {
+            let given: Vec<Option<usize>> = jobs.iter().map(|j| shard_by_key.get(&j.key).copied()).collect();
+            let (shard_of, loads) = shard::assign(&costs(jobs), shard.count, &given);
+            shard_by_key = jobs.iter().zip(&shard_of).map(|(j, &s)| (j.key, s)).collect();
             (shard_of, loads)
         };
         for version in self.earlier()? {
-            assign(&version.jobs, version.converge);
+            assign(&version.jobs);
         }
-        let (shard_of, loads) = assign(&self.jobs, self.converge);
+        let (shard_of, loads) = assign(&self.jobs);
         // `retain` visits the jobs in order, as `shard_of` lists them.
         let mut mine = shard_of.iter().map(|&s| s == shard.index);
         self.jobs.retain(|_| mine.next().unwrap_or(false));
@@ -228,15 +267,14 @@ impl Sweep {
         }
         self.history = earlier.to_vec();
         let (mut ids, mut next) = (HashMap::new(), 0);
-        let mut number = |jobs: &mut [Job]| {
+        let mut number = |jobs: &mut [Slot]| {
             let mut now = HashMap::with_capacity(jobs.len());
             for job in jobs {
-                let key = key_of(&job.run);
-                job.id = ids.get(&key).copied().unwrap_or_else(|| {
+                job.id = ids.get(&job.key).copied().unwrap_or_else(|| {
                     next += 1;
                     next - 1
                 });
-                now.insert(key, job.id);
+                now.insert(job.key, job.id);
             }
             ids = now;
         };
@@ -245,6 +283,9 @@ impl Sweep {
         }
         number(&mut self.jobs);
         self.jobs.sort_by_key(|j| j.id);
+        if let Some(heaviest) = &mut self.heaviest {
+            heaviest.id = self.jobs.iter().find(|j| j.position == heaviest.position).map_or(heaviest.id, |j| j.id);
+        }
         self.id = self.hash();
         Ok(self)
     }
@@ -265,16 +306,56 @@ impl Sweep {
     }
 }
 
-/// A run's resolved parameters, exact to the bit: what identifies a job across versions of a sweep.
-pub fn key_of(run: &Run) -> String {
-    let mut key = String::new();
-    for v in point::values_of(run) {
-        match v {
-            Value::Number(x) => key += &format!(" {:016x}", x.to_bits()),
-            other => key += &format!(" {other}"),
+/// The values of every axis at grid `position`, the axes in order.
+fn axis_values(axes: &[Axis], position: u64) -> Vec<(&'static str, &Value)> {
+    let mut rest = position as usize;
+    let mut values: Vec<(&'static str, &Value)> = axes
+        .iter()
+        .rev()
+        .map(|axis| {
+            let value = &axis.values[rest % axis.values.len()];
+            rest /= axis.values.len();
+            (axis.key, value)
+        })
+        .collect();
+    values.reverse();
+    values
+}
+
+/// `key=value` of each axis.
+fn label_of(values: &[(&'static str, &Value)]) -> String {
+    values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ")
+}
+
+/// The checked run of the base spec with the axis values set.
+fn run_of(base: &RunSpec, values: &[(&'static str, &Value)]) -> Result<Run, String> {
+    let mut spec = base.clone();
+    for (key, value) in values {
+        spec.set(key, value)?;
+    }
+    spec.validate().map_err(|e| e.to_string())
+}
+
+/// The bytes of a run's resolved parameters, exact to the bit, in [`fiber_core::params::PARAMS`] order.
+fn resolved_bytes(run: &Run) -> Vec<u8> {
+    let mut bytes = Vec::with_capacity(8 * PARAMS.len());
+    for p in PARAMS {
+        match run.value(p.key).expect("a declared key") {
+            Value::Count(n) => bytes.extend((n as u64).to_le_bytes()),
+            Value::Number(x) => bytes.extend(x.to_bits().to_le_bytes()),
+            Value::Choice(name) => bytes.extend(name.bytes().chain([0xff])),
         }
     }
-    key
+    bytes
+}
+
+/// A run's resolved parameters hashed to 128 bits (two 64-bit FNV-1a hashes of their bytes, the
+/// second of them reversed): what a job is known by across versions of a sweep.
+pub fn key_of(run: &Run) -> u128 {
+    let mut bytes = resolved_bytes(run);
+    let forward = crate::fnv1a64(&bytes);
+    bytes.reverse();
+    (forward as u128) << 64 | crate::fnv1a64(&bytes) as u128
 }
 
 impl Sweep {
@@ -318,11 +399,14 @@ impl Sweep {
 
     fn hash(&self) -> String {
         // The layout the journal's records are packed in belongs to the identity too.
-        let mut text = format!("schema {}\n{}", crate::SCHEMA_VERSION, self.description().join("\n"));
+        let text = format!("schema {}\n{}", crate::SCHEMA_VERSION, self.description().join("\n"));
+        let mut bytes = text.into_bytes();
+        bytes.reserve(24 * self.jobs.len());
         for job in &self.jobs {
-            text += &format!("\n{}{}", job.id, key_of(&job.run));
+            bytes.extend(job.id.to_le_bytes());
+            bytes.extend(job.key.to_le_bytes());
         }
-        format!("{:016x}", crate::fnv1a64(text.as_bytes()))
+        format!("{:016x}", crate::fnv1a64(&bytes))
     }
 }
 
@@ -337,14 +421,15 @@ mod tests {
     fn job_ids_do_not_depend_on_the_order_keys_are_written_in() {
         let a = Sweep::parse(&format!("{FIXED}[grid]\nk_bend = [10, 20]\nc0 = [inf, 0.5, 0.1]\n"), "a.toml").unwrap();
         let b = Sweep::parse(&format!("[grid]\nc0 = [inf, 0.5, 0.1]\nk_bend = [10, 20]\n{FIXED}"), "b.toml").unwrap();
-        let labels = |s: &Sweep| s.jobs.iter().map(|j| (j.id, j.label.clone())).collect::<Vec<_>>();
+        let labels = |s: &Sweep| s.jobs.iter().map(|j| (j.id, s.job(j).label)).collect::<Vec<_>>();
         assert_eq!(labels(&a), labels(&b));
         assert_eq!(a.jobs.len(), 6);
         // Axes sorted by key, the last fastest, values in the file's order.
-        assert_eq!(a.jobs[1].label, "c0=inf k_bend=20");
-        assert_eq!(a.jobs[2].label, "c0=0.5 k_bend=10");
-        assert_eq!(a.jobs[5].run.c0, 0.1);
-        assert_eq!(a.jobs[5].run.fiber.k_bend, vec![20.0; 3]);
+        let job = |i: usize| a.job(&a.jobs[i]);
+        assert_eq!(job(1).label, "c0=inf k_bend=20");
+        assert_eq!(job(2).label, "c0=0.5 k_bend=10");
+        assert_eq!(job(5).run.c0, 0.1);
+        assert_eq!(job(5).run.fiber.k_bend, vec![20.0; 3]);
     }
 
     #[test]
@@ -353,7 +438,7 @@ mod tests {
         assert_eq!(s.jobs.len(), 1);
         assert!(!s.converge);
         assert_eq!(s.rules.drift, fiber_core::DriftRule::default());
-        let run = &s.jobs[0].run;
+        let run = &s.job(&s.jobs[0]).run;
         // `auto` resolves: bs32 for a flexible fiber.
         assert_eq!((run.flow, run.height, run.periods, run.integrator), (Flow::Simple, 25.0, 10.0, Integrator::Bs32));
         assert_eq!(run.fiber.k_twist, vec![50.0 * 2.0 / 3.0; 3]);

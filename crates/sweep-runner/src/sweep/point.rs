@@ -46,23 +46,7 @@ pub fn spec_of(point: &Point) -> Result<RunSpec, String> {
 /// A validated run's values in [`PARAMS`] order: per-joint values as their first joint's (sweeps
 /// and the command line give one value for all), an unset `tol` as NaN.
 pub fn values_of(run: &Run) -> Vec<Value> {
-    let table = match toml::Value::try_from(run) {
-        Ok(toml::Value::Table(t)) => t,
-        other => unreachable!("a Run serialises to a table, not {other:?}"),
-    };
-    PARAMS.iter().map(|p| stored(p, table.get(p.key))).collect()
-}
-
-fn stored(p: &Param, value: Option<&toml::Value>) -> Value {
-    match (p.kind, value) {
-        (Kind::Count, Some(toml::Value::Integer(n))) => Value::Count(*n as usize),
-        (Kind::Choice(names), Some(toml::Value::String(s))) => Value::Choice(names.iter().find(|n| **n == s).expect("a declared name")),
-        (_, Some(toml::Value::Array(list))) => stored(p, list.first()),
-        (_, Some(toml::Value::Float(x))) => Value::Number(*x),
-        (_, Some(toml::Value::Integer(i))) => Value::Number(*i as f64),
-        (_, None) => Value::Number(f64::NAN),
-        (_, Some(other)) => unreachable!("`{}` serialised as {other:?}", p.key),
-    }
+    PARAMS.iter().map(|p| run.value(p.key).expect("a declared key")).collect()
 }
 
 /// A TOML value as a value of parameter `p`, or what was expected.
@@ -122,6 +106,47 @@ mod tests {
         (spec.dt, spec.tol, spec.t_max, spec.integrator, spec.d_cm0) = (Some(0.01), Some(1e-6), Some(100.0), Integrator::Bs32, Some(3.0));
         assert_eq!(keys(toml::Value::try_from(&spec).unwrap()), declared);
         assert_eq!(keys(toml::Value::try_from(spec.validate().unwrap()).unwrap()), declared);
+    }
+
+    /// What a serialised run holds, per parameter (the reference the typed `Run::value` is held to).
+    fn serialised_values(run: &Run) -> Vec<Value> {
+        let toml::Value::Table(table) = toml::Value::try_from(run).unwrap() else { panic!("a run serialises to a table") };
+        let stored = |p: &Param, v: &toml::Value| match (p.kind, v) {
+            (Kind::Count, toml::Value::Integer(n)) => Value::Count(*n as usize),
+            (Kind::Choice(names), toml::Value::String(s)) => Value::Choice(names.iter().find(|n| **n == s).unwrap()),
+            (_, toml::Value::Array(list)) => Value::Number(list[0].as_float().unwrap()),
+            (_, toml::Value::Float(x)) => Value::Number(*x),
+            (_, other) => panic!("`{}` serialised as {other:?}", p.key),
+        };
+        PARAMS.iter().map(|p| table.get(p.key).map_or(Value::Number(f64::NAN), |v| stored(p, v))).collect()
+    }
+
+    /// The typed paths a sweep's jobs take agree with serde key by key: `RunSpec::set` with
+    /// deserialising the key, `Run::value` with the serialised run (every key, two choices each).
+    #[test]
+    fn typed_access_agrees_with_serde_for_every_key() {
+        let base: Point = vec![("k_bend", Value::Number(50.0)), ("c0", Value::Number(0.5))];
+        for pick in [0, 1] {
+            for p in PARAMS {
+                let value = match p.kind {
+                    Kind::Count => Value::Count(7 + pick),
+                    Kind::Number | Kind::PerJoint => Value::Number(0.375 + pick as f64),
+                    Kind::Choice(names) => Value::Choice(names[pick.min(names.len() - 1)]),
+                };
+                let mut point = base.clone();
+                point.push((p.key, value.clone()));
+                let mut set = spec_of(&base).unwrap();
+                set.set(p.key, &value).unwrap();
+                assert_eq!(set, spec_of(&point).unwrap(), "{}", p.key);
+            }
+        }
+        let every_key = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/sweeps/good/every_key.toml");
+        let sweep = crate::sweep::Sweep::load(std::path::Path::new(every_key)).unwrap();
+        for slot in &sweep.jobs {
+            let run = sweep.job(slot).run;
+            assert_eq!(format!("{:?}", values_of(&run)), format!("{:?}", serialised_values(&run)));
+        }
+        assert!(sweep.job(&sweep.jobs[0]).run.value("no_such_key").is_none());
     }
 
     #[test]

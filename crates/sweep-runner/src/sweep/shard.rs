@@ -126,7 +126,7 @@ mod tests {
         let text = "[fixed]\nn_beads = 15\nperiods = 3\n[grid]\nk_bend = [10, 20, 50, 100, 300]\nc0 = [inf, 0.5, 0.1]\nintegrator = [\"euler\", \"rk4\"]\n";
         let sweep = Sweep::parse(text, "test").unwrap();
         for count in [1, 3, 4, 7] {
-            let costs: Vec<f64> = sweep.jobs.iter().map(|j| cost::job_seconds(&j.run, false)).collect();
+            let costs = crate::sweep::costs(&sweep.jobs);
             let (shard_of, load) = assign(&costs, count, &[]);
             assert_eq!(assign(&costs, count, &[]), (shard_of.clone(), load.clone()));
             assert!(shard_of.iter().all(|&s| s < count));

@@ -1,0 +1,121 @@
+"""Read fibersweep results files (HDF5, layout in results-schema/README.md).
+
+    import fibersweep
+    df = fibersweep.jobs("results/table2.h5")     # pandas DataFrame by job_id, enums as categories
+    ds = fibersweep.open("results/table2.h5")     # xarray Dataset whose dimensions are the sweep's axes
+    t, lam = fibersweep.series("results/table2.h5", df.loc[3], "t_cross", "lambda_xz")
+    t, xyz = fibersweep.snapshots("results/figs13-17.h5", df.loc[0])   # xyz: (snapshots, beads, 3)
+    fibersweep.runs("results/table2.h5")          # who wrote the file: one dict per command
+    rows = fibersweep.load("results/table2.h5")   # the rows as a numpy structured array
+
+Install: `pip install ./python` (scripts/setup.sh installs it editable).
+"""
+import json
+import pathlib
+
+import h5py
+import numpy as np
+
+__all__ = ["open", "jobs", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
+
+# Which row offset and count (`<group>_offset`, `<group>_count`) select each series, from the schema.
+SCHEMA = pathlib.Path(__file__).resolve().parent / "schema.json"
+GROUP = {path.split("/", 1)[1]: d["index"] for path, d in json.loads(SCHEMA.read_text())["datasets"].items() if "index" in d}
+
+
+def load(path):
+    """All finished jobs, sorted by job_id, as a numpy structured array (enums as their codes)."""
+    with h5py.File(path, "r") as f:
+        rows = f["jobs"][:]
+    return np.sort(rows, order="job_id")
+
+
+def _enums(f):
+    """field -> {code: name} of every enum column of /jobs."""
+    out = {}
+    for name in f["jobs"].dtype.names:
+        mapping = h5py.check_enum_dtype(f["jobs"].dtype[name])
+        if mapping:
+            out[name] = {code: member for member, code in mapping.items()}
+    return out
+
+
+def jobs(path):
+    """One row per finished job, indexed by job_id: a pandas DataFrame whose enum columns (flow,
+    integrator, status, drift, the classes, ...) are categoricals of their names, ordered by code;
+    the failure message in `message`."""
+    import pandas as pd
+
+    with h5py.File(path, "r") as f:
+        rows, msgs, enums = f["jobs"][:], f["messages"].asstr()[:], _enums(f)
+    df = pd.DataFrame({name: rows[name] for name in rows.dtype.names})
+    for name, names in enums.items():
+        codes = sorted(names)
+        df[name] = pd.Categorical.from_codes([codes.index(c) for c in rows[name]], categories=[names[c] for c in codes])
+    df["message"] = msgs
+    return df.set_index("job_id").sort_index()
+
+
+def messages(path):
+    """job_id -> failure or unconverged message, for rows that have one."""
+    with h5py.File(path, "r") as f:
+        ids, msgs = f["jobs"]["job_id"], f["messages"].asstr()[:]
+    return {int(i): m for i, m in zip(ids, msgs) if m}
+
+
+def runs(path):
+    """The commands that wrote the file, in order: dicts of command, host, pid, threads, version,
+    commit, tree, started, finished, source (a row's `run_index` names its own)."""
+    with h5py.File(path, "r") as f:
+        return [json.loads(r) for r in f["runs"].asstr()[:]]
+
+
+def series(path, row, *names):
+    """One job's series by name (per crossing, per rotation, per snapshot: GROUP says which); `row`
+    is a row of `load` or of `jobs`."""
+    out = []
+    with h5py.File(path, "r") as f:
+        for name in names:
+            key = GROUP[name]
+            off, cnt = int(row[f"{key}_offset"]), int(row[f"{key}_count"])
+            out.append(f["series/" + name][off:off + cnt])
+    return out[0] if len(out) == 1 else out
+
+
+def snapshots(path, row):
+    """One job's snapshots of its last rotation: times (M,) and bead centres (M, n_beads, 3)."""
+    t, xyz = series(path, row, "snapshot_t", "snapshot_xyz")
+    return t, xyz.reshape(len(t), int(row["n_beads"]), 3)
+
+
+def axes(path):
+    """The sweep's grid axes, in job-id order (the last fastest)."""
+    with h5py.File(path, "r") as f:
+        return [a for a in f.attrs["axes"].split(",") if a]
+
+
+def open(path):
+    """The scalar outcomes as an xarray Dataset whose dimensions are the sweep's axes (a choice
+    axis, like flow, with its names as coordinates); a cell no finished job fills is NaN (-1 for
+    integers). Enum outcomes stay codes here: `jobs` gives their names."""
+    import xarray as xr
+
+    rows = load(path)
+    dims = axes(path)
+    with h5py.File(path, "r") as f:
+        enums = _enums(f)
+    coords = {d: np.unique(rows[d]) for d in dims}
+    shape = tuple(len(coords[d]) for d in dims)
+    index = tuple(np.searchsorted(coords[d], rows[d]) for d in dims)
+    data = {}
+    for name in rows.dtype.names:
+        if name in dims or name.endswith(("_offset", "_count")):
+            continue
+        kind = rows.dtype[name].kind
+        arr = np.full(shape, np.nan) if kind == "f" else np.full(shape, -1, dtype=np.int64)
+        arr[index] = rows[name]
+        data[name] = (dims, arr)
+    for d in dims:
+        if d in enums:
+            coords[d] = [enums[d][int(v)].lower() for v in coords[d]]
+    return xr.Dataset(data, coords=coords)
