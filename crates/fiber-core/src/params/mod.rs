@@ -12,7 +12,9 @@
 //! defaults that need the physics (`dt`, `t_max`) are resolved in [`crate::run`].
 //!
 //! Adding a parameter: one entry in [`PARAMS`], the field of the same name in the spec and in the
-//! validated form ([`spec`]), its check in `validate`, and the physics that uses it.
+//! validated form ([`spec`]), its check in `validate`, its arms in `RunSpec::set` and
+//! `Run::value` (the typed access sweeps use; a sweep-runner test names a missing one), and the
+//! physics that uses it.
 
 mod choices;
 mod declaration;
