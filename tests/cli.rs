@@ -652,6 +652,29 @@ fn a_results_file_says_where_it_came_from() {
     assert!(status.contains(&format!("run 2: {}", runs[2].started)) && status.contains(&format!("on {host}")) && status.contains("not running"), "{status}");
 }
 
+/// `lyapunov = 2` in a sweep: each job's exponent and its error in its row, the same as `one --job`
+/// prints; without the key they are NaN and no twin runs (the same solves as before).
+#[test]
+fn a_sweep_stores_each_job_s_lyapunov_exponent_on_request() {
+    let dir = scratch("lyapunov");
+    let text = "[fixed]\nn_beads = 5\nk_bend = 10\nperiods = 2\nintegrator = \"rk4\"\ndt = 0.02\nlyapunov = 2\n[grid]\nc0 = [inf, 0.3]\n";
+    let with = run_sweep_text(&dir, "with", text);
+    let without = run_sweep_text(&dir, "without", &text.replace("lyapunov = 2\n", ""));
+    let (a, b) = (sorted_rows(&with), sorted_rows(&without));
+    for (row, plain) in a.iter().zip(&b) {
+        assert!(row.outcome.lyapunov_exponent.is_finite() && row.outcome.lyapunov_stderr > 0.0, "{:?}", row.outcome);
+        assert!(plain.outcome.lyapunov_exponent.is_nan() && plain.outcome.lyapunov_stderr.is_nan());
+        assert_eq!(row.outcome.steps, plain.outcome.steps, "the twin does not change the reference's steps");
+        assert_eq!(row.outcome.lambda_last.to_bits(), plain.outcome.lambda_last.to_bits(), "nor its trajectory");
+        let one = fibersweep(&["one", "--job", &with.display().to_string(), &row.job_id.to_string(), "--json"]);
+        let v: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+        // JSON's decimal reads back to within an ulp (serde_json's default parser).
+        let printed = v["lyapunov_exponent"]["exponent"].as_f64().unwrap();
+        assert!((printed - row.outcome.lyapunov_exponent).abs() <= 2.0 * f64::EPSILON * printed.abs(), "{printed} against {}", row.outcome.lyapunov_exponent);
+        assert_eq!(v["lyapunov"], 2.0);
+    }
+}
+
 /// Rows of a results file by job id, in full (wall times, offsets, run and time included).
 fn rows_by_id(path: &Path) -> std::collections::BTreeMap<u64, (JobRow, Vec<u64>)> {
     let results = Results::read(path).unwrap();

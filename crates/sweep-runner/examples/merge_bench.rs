@@ -56,6 +56,8 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         snapshot_count: 0,
         xyz_offset: 0,
         xyz_count: 0,
+        lyapunov_exponent: f64::NAN,
+        lyapunov_stderr: f64::NAN,
         run_index: 0,
         finished_at: 0.0,
     }

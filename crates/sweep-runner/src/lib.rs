@@ -19,10 +19,11 @@ pub mod sweep;
 
 /// Version of the results file's layout; bump on any change a reader could notice. Part of a
 /// sweep's identity (the journal's records are packed in the layout), so it sits below every layer.
-pub const SCHEMA_VERSION: &str = "1.6";
+pub const SCHEMA_VERSION: &str = "1.7";
 
 /// What the current layout changed from the one before, for the message that refuses an older file.
-pub const SCHEMA_CHANGE: &str = "1.6 added where a file came from (`/runs`, one record per command that wrote it, and each row's `run_index` and `finished_at`) and `sweep_history`, the versions a sweep grew from";
+pub const SCHEMA_CHANGE: &str =
+    "1.7 added the parameter `lyapunov` (a twin trajectory measuring the largest Lyapunov exponent) and the rows' `lyapunov_exponent` and `lyapunov_stderr`";
 
 /// FNV-1a, 64 bits: the journal records' checksum and the sweep identity's hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

@@ -228,6 +228,17 @@ impl Stepper {
         Stepper { integrator, dt, tol, method, start: vec![0.0; state_len], start_rate: vec![0.0; state_len], last_step: None, stats: StepStats::default() }
     }
 
+    /// A stepper that takes the steps it is given (`dt`, set before each), with neither error
+    /// control nor the fixed-step instability watch: the twin of a Lyapunov estimate, which steps
+    /// exactly as its reference did so that their truncation errors cancel in the separation.
+    pub fn follower(integrator: Integrator, state_len: usize) -> Self {
+        let mut stepper = Stepper::new(integrator, 0.0, None, state_len);
+        if let Method::Explicit { watch, .. } = &mut stepper.method {
+            *watch = None;
+        }
+        stepper
+    }
+
     /// The trajectory through the last accepted step, which ended at `y`, if the method can
     /// interpolate it: explicit methods by their rates at both ends (the one at `y` is the next
     /// step's first stage, or its first-same-as-last stage), ROS34PW2 by its dense output. `None`

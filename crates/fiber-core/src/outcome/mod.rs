@@ -1,10 +1,11 @@
 //! What a run concludes from what it measured: the drift of its orbit (Table II's arrow), the
-//! configurational class of each half rotation (Table III), and, near a wall, whether it
-//! pole-vaulted.
+//! configurational class of each half rotation (Table III), near a wall whether it pole-vaulted,
+//! and the largest Lyapunov exponent of its trajectory (from a twin's separation, [`lyapunov`]).
 //!
 //! Layer: above [`crate::observe`] (it judges its measurements); uses [`crate::params`] and
 //! [`crate::physics`] for the fiber.
 
 pub(crate) mod class;
 pub(crate) mod drift;
+pub(crate) mod lyapunov;
 pub(crate) mod near_wall;

@@ -257,6 +257,14 @@ pub const PARAMS: &[Param] = &[
         "",
         "Bead–bead hydrodynamic interactions: free-draining (none, the paper's), rpy (Rotne–Prager–Yamakawa), rpy-wall (with the wall at y = −H/2 in the mobility; needs wall = repulsion).",
     ),
+    param(
+        "lyapunov",
+        Number,
+        is(Value::Number(0.0)),
+        Range::NonNegative,
+        "1/γ̇",
+        "Renormalisation interval of a twin trajectory that measures the largest finite-time Lyapunov exponent (Benettin); 0: not measured (a measured run costs twice).",
+    ),
 ];
 
 /// The declaration of `key`.

@@ -171,6 +171,8 @@ pub struct RunSpec {
     pub solver: Solver,
     /// `hydrodynamics` of [`PARAMS`](crate::params::PARAMS).
     pub hydrodynamics: Hydrodynamics,
+    /// `lyapunov` of [`PARAMS`](crate::params::PARAMS).
+    pub lyapunov: f64,
 }
 
 impl RunSpec {
@@ -192,6 +194,7 @@ impl RunSpec {
             d_cm0: None,
             solver: default_choice("solver", Solver::from_name),
             hydrodynamics: default_choice("hydrodynamics", Hydrodynamics::from_name),
+            lyapunov: default_number("lyapunov"),
         }
     }
 }
@@ -245,6 +248,7 @@ impl RunSpec {
             "d_cm0" => self.d_cm0 = Some(number(key, value)?),
             "solver" => self.solver = choice(key, value, Solver::from_name)?,
             "hydrodynamics" => self.hydrodynamics = choice(key, value, Hydrodynamics::from_name)?,
+            "lyapunov" => self.lyapunov = number(key, value)?,
             _ => return Err(format!("`{key}`: not a parameter")),
         }
         Ok(())

@@ -42,6 +42,8 @@ pub struct Run {
     pub solver: Solver,
     /// `hydrodynamics` of [`PARAMS`](crate::params::PARAMS).
     pub hydrodynamics: Hydrodynamics,
+    /// `lyapunov` of [`PARAMS`](crate::params::PARAMS): 0, or the twin's renormalisation interval.
+    pub lyapunov: f64,
 }
 
 impl Run {
@@ -76,6 +78,7 @@ impl Run {
             "d_cm0" => Value::Number(self.d_cm0),
             "solver" => Value::Choice(self.solver.name()),
             "hydrodynamics" => Value::Choice(self.hydrodynamics.name()),
+            "lyapunov" => Value::Number(self.lyapunov),
             _ => return None,
         })
     }
@@ -159,6 +162,7 @@ impl RunSpec {
             d_cm0,
             solver: self.solver,
             hydrodynamics: check_hydrodynamics(self.hydrodynamics, self.wall, self.solver)?,
+            lyapunov: check("lyapunov", self.lyapunov)?,
         })
     }
 }

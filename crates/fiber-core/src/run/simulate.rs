@@ -8,9 +8,10 @@ use crate::observe::shape::HalfRotation;
 use crate::observe::{Crossing, Observer, Sample};
 use crate::outcome::class::{Class, ClassRule};
 use crate::outcome::drift::{Drift, DriftRule};
+use crate::outcome::lyapunov::{Benettin, Lyapunov};
 use crate::outcome::near_wall::{orbit_reach, pole_vaulted};
 use crate::params::{Hydrodynamics, Wall};
-use crate::physics::geometry::{state_len, straight_state};
+use crate::physics::geometry::{renormalize, state_len, straight_state};
 use crate::physics::joints;
 use crate::physics::rigid::{start_angle, RigidChain};
 use crate::run::setup::Run;
@@ -70,6 +71,9 @@ pub struct Outcome {
     /// The state at the end (Euler parameters, then r_cm).
     #[serde(skip)]
     pub final_state: Vec<f64>,
+    /// The largest finite-time Lyapunov exponent, when the run measures it (`lyapunov` > 0) and
+    /// its twin could follow to the end.
+    pub lyapunov: Option<Lyapunov>,
 }
 
 impl Outcome {
@@ -214,10 +218,54 @@ pub struct Snapshot {
     pub beads: Vec<[f64; 3]>,
 }
 
-/// The same run with no wall acting (rpy-wall becomes rpy): the reference of the period ratio near a wall.
+/// Separation of a Lyapunov twin from its reference, in the state's coordinates (Euler parameters
+/// and σ): far above round-off of O(1) components, far below the nonlinear scale.
+const TWIN_SEPARATION: f64 = 1e-7;
+
+/// The twin trajectory of a Lyapunov estimate: stepped exactly as the reference was (the same
+/// method and step sizes), its separation renormalised every `lyapunov` of time.
+struct Twin {
+    model: Model,
+    stepper: Stepper,
+    y: Vec<f64>,
+    benettin: Benettin,
+    followed: bool,
+}
+
+impl Twin {
+    fn start(run: &Run, reference: &[f64]) -> Twin {
+        let n = run.fiber.n_beads;
+        // A fixed direction with a component along every coordinate, so it finds the fastest mode.
+        let direction: Vec<f64> = (0..reference.len()).map(|i| (1.0 + i as f64).sin()).collect();
+        let mut y = vec![0.0; reference.len()];
+        let benettin = Benettin::start(0.0, TWIN_SEPARATION, run.lyapunov, reference, &direction, &mut y, |y| renormalize(y, n));
+        let model = Model::with_solver(run.fiber.clone(), run.scene(), run.solver);
+        Twin { model, stepper: Stepper::follower(run.integrator, reference.len()), y, benettin, followed: true }
+    }
+
+    /// Step as the reference just did, from `t0` to `t`, and renormalise when due.
+    fn follow(&mut self, t0: f64, t: f64, reference: &[f64]) {
+        if !self.followed {
+            return;
+        }
+        let n = self.model.n_beads();
+        self.stepper.dt = t - t0;
+        let mut t_twin = t0;
+        if self.stepper.step(&mut self.model, &mut t_twin, &mut self.y).is_err() {
+            self.followed = false;
+            return;
+        }
+        if self.benettin.due(t) {
+            self.benettin.renormalise(t, reference, &mut self.y, |y| renormalize(y, n));
+        }
+    }
+}
+
+/// The same run with no wall acting (rpy-wall becomes rpy), and no Lyapunov twin: the reference
+/// of the period ratio near a wall.
 pub fn unbounded_twin(run: &Run) -> Run {
     let hydrodynamics = if run.hydrodynamics == Hydrodynamics::RpyWall { Hydrodynamics::Rpy } else { run.hydrodynamics };
-    Run { wall: Wall::None, hydrodynamics, ..run.clone() }
+    Run { wall: Wall::None, hydrodynamics, lyapunov: 0.0, ..run.clone() }
 }
 
 /// Near a wall, the mean period over the last half of the rotations against the same fiber's with
@@ -248,6 +296,7 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         album.take(&mut model, t, &y);
     }
     observer.observe(t, &y, None);
+    let mut twin = (run.lyapunov > 0.0).then(|| Twin::start(run, &y));
     let stop = loop {
         if observer.crossings.len() >= wanted_crossings {
             break Stop::Rotations;
@@ -255,8 +304,12 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         if t >= run.t_max {
             break Stop::TimeLimit;
         }
+        let t0 = t;
         if let Err(e) = stepper.step(&mut model, &mut t, &mut y) {
             break Stop::Failed(e);
+        }
+        if let Some(twin) = &mut twin {
+            twin.follow(t0, t, &y);
         }
         if album.wants(t, stepper.stats.steps) {
             album.take(&mut model, t, &y);
@@ -292,5 +345,6 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         samples: observer.samples,
         snapshots,
         final_state: y,
+        lyapunov: twin.filter(|twin| twin.followed).map(|twin| twin.benettin.result()),
     }
 }

@@ -143,6 +143,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "status": if failure.is_some() { "failed" } else { "ok" },
             "error": failure,
             "drift": { "arrow": drift.arrow.symbol(), "rate": finite_or_null(drift.rate), "rate_stderr": finite_or_null(drift.rate_stderr) },
+            "lyapunov_exponent": outcome.lyapunov.as_ref().map(|l| serde_json::json!({
+                "exponent": finite_or_null(l.exponent), "stderr": finite_or_null(l.stderr), "running": l.running,
+            })),
         });
         for (p, v) in PARAMS.iter().zip(values_of(&run)) {
             json[p.key] = json_of(&v);
@@ -193,6 +196,9 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall:
         outcome.stats.solves,
         wall
     );
+    if let Some(l) = &outcome.lyapunov {
+        println!("largest Lyapunov exponent: {:.5} ± {:.5} γ̇ ({} renormalisations of the twin)", l.exponent, l.stderr, l.running.len());
+    }
     if let Some(vaulted) = outcome.pole_vault(run) {
         let ratio = fiber_core::period_ratio(run, outcome);
         println!(

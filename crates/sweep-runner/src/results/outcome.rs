@@ -161,6 +161,10 @@ pub struct JobOutcome {
     pub xyz_offset: u64,
     /// Its coordinates (3 N per snapshot).
     pub xyz_count: u64,
+    /// The largest finite-time Lyapunov exponent, γ̇ (NaN when not measured).
+    pub lyapunov_exponent: f64,
+    /// Its standard error from batch means.
+    pub lyapunov_stderr: f64,
     /// The run that computed it: its index in `/runs`.
     pub run_index: u32,
     /// When it finished, Unix seconds.
