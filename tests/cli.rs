@@ -675,6 +675,43 @@ fn a_sweep_stores_each_job_s_lyapunov_exponent_on_request() {
     }
 }
 
+/// `ensemble = K` runs K members (seeds 0 … K − 1 of a perturbed start) as jobs: distinct,
+/// reproducible on any thread count, `ensemble = 1, perturb = 0` is the plain job bit for bit, the
+/// table answers per cell from the members, and the error of the members' mean rate falls like
+/// 1/√K (16 members against quarters of 4: about half).
+#[test]
+fn an_ensemble_s_members_are_reproducible_and_answer_per_cell() {
+    let dir = scratch("ensemble");
+    let fiber = "[fixed]\nn_beads = 15\nk_bend = 10\nc0 = 0.2\nperiods = 3\n";
+    let ensemble = |k: usize| format!("[sweep]\nensemble = {k}\n{fiber}perturb = 0.02\n");
+    let sixteen = run_sweep_text(&dir, "sixteen", &ensemble(16));
+    let rows = sorted_rows(&sixteen);
+    assert_eq!(rows.iter().map(|r| r.number("seed")).collect::<Vec<_>>(), (0..16).map(|s| s as f64).collect::<Vec<_>>());
+    let mut last: Vec<u64> = rows.iter().map(|r| r.outcome.lambda_last.to_bits()).collect();
+    last.dedup();
+    assert_eq!(last.len(), 16, "every member a different trajectory");
+    let one_thread = dir.join("one-thread.h5");
+    assert!(run_sweep(&dir.join("sixteen.toml").display().to_string(), &one_thread, &["--threads", "1"]).status.success());
+    assert_eq!(format!("{:?}", comparable(&sixteen)), format!("{:?}", comparable(&one_thread)), "the same members on 1 and 2 threads");
+    let plain = run_sweep_text(&dir, "plain", fiber);
+    let trivial = run_sweep_text(&dir, "trivial", &format!("[sweep]\nensemble = 1\n{fiber}perturb = 0\n"));
+    assert_eq!(format!("{:?}", comparable(&plain)), format!("{:?}", comparable(&trivial)), "ensemble = 1, perturb = 0 is the plain job");
+    let drifts: Vec<fiber_core::Drift> = rows
+        .iter()
+        .map(|r| fiber_core::Drift { arrow: r.outcome.drift.arrow(), rate: r.outcome.drift_rate, rate_stderr: r.outcome.drift_rate_stderr })
+        .collect();
+    let rule = fiber_core::DriftRule::default();
+    let all = rule.over_members(&drifts);
+    // The error of 4 members, averaged over the 16's four disjoint quarters (one quarter's is too
+    // noisy an estimate of its own), against the 16's: 2 for 1/√K (1 for no shrinking, 4 for 1/K).
+    let quarters = drifts.chunks(4).map(|q| rule.over_members(q).mean.rate_stderr).sum::<f64>() / 4.0;
+    let ratio = quarters / all.mean.rate_stderr;
+    assert!(ratio > 1.4 && ratio < 2.8, "the error of 4 members over that of 16: {ratio} (1/√K: 2)");
+    let table = String::from_utf8(fibersweep(&["table", &sixteen.display().to_string()]).stdout).unwrap();
+    let cell = format!("{} {}/16 {:+.2}±{:.2}", all.mean.arrow.symbol(), all.agreeing(), all.mean.rate, all.mean.rate_stderr);
+    assert!(table.contains("Ensembles") && table.contains(&cell), "{cell} in\n{table}");
+}
+
 /// Rows of a results file by job id, in full (wall times, offsets, run and time included).
 fn rows_by_id(path: &Path) -> std::collections::BTreeMap<u64, (JobRow, Vec<u64>)> {
     let results = Results::read(path).unwrap();

@@ -87,6 +87,12 @@ impl DriftRule {
         let rate = sxy / sxx;
         let residual: f64 = lambda_xz.iter().enumerate().map(|(k, y)| (y - y_mean - rate * (x(k) - x_mean)).powi(2)).sum();
         let rate_stderr = (residual / (n - 2) as f64 / sxx).sqrt();
+        self.judge(rate, rate_stderr)
+    }
+
+    /// The arrow of a rate and its standard error: ↑ or ↓ by its sign when |rate| ≥ `min_rate`
+    /// and ≥ `z` standard errors, × otherwise.
+    pub fn judge(&self, rate: f64, rate_stderr: f64) -> Drift {
         let significant = rate.abs() >= self.min_rate && rate.abs() >= self.z * rate_stderr;
         let arrow = match (significant, rate > 0.0) {
             (false, _) => Arrow::None,
@@ -94,6 +100,42 @@ impl DriftRule {
             (true, false) => Arrow::Down,
         };
         Drift { arrow, rate, rate_stderr }
+    }
+
+    /// The drift of an ensemble (members of one job from perturbed starts): the arrow of the
+    /// members' mean rate judged with the standard error of that mean (the statistical arrow of a
+    /// cell whose single trajectories do not converge), and how many members drift each way.
+    pub fn over_members(&self, members: &[Drift]) -> EnsembleDrift {
+        let rates: Vec<f64> = members.iter().map(|d| d.rate).filter(|r| r.is_finite()).collect();
+        let k = rates.len() as f64;
+        let mean = rates.iter().sum::<f64>() / k;
+        let stderr = if rates.len() > 1 { (rates.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / (k - 1.0) / k).sqrt() } else { f64::NAN };
+        let count = |a: Arrow| members.iter().filter(|d| d.arrow == a).count();
+        EnsembleDrift { mean: self.judge(mean, stderr), up: count(Arrow::Up), none: count(Arrow::None), down: count(Arrow::Down) }
+    }
+}
+
+/// The drift of an ensemble ([`DriftRule::over_members`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EnsembleDrift {
+    /// The arrow of the members' mean rate, the mean and its standard error.
+    pub mean: Drift,
+    /// Members drifting ↑.
+    pub up: usize,
+    /// Members with no drift.
+    pub none: usize,
+    /// Members drifting ↓.
+    pub down: usize,
+}
+
+impl EnsembleDrift {
+    /// Members behind the mean's arrow.
+    pub fn agreeing(&self) -> usize {
+        match self.mean.arrow {
+            Arrow::Up => self.up,
+            Arrow::None => self.none,
+            Arrow::Down => self.down,
+        }
     }
 }
 
@@ -126,6 +168,18 @@ mod tests {
         assert!((d.rate + 0.02).abs() < 1e-12);
         assert_eq!(d.arrow, Arrow::None);
         assert_eq!(DriftRule { min_rate: 0.01, z: 3.0 }.classify(&lambda).arrow, Arrow::Down);
+    }
+
+    /// Members' rates 1.0, 1.2, 0.8, 1.0: mean 1.0, standard error of the mean √(0.08/3/4) = 0.0816.
+    #[test]
+    fn an_ensemble_s_arrow_is_its_mean_rate_s() {
+        let member = |rate: f64, arrow| Drift { arrow, rate, rate_stderr: 0.5 };
+        let rule = DriftRule::default();
+        let e = rule.over_members(&[member(1.0, Arrow::Up), member(1.2, Arrow::Up), member(0.8, Arrow::None), member(1.0, Arrow::Up)]);
+        assert!((e.mean.rate - 1.0).abs() < 1e-15 && (e.mean.rate_stderr - (0.08f64 / 12.0).sqrt()).abs() < 1e-15);
+        assert_eq!((e.mean.arrow, e.up, e.none, e.down, e.agreeing()), (Arrow::Up, 3, 1, 0, 3));
+        let split = rule.over_members(&[member(1.0, Arrow::Up), member(-1.0, Arrow::Down), member(0.9, Arrow::Up), member(-1.1, Arrow::Down)]);
+        assert_eq!((split.mean.arrow, split.agreeing()), (Arrow::None, 0), "members split both ways: no statistical drift");
     }
 
     #[test]

@@ -265,6 +265,16 @@ pub const PARAMS: &[Param] = &[
         "1/γ̇",
         "Renormalisation interval of a twin trajectory that measures the largest finite-time Lyapunov exponent (Benettin); 0: not measured (a measured run costs twice).",
     ),
+    // The start's perturbation: what makes the members of an ensemble differ.
+    param(
+        "perturb",
+        Number,
+        is(Value::Number(0.0)),
+        Range::BendAngle,
+        "rad",
+        "Amplitude of a random bend and twist of every joint of the straight start (each joint turned by up to this about each axis, drawn from `seed`); 0: the straight start.",
+    ),
+    param("seed", Count, is(Value::Count(0)), Range::Count { min: 0, max: u32::MAX as usize }, "", "Seed of the start's perturbation: the same seed, the same start, on any machine (a sweep's `ensemble = K` runs seeds 0 … K − 1)."),
 ];
 
 /// The declaration of `key`.

@@ -173,6 +173,10 @@ pub struct RunSpec {
     pub hydrodynamics: Hydrodynamics,
     /// `lyapunov` of [`PARAMS`](crate::params::PARAMS).
     pub lyapunov: f64,
+    /// `perturb` of [`PARAMS`](crate::params::PARAMS).
+    pub perturb: f64,
+    /// `seed` of [`PARAMS`](crate::params::PARAMS).
+    pub seed: usize,
 }
 
 impl RunSpec {
@@ -195,6 +199,8 @@ impl RunSpec {
             solver: default_choice("solver", Solver::from_name),
             hydrodynamics: default_choice("hydrodynamics", Hydrodynamics::from_name),
             lyapunov: default_number("lyapunov"),
+            perturb: default_number("perturb"),
+            seed: 0,
         }
     }
 }
@@ -249,6 +255,11 @@ impl RunSpec {
             "solver" => self.solver = choice(key, value, Solver::from_name)?,
             "hydrodynamics" => self.hydrodynamics = choice(key, value, Hydrodynamics::from_name)?,
             "lyapunov" => self.lyapunov = number(key, value)?,
+            "perturb" => self.perturb = number(key, value)?,
+            "seed" => match value {
+                Value::Count(n) => self.seed = *n,
+                other => return Err(format!("`seed`: expected a count, found {other}")),
+            },
             _ => return Err(format!("`{key}`: not a parameter")),
         }
         Ok(())

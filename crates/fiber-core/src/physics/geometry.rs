@@ -140,6 +140,27 @@ pub fn straight_state(n: usize, direction: Vec3, r_cm: Vec3) -> Vec<f64> {
     y
 }
 
+/// Turn every joint of state `y` (beads 1 … N − 1: their Euler parameters are relative to the bead
+/// before) by a rotation of up to `amplitude` radians about each axis, drawn from `seed`: a random
+/// bend (about the axes across the bead) and twist (about its own axis). Bead 0 keeps the start's
+/// direction. The same seed gives the same start on any machine (SplitMix64).
+pub fn perturb_joints(y: &mut [f64], n: usize, amplitude: f64, seed: u64) {
+    let mut state = seed;
+    let mut uniform = || {
+        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        2.0 * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 - 1.0
+    };
+    for b in 1..n {
+        let v = amplitude * Vec3::new(uniform(), uniform(), uniform());
+        if v.norm() > 0.0 {
+            y[4 * b..4 * b + 4].copy_from_slice(&Quat::from_axis_angle((1.0 / v.norm()) * v, v.norm()).to_array());
+        }
+    }
+}
+
 /// Scale every Euler-parameter quadruple of `y` back to unit norm.
 pub fn renormalize(y: &mut [f64], n: usize) {
     for q in y[..4 * n].chunks_exact_mut(4) {
@@ -151,6 +172,32 @@ pub fn renormalize(y: &mut [f64], n: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The perturbed start: every joint turned by a rotation of at most amplitude·√3, bead 0
+    /// untouched, the same for the same seed and another for another seed.
+    #[test]
+    fn a_perturbed_start_turns_every_joint_reproducibly() {
+        let n = 6;
+        let straight = straight_state(n, Vec3::new(0.6, 0.0, 0.8), Vec3::new(0.0, 1.0, 0.0));
+        let turned = |seed: u64| {
+            let mut y = straight.clone();
+            perturb_joints(&mut y, n, 0.01, seed);
+            y
+        };
+        let (a, b) = (turned(7), turned(8));
+        assert_eq!(a, turned(7));
+        assert_ne!(a, b);
+        assert_eq!(a[..4], straight[..4], "bead 0 keeps the start's direction");
+        assert_eq!(a[4 * n..], straight[4 * n..], "the centre of mass stays");
+        for q in a[4..4 * n].chunks_exact(4) {
+            let angle = 2.0 * q[0].clamp(-1.0, 1.0).acos();
+            assert!(angle > 0.0 && angle <= 0.01 * 3f64.sqrt() + 1e-15, "joint turned by {angle}");
+            assert!(((q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) - 1.0).abs() < 1e-15);
+        }
+        let mut unperturbed = straight.clone();
+        perturb_joints(&mut unperturbed, n, 0.0, 7);
+        assert_eq!(unperturbed, straight);
+    }
     use crate::params::FiberSpec;
 
     #[test]

@@ -44,6 +44,10 @@ pub struct Run {
     pub hydrodynamics: Hydrodynamics,
     /// `lyapunov` of [`PARAMS`](crate::params::PARAMS): 0, or the twin's renormalisation interval.
     pub lyapunov: f64,
+    /// `perturb` of [`PARAMS`](crate::params::PARAMS): the start's random bend and twist, radians.
+    pub perturb: f64,
+    /// `seed` of [`PARAMS`](crate::params::PARAMS): the seed of that perturbation.
+    pub seed: usize,
 }
 
 impl Run {
@@ -79,6 +83,8 @@ impl Run {
             "solver" => Value::Choice(self.solver.name()),
             "hydrodynamics" => Value::Choice(self.hydrodynamics.name()),
             "lyapunov" => Value::Number(self.lyapunov),
+            "perturb" => Value::Number(self.perturb),
+            "seed" => Value::Count(self.seed),
             _ => return None,
         })
     }
@@ -163,6 +169,8 @@ impl RunSpec {
             solver: self.solver,
             hydrodynamics: check_hydrodynamics(self.hydrodynamics, self.wall, self.solver)?,
             lyapunov: check("lyapunov", self.lyapunov)?,
+            perturb: check("perturb", self.perturb)?,
+            seed: check("seed", self.seed as f64).map(|_| self.seed)?,
         })
     }
 }

@@ -11,7 +11,7 @@ use crate::outcome::drift::{Drift, DriftRule};
 use crate::outcome::lyapunov::{Benettin, Lyapunov};
 use crate::outcome::near_wall::{orbit_reach, pole_vaulted};
 use crate::params::{Hydrodynamics, Wall};
-use crate::physics::geometry::{renormalize, state_len, straight_state};
+use crate::physics::geometry::{perturb_joints, renormalize, state_len, straight_state};
 use crate::physics::joints;
 use crate::physics::rigid::{start_angle, RigidChain};
 use crate::run::setup::Run;
@@ -131,10 +131,16 @@ impl Outcome {
     }
 }
 
-/// The straight start in the XZ plane at orbit constant C0, centre of mass at x = z = 0, `d_cm0` from the wall.
+/// The straight start in the XZ plane at orbit constant C0, centre of mass at x = z = 0, `d_cm0`
+/// from the wall; with `perturb` > 0 every joint turned at random from it (drawn from `seed`).
 pub fn initial_state(run: &Run) -> Vec<f64> {
+    let n = run.fiber.n_beads;
     let theta0 = start_angle(run.c0, RigidChain::of(&run.fiber).equivalent_aspect_ratio());
-    straight_state(run.fiber.n_beads, Vec3::new(theta0.sin(), 0.0, theta0.cos()), Vec3::new(0.0, run.start_height(), 0.0))
+    let mut y = straight_state(n, Vec3::new(theta0.sin(), 0.0, theta0.cos()), Vec3::new(0.0, run.start_height(), 0.0));
+    if run.perturb > 0.0 {
+        perturb_joints(&mut y, n, run.perturb, run.seed as u64);
+    }
+    y
 }
 
 /// Options that do not change the physics.

@@ -3,11 +3,11 @@
 //! parabolic in parentheses, beside the paper's cells, each agreement marked.
 
 use crate::job::Status;
-use crate::results::reader::Results;
+use crate::results::reader::{Reader, Results};
 use crate::results::row::JobRow;
 use anyhow::{bail, Result};
 use fiber_core::params::Value;
-use fiber_core::Flow;
+use fiber_core::{DriftRule, Flow};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -134,7 +134,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if results.rows.is_empty() {
         bail!("{}: no finished jobs yet", args.results.display());
     }
-    let others: Vec<&String> = results.axes.iter().filter(|a| !matches!(a.as_str(), "k_bend" | "c0" | "flow")).collect();
+    // A sweep with members (a `seed` axis): each cell's members are one answer (`members`).
+    let ensemble = results.axes.iter().any(|a| a == "seed");
+    let others: Vec<&String> = results.axes.iter().filter(|a| !matches!(a.as_str(), "k_bend" | "c0" | "flow" | "seed")).collect();
     // Each row's group once, the groups in job-id order (rows are in the order jobs finished).
     let mut rows: Vec<&JobRow> = results.rows.iter().collect();
     rows.sort_by_key(|r| r.job_id);
@@ -145,6 +147,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
             Some((_, rows)) => rows.push(row),
             None => groups.push((g, vec![row])),
         }
+    }
+    if ensemble {
+        let rule = Reader::open(&args.results).and_then(|r| Ok(DriftRule { min_rate: r.number_attr("drift_min_rate")?, z: r.number_attr("drift_z")? }))?;
+        groups.iter().for_each(|(group, rows)| crate::cli::members::print(group, rows, &rule));
+        return Ok(ExitCode::SUCCESS);
     }
     let tallies: Vec<[Tally; 2]> = groups.iter().map(|(group, rows)| print_group(group, rows)).collect();
     if groups.len() > 1 {

@@ -34,6 +34,11 @@ impl Reader {
         Ok(Reader { file })
     }
 
+    /// A number attribute of the file.
+    pub fn number_attr(&self, name: &str) -> hdf5::Result<f64> {
+        self.file.attr(name)?.read_scalar::<f64>()
+    }
+
     /// A text attribute of the file.
     pub fn attr(&self, name: &str) -> hdf5::Result<String> {
         Ok(self.file.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())

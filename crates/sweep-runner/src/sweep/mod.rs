@@ -7,6 +7,7 @@
 //! converge = true              # also run each job one refinement finer (default false)
 //! lambda_tol = 0.1             # converged: final λxz agrees within this, degrees (default 0.1)
 //! record = "last_rotation"    # also keep the bead centres through each job's last rotation
+//! ensemble = 8                 # members per grid point: seeds 0…7 of a perturbed start (`perturb`)
 //! [drift]                      # optional: thresholds of the drift rule
 //! min_rate = 0.05              # degrees per rotation (default 0.05)
 //! z = 3.0                      # standard errors (default 3)
@@ -35,7 +36,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 /// The keys of `[sweep]` that are not thresholds of [`rules::THRESHOLDS`].
-const SWEEP_FLAGS: [&str; 2] = ["converge", "record"];
+const SWEEP_FLAGS: [&str; 3] = ["converge", "record", "ensemble"];
 
 /// A grid axis: a key and its values in the file's order (axes themselves come sorted by key).
 #[derive(Clone, Debug)]
@@ -134,12 +135,16 @@ impl Sweep {
         }
         let section = |name: &str| doc.get(name).and_then(|v| v.as_table()).cloned().unwrap_or_default();
 
-        let (mut converge, mut record, mut rules) = (false, Snapshots::None, Rules::default());
+        let (mut converge, mut record, mut rules, mut ensemble) = (false, Snapshots::None, Rules::default(), 1);
         for name in rules::SECTIONS {
             for (key, v) in &section(name) {
                 let at = format!("{name}.{key}");
                 match (name, key.as_str()) {
                     ("sweep", "converge") => converge = v.as_bool().ok_or_else(|| bad(&at, format!("expected true or false, found {}", v.type_str())))?,
+                    ("sweep", "ensemble") => {
+                        ensemble =
+                            v.as_integer().filter(|k| *k >= 1).ok_or_else(|| bad(&at, format!("expected a number of members, an integer ≥ 1, found {v}")))?
+                    }
                     ("sweep", "record") => {
                         record = match v.as_str() {
                             Some("outcomes") => Snapshots::None,
@@ -173,6 +178,10 @@ impl Sweep {
                 return Err(bad(&format!("grid.{key}"), format!("{repeated} twice: expected each value once (a repeated value runs the same job twice)")));
             }
             axes.push(Axis { key: p.key, values });
+        }
+        let mut fixed = fixed;
+        if ensemble > 1 {
+            members(&mut fixed, &mut axes, ensemble as usize).map_err(|e| bad("sweep.ensemble", e))?;
         }
         let every_job: Point = fixed.iter().cloned().chain(axes.iter().map(|a| (a.key, a.values[0].clone()))).collect();
         if let Some(key) = point::missing(&every_job).next() {
@@ -304,6 +313,33 @@ impl Sweep {
         lines.extend(self.shard.map(|s| format!("shard {s}")));
         lines
     }
+}
+
+/// `ensemble = K`: the members are K seeds of the start's perturbation, s … s + K − 1 from the
+/// `[fixed]` seed s (default 0), as a `seed` axis; every job must perturb its start.
+fn members(fixed: &mut Point, axes: &mut Vec<Axis>, count: usize) -> std::result::Result<(), String> {
+    if axes.iter().any(|a| a.key == "seed") {
+        return Err("with a `seed` axis in [grid]: expected one of them (ensemble = K runs seeds s … s + K − 1)".into());
+    }
+    let perturb: Vec<&Value> = match (point::get(fixed, "perturb"), axes.iter().find(|a| a.key == "perturb")) {
+        (Some(v), _) => vec![v],
+        (None, Some(axis)) => axis.values.iter().collect(),
+        (None, None) => vec![],
+    };
+    if perturb.is_empty() || perturb.iter().any(|v| **v == Value::Number(0.0)) {
+        return Err(format!(
+            "{count} members of the unperturbed start would all be the same run: expected `perturb` > 0 (radians) in [fixed] or on every value of its axis"
+        ));
+    }
+    let first = match point::get(fixed, "seed") {
+        Some(Value::Count(s)) => *s,
+        _ => 0,
+    };
+    fixed.retain(|(k, _)| *k != "seed");
+    let axis = Axis { key: param_of("seed").expect("declared").key, values: (first..first + count).map(Value::Count).collect() };
+    let at = axes.partition_point(|a| a.key < axis.key);
+    axes.insert(at, axis);
+    Ok(())
 }
 
 /// The values of every axis at grid `position`, the axes in order.
