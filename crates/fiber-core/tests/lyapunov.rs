@@ -29,3 +29,11 @@ fn a_stiff_fiber_s_jeffery_orbit_has_an_exponent_that_vanishes_as_the_run_length
     assert_eq!(last, long.exponent);
     assert!(t_end > 8.0 * 70.0);
 }
+
+/// `auto` takes ROS34PW2 for a run that measures its exponent, whatever the stiffness: bs32's
+/// steps at its stability bound would let the twin grow in the fastest bending mode (docs/chaos.md).
+#[test]
+fn auto_measures_exponents_with_an_l_stable_method() {
+    let flexible = |lyapunov| RunSpec { lyapunov, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.2) }.validate().unwrap().integrator;
+    assert_eq!((flexible(0.0), flexible(2.0)), (Integrator::Bs32, Integrator::Ros34pw2));
+}

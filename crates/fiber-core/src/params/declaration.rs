@@ -189,7 +189,7 @@ pub const PARAMS: &[Param] = &[
         is(Value::Choice("auto")),
         Range::Named,
         "",
-        "Time integrator: `auto` chooses bs32 or ros34pw2 from the stiffness and `tol` (stored as the method chosen); explicit Euler is the paper's.",
+        "Time integrator: `auto` chooses bs32 or ros34pw2 from the stiffness and `tol`, ros34pw2 whenever `lyapunov` is set (stored as the method chosen); explicit Euler is the paper's.",
     ),
     param(
         "tol",

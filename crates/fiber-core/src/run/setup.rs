@@ -133,6 +133,9 @@ impl RunSpec {
         }
         let given_tol = self.tol.map(|tol| check("tol", tol)).transpose()?;
         let integrator = match self.integrator {
+            // A Lyapunov twin needs an L-stable method: at an explicit method's stability bound
+            // its separation grows in the fastest bending mode at a numerical rate (docs/chaos.md).
+            Integrator::Auto if self.lyapunov > 0.0 => Integrator::Ros34pw2,
             Integrator::Auto => automatic(&fiber, given_tol.unwrap_or(DEFAULT_TOL)),
             chosen => chosen,
         };

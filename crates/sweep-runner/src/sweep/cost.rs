@@ -67,7 +67,6 @@ fn refinement_cost(run: &Run) -> f64 {
     }
 }
 
-/// CPU seconds of one job, with its finer run when the sweep checks convergence.
 /// Positions of jobs estimated to take `cost` each, the most expensive first (ties in job order):
 /// the order a pool runs them in, and shards are filled in.
 pub fn longest_first(cost: &[f64]) -> Vec<usize> {
@@ -76,8 +75,9 @@ pub fn longest_first(cost: &[f64]) -> Vec<usize> {
     order
 }
 
-/// A job's estimated CPU seconds (with its finer run when `converge`).
+/// A job's estimated CPU seconds (with its finer run when `converge`; twice that with a Lyapunov twin).
 pub fn job_seconds(run: &Run, converge: bool) -> f64 {
     let refine = if converge { 1.0 + refinement_cost(run) } else { 1.0 };
-    refine * estimated_steps(run) * solves_per_step(run.integrator) * seconds_per_solve(run)
+    let twin = if run.lyapunov > 0.0 { 2.0 } else { 1.0 };
+    twin * refine * estimated_steps(run) * solves_per_step(run.integrator) * seconds_per_solve(run)
 }
