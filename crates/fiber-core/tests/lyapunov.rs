@@ -28,6 +28,8 @@ fn a_stiff_fiber_s_jeffery_orbit_has_an_exponent_that_vanishes_as_the_run_length
     let (t_end, last) = *long.running.last().unwrap();
     assert_eq!(last, long.exponent);
     assert!(t_end > 8.0 * 70.0);
+    // Over the second half, a neutral orbit's separation grows by about ln 2: 2 ln 2/T.
+    assert!(long.late.abs() < 3.0 * 2.0 * 2f64.ln() / t_end, "the second half's rate {} against 2 ln 2/T = {}", long.late, 2.0 * 2f64.ln() / t_end);
 }
 
 /// `auto` takes ROS34PW2 for a run that measures its exponent, whatever the stiffness: bs32's

@@ -58,6 +58,7 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         xyz_count: 0,
         lyapunov_exponent: f64::NAN,
         lyapunov_stderr: f64::NAN,
+        lyapunov_late: f64::NAN,
         run_index: 0,
         finished_at: 0.0,
     }

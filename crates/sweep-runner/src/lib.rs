@@ -23,7 +23,7 @@ pub const SCHEMA_VERSION: &str = "1.7";
 
 /// What the current layout changed from the one before, for the message that refuses an older file.
 pub const SCHEMA_CHANGE: &str =
-    "1.7 added the parameters `lyapunov` (a twin trajectory measuring the largest Lyapunov exponent), `perturb` and `seed` (a perturbed start: the members of an ensemble) and the rows' `lyapunov_exponent` and `lyapunov_stderr`";
+    "1.7 added the parameters `lyapunov` (a twin trajectory measuring the largest Lyapunov exponent), `perturb` and `seed` (a perturbed start: the members of an ensemble) and the rows' `lyapunov_exponent`, `lyapunov_stderr` and `lyapunov_late`";
 
 /// FNV-1a, 64 bits: the journal records' checksum and the sweep identity's hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

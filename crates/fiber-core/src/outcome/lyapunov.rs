@@ -34,6 +34,11 @@ pub struct Lyapunov {
     pub stderr: f64,
     /// Time of each renormalisation, and the running exponent then.
     pub running: Vec<(f64, f64)>,
+    /// The exponent over the second half of the run only. Neighbouring regular (neutral) orbits
+    /// separate linearly, d ∝ 1 + a t, so their exponent over [0, T] is ln(1 + aT)/T, positive and
+    /// slow to fall, but over [T/2, T] about 2 ln 2/T whatever a: this is the reading a verdict of
+    /// chaos needs, since a chaotic orbit's stays at its exponent.
+    pub late: f64,
 }
 
 fn distance(a: &[f64], b: &[f64]) -> f64 {
@@ -91,7 +96,10 @@ impl Benettin {
             let var = rates.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / (rates.len() - 1) as f64;
             (var / rates.len() as f64).sqrt()
         };
-        Lyapunov { exponent: if time > 0.0 { logs / time } else { f64::NAN }, stderr, running }
+        let half = self.growth.len() / 2;
+        let (late_time, late_logs) = self.growth[half..].iter().fold((0.0, 0.0), |(t, l), g| (t + g.0, l + g.1));
+        let late = if late_time > 0.0 { late_logs / late_time } else { f64::NAN };
+        Lyapunov { exponent: if time > 0.0 { logs / time } else { f64::NAN }, stderr, running, late }
     }
 }
 
@@ -139,6 +147,7 @@ mod tests {
         }
         let l = estimate(lorenz, y, 0.01, 2000.0, 1.0);
         assert!((l.exponent - 0.9056).abs() < 0.03, "{} ± {}", l.exponent, l.stderr);
+        assert!((l.late - 0.9056).abs() < 0.05, "a chaotic orbit's second half keeps the exponent: {}", l.late);
         assert!(l.stderr > 0.0 && l.stderr < 0.05, "a finite, small error: {}", l.stderr);
         assert!((l.exponent - 0.9056).abs() < 4.0 * l.stderr + 0.01, "within its error: {} ± {}", l.exponent, l.stderr);
         // A renormalisation every step end at or past each interval: about one per unit time.
@@ -153,6 +162,7 @@ mod tests {
         // From the fixed point at 0, so the twin's separation is all there is (no round-off of a growing reference).
         let l = estimate(linear, vec![0.0, 0.0], 0.01, 200.0, 0.5);
         assert!((l.exponent - 0.3).abs() < 0.01, "{}", l.exponent);
+        assert!((l.late - 0.3).abs() < 0.005, "the second half's rate: {}", l.late);
         let late = l.running.iter().rev().nth(1).unwrap().1;
         assert!((late - 0.3).abs() < 0.01, "the running value settles: {late}");
         let stable = |y: &[f64]| vec![-0.5 * y[0], -2.0 * y[1]];

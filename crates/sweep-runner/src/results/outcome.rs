@@ -165,6 +165,8 @@ pub struct JobOutcome {
     pub lyapunov_exponent: f64,
     /// Its standard error from batch means.
     pub lyapunov_stderr: f64,
+    /// The exponent over the second half of the run (what tells chaos from a neutral orbit).
+    pub lyapunov_late: f64,
     /// The run that computed it: its index in `/runs`.
     pub run_index: u32,
     /// When it finished, Unix seconds.

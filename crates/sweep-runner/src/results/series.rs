@@ -156,6 +156,7 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         xyz_count: xyz_count as u64,
         lyapunov_exponent: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.exponent),
         lyapunov_stderr: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.stderr),
+        lyapunov_late: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.late),
         run_index: 0,
         finished_at: f64::NAN,
     };
