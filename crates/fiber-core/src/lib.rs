@@ -48,7 +48,7 @@ pub use model::Model;
 pub use observe::shape::HalfRotation;
 pub use observe::{Crossing, Observer};
 pub use outcome::class::{Class, ClassRule};
-pub use outcome::drift::{Arrow, Drift, DriftRule, EnsembleDrift};
+pub use outcome::drift::{mean_and_stderr, Arrow, Drift, DriftRule, EnsembleDrift};
 pub use outcome::lyapunov::{Benettin, Lyapunov};
 pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Hydrodynamics, Integrator, PerJoint, RunSpec, Solver, TwistReading, Wall};
 pub use physics::scene::Scene;

@@ -106,13 +106,20 @@ impl DriftRule {
     /// members' mean rate judged with the standard error of that mean (the statistical arrow of a
     /// cell whose single trajectories do not converge), and how many members drift each way.
     pub fn over_members(&self, members: &[Drift]) -> EnsembleDrift {
-        let rates: Vec<f64> = members.iter().map(|d| d.rate).filter(|r| r.is_finite()).collect();
-        let k = rates.len() as f64;
-        let mean = rates.iter().sum::<f64>() / k;
-        let stderr = if rates.len() > 1 { (rates.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / (k - 1.0) / k).sqrt() } else { f64::NAN };
+        let (mean, stderr) = mean_and_stderr(members.iter().map(|d| d.rate));
         let count = |a: Arrow| members.iter().filter(|d| d.arrow == a).count();
         EnsembleDrift { mean: self.judge(mean, stderr), up: count(Arrow::Up), none: count(Arrow::None), down: count(Arrow::Down) }
     }
+}
+
+/// The mean of the finite values and its standard error (their spread over √(count); NaN for
+/// fewer than two): what an ensemble's members are summed up by.
+pub fn mean_and_stderr(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
+    let k = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / k;
+    let stderr = if v.len() > 1 { (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (k - 1.0) / k).sqrt() } else { f64::NAN };
+    (mean, stderr)
 }
 
 /// The drift of an ensemble ([`DriftRule::over_members`]).

@@ -1,11 +1,12 @@
 //! The `fibersweep` commands: `run` a sweep on all cores ([`run`]), `one` fiber ([`one`]),
 //! `merge` the shards of a sweep ([`merge`]), the `status` of a results file ([`status`]), the
-//! `table` of a results file beside the paper's ([`table`]; a sweep with members: [`members`]) and the `params` of the vocabulary
+//! `table` of a results file beside the paper's ([`table`]; a sweep with members: [`members`]; what both read off rows: [`cells`]) and the `params` of the vocabulary
 //! ([`params`]); the parameters as command-line options ([`options`]) and the memory check
 //! before any work ([`resources`]).
 //!
 //! Layer: the top; it may use every layer below.
 
+pub mod cells;
 pub mod members;
 pub mod merge;
 pub mod one;

@@ -2,11 +2,11 @@
 //! configurational class of the last half rotation), k(B)* across, C0 down, simple shear with
 //! parabolic in parentheses, beside the paper's cells, each agreement marked.
 
+use crate::cli::cells::{c0_text, flow_of, grid};
 use crate::job::Status;
 use crate::results::reader::{Reader, Results};
 use crate::results::row::JobRow;
 use anyhow::{bail, Result};
-use fiber_core::params::Value;
 use fiber_core::{DriftRule, Flow};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -105,21 +105,6 @@ fn class_converged(row: &JobRow) -> bool {
     row.outcome.converged != 1 || row.outcome.check_class_last == row.outcome.class_last
 }
 
-fn flow_of(row: &JobRow) -> Option<Flow> {
-    match row.param("flow") {
-        Value::Choice(name) => Flow::from_name(name),
-        _ => None,
-    }
-}
-
-fn c0_text(c0: f64) -> String {
-    if c0.is_infinite() {
-        "∞".into()
-    } else {
-        c0.to_string()
-    }
-}
-
 #[derive(Default)]
 struct Tally {
     agree: usize,
@@ -205,17 +190,6 @@ fn group_of(row: &JobRow, others: &[&String]) -> String {
 /// The job of a cell: its k(B)*, C0 and flow.
 fn job_at<'a>(rows: &[&'a JobRow], k_bend: f64, c0: f64, flow: Flow) -> Option<&'a JobRow> {
     rows.iter().copied().find(|r| r.number("k_bend") == k_bend && r.number("c0") == c0 && flow_of(r) == Some(flow))
-}
-
-/// The table's columns (k(B)*, ascending) and rows (C0, descending) among `rows`.
-fn grid<'a>(rows: impl Iterator<Item = &'a JobRow> + Clone) -> (Vec<f64>, Vec<f64>) {
-    let mut k_bends: Vec<f64> = rows.clone().map(|r| r.number("k_bend")).collect();
-    k_bends.sort_by(f64::total_cmp);
-    k_bends.dedup();
-    let mut c0s: Vec<f64> = rows.map(|r| r.number("c0")).collect();
-    c0s.sort_by(|a, b| b.total_cmp(a));
-    c0s.dedup();
-    (k_bends, c0s)
 }
 
 /// One group's Tables II and III; returns its Table II agreement with the paper (simple, parabolic).
