@@ -4,9 +4,14 @@ parentheses) beside the paper's cells, with the count of agreements.
 
     python3 scripts/table2.py results/table2.h5
     python3 scripts/table2.py results/table2.h5 results/table2-rpy.h5   # both, and the cells that differ
+    python3 scripts/table2.py results/table2-chaos.h5   # a sweep with members: each cell's answer
 
 The same grid as `fibersweep table`, from the file alone (h5py); the paper's cells come from
-docs/paper-table2.toml. Extra axes (dt, integrator, ...) give one table per combination.
+docs/paper-table2.toml. Extra axes (dt, integrator, ...) give one table per combination. For a
+sweep with members (`ensemble = K`) each cell is its members' answer from `/ensembles`: the
+statistical arrow with the members behind it and the regime (R regular, C chaotic, U undecided)
+beside the paper's arrow, then the Lyapunov table (the members' exponent over the second half of
+their runs, which the regime reads, and over the whole run).
 """
 import argparse
 import pathlib
@@ -15,7 +20,7 @@ import tomllib
 import h5py
 import numpy as np
 
-from fibersweep import axes, load
+from fibersweep import axes, ensembles, load
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 ARROW = {1: "↑", 0: "×", -1: "↓"}
@@ -90,6 +95,60 @@ def show(path, paper_file="paper-table2.toml", ours=ours, width=16):
         print_table(rows[sel], paper, ours, width)
 
 
+def c0_text(c):
+    return "∞" if np.isinf(c) else f"{c:g}"
+
+
+def print_cells(group, entry, width):
+    """The cells of an ensembles group, one table per flow, k(B)* across and C0 down: entry(cell,
+    k, c0, flow) for each cell the group holds, - for the others."""
+    ks, c0s = sorted(group["k_bend"].unique()), sorted(group["c0"].unique(), reverse=True)
+    for flow in [f for f in ("Simple", "Parabolic") if (group["flow"] == f).any()]:
+        print(f"{flow.lower()} shear")
+        print(f"{'C0':<8}" + "".join(f"{k:<{width}g}" for k in ks))
+        for c in c0s:
+            line = f"{c0_text(c):<8}"
+            for k in ks:
+                hit = group[(group["k_bend"] == k) & (group["c0"] == c) & (group["flow"] == flow)]
+                text = entry(hit.iloc[0], k, c, flow) if len(hit) else "-"
+                line += f"{text:<{width}}"
+            print(line)
+
+
+def show_ensembles(path, width=22):
+    """Each cell's ensemble answer beside the paper's arrow, then the Lyapunov table."""
+    cells, (paper, fiber) = ensembles(path), paper_cells()
+    if not all((cells[key] == value).all() for key, value in fiber.items()):
+        print("not the paper's fiber (" + ", ".join(f"{k} = {v}" for k, v in fiber.items()) + "): nothing to compare with")
+        paper = {}
+    flow_code = {"Simple": SIMPLE, "Parabolic": PARABOLIC}
+    others = [x for x in axes(path) if x not in ("k_bend", "c0", "flow", "seed")]
+    groups = cells.groupby(others, observed=True) if others else [((), cells)]
+    for key, group in groups:
+        if others:
+            print("\n" + " ".join(f"{x}={v}" for x, v in zip(others, np.atleast_1d(key))))
+        tally = {}  # regime -> [agree, compared]
+
+        def answer(e, k, c, flow):
+            mine, theirs = ARROW[{"Up": 1, "None": 0, "Down": -1}[e["drift"]]], paper.get((k, c, flow_code[flow]))
+            behind = {"↑": e["drift_up"], "×": e["drift_none"], "↓": e["drift_down"]}[mine]
+            regime = str(e["regime"])[0]
+            mark = ""
+            if theirs is not None:
+                t = tally.setdefault(regime, [0, 0])
+                t[0], t[1] = t[0] + (mine == theirs), t[1] + 1
+                mark = "=" if mine == theirs else "≠"
+            return f"{mine}{mark} {regime} {behind}/{e.members} {theirs or '-'}"
+
+        print("Table II from ensembles: the statistical arrow (=/≠ the paper's), its regime, members drifting that way / members; then the paper's")
+        print_cells(group, answer, width)
+        for regime, name in (("R", "regular"), ("C", "chaotic"), ("U", "undecided")):
+            if regime in tally:
+                print(f"{name} cells: {tally[regime][0]} of {tally[regime][1]} agree with the paper")
+        print("\nLyapunov exponents (γ̇): the members' mean over the second half of the run ± its error / over the whole run")
+        print_cells(group, lambda e, *_: f"{e['lyapunov_late']:.4f}±{e['lyapunov_late_stderr']:.4f}/{e['lyapunov_exponent']:.4f}", width)
+
+
 def compare(a, b):
     """The cells (k_bend, c0, flow) whose outcome differs between results files `a` and `b`."""
     paper, _ = paper_cells()
@@ -111,6 +170,11 @@ def main():
     p.add_argument("results")
     p.add_argument("other", nargs="?", help="a second results file of the same grid: both tables, then the cells that differ")
     a = p.parse_args()
+    with h5py.File(a.results, "r") as f:
+        with_members = "ensembles" in f
+    if with_members:
+        show_ensembles(a.results)
+        return
     show(a.results)
     if a.other:
         print(f"\n{a.other}:")

@@ -3,7 +3,8 @@
 
     python3 scripts/validate_results.py results/table2.h5 [--complete]
 
-Checks the root attributes, the compound /jobs row type (names, order, dtypes, enum codes), the
+Checks the root attributes, the compound /jobs row type (names, order, dtypes, enum codes) and
+/ensembles' (a sweep with members: its counts add up to the rows), the
 string and series datasets, that offsets and counts tile the series exactly, and the ranges of the
 codes. With --complete, also that every job of the sweep has a row. Exit status 0 when valid.
 """
@@ -44,19 +45,23 @@ def validate(path, complete=False):
         need(f.attrs.get("schema_version") == schema["schema_version"],
              f"schema_version {f.attrs.get('schema_version')!r}, this validator knows {schema['schema_version']!r}")
 
-        jobs = f["jobs"]
-        fields = schema["jobs"]["fields"]
-        names = [fld["name"] for fld in fields]
-        need(list(jobs.dtype.names) == names, f"/jobs fields {jobs.dtype.names} differ from the schema's {names}")
-        for fld in fields:
-            if fld["name"] not in jobs.dtype.names:
-                continue
-            dt = jobs.dtype[fld["name"]]
-            need(dt.str.lstrip("<>|=") == fld["dtype"], f"/jobs.{fld['name']}: dtype {dt.str}, schema says {fld['dtype']}")
-            if "enum" in fld:
-                mapping = h5py.check_enum_dtype(dt)
-                need(mapping == schema["enums"][fld["enum"]], f"/jobs.{fld['name']}: enum {mapping}, schema says {schema['enums'][fld['enum']]}")
-        rows = jobs[:]
+        def compound(name):
+            """Check a compound dataset's fields (names, order, dtypes, enum codes) against the schema's."""
+            ds, fields = f[name], schema[name]["fields"]
+            names = [fld["name"] for fld in fields]
+            need(list(ds.dtype.names) == names, f"/{name} fields {ds.dtype.names} differ from the schema's {names}")
+            for fld in fields:
+                if fld["name"] not in ds.dtype.names:
+                    continue
+                dt = ds.dtype[fld["name"]]
+                need(dt.str.lstrip("<>|=") == fld["dtype"], f"/{name}.{fld['name']}: dtype {dt.str}, schema says {fld['dtype']}")
+                if "enum" in fld:
+                    mapping = h5py.check_enum_dtype(dt)
+                    need(mapping == schema["enums"][fld["enum"]], f"/{name}.{fld['name']}: enum {mapping}, schema says {schema['enums'][fld['enum']]}")
+            return fields
+
+        fields = compound("jobs")
+        rows = f["jobs"][:]
         n = len(rows)
         messages = f["messages"].asstr()[:]
         need(len(messages) == n, f"/messages has {len(messages)} entries for {n} rows")
@@ -75,6 +80,18 @@ def validate(path, complete=False):
         if complete:
             need(n == job_count, f"{n} rows of {job_count} jobs")
 
+        # A sweep with members: once a run has ended, every row is a member of one cell.
+        seeded = "seed" in f.attrs["axes"].split(",")
+        if "ensembles" in f:
+            fields = fields + compound("ensembles")
+            e = f["ensembles"][:]
+            need(set(e["job_id"].tolist()) <= set(ids.tolist()), "an /ensembles row names no /jobs row")
+            need(int(e["members"].sum() + e["failed"].sum()) == n, "/ensembles members do not add up to the rows")
+            need(bool(np.all(e["drift_up"] + e["drift_none"] + e["drift_down"] == e["members"])), "/ensembles drift counts do not add up to the members")
+            classes_of = sum(e[c].astype(np.int64) for c in e.dtype.names if c.startswith("class_"))
+            need(bool(np.all(classes_of <= e["members"])), "/ensembles class counts exceed the members")
+        else:
+            need(not (seeded and runs[-1]["finished"]), "a sweep with members whose run ended without /ensembles")
         series = schema["datasets"]
         by_index = {key: [name for name, d in series.items() if d.get("index") == key] for key in set(GROUP.values())}
         for key, index in by_index.items():

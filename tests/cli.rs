@@ -89,6 +89,7 @@ use fiber_core::params::Value;
 use fiber_core::Class;
 use std::path::{Path, PathBuf};
 use sweep_runner::job::Status as StatusCode;
+use sweep_runner::results::ensemble::EnsembleRow;
 use sweep_runner::results::JobRow;
 use sweep_runner::results::{series_index, ClassCode, Contents, DriftCode, Record, Results};
 
@@ -710,6 +711,34 @@ fn an_ensemble_s_members_are_reproducible_and_answer_per_cell() {
     let table = String::from_utf8(fibersweep(&["table", &sixteen.display().to_string()]).stdout).unwrap();
     let cell = format!("{} {}/16 {:+.2}±{:.2}", all.mean.arrow.symbol(), all.agreeing(), all.mean.rate, all.mean.rate_stderr);
     assert!(table.contains("Ensembles") && table.contains(&cell), "{cell} in\n{table}");
+    // The file keeps the cell's answer: one /ensembles row, over all 16 members, the table's.
+    let stored = hdf5::File::open(&sixteen).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap();
+    assert_eq!(stored.len(), 1);
+    let e = stored[0];
+    assert_eq!((e.job_id, e.members, e.failed, e.drift.arrow()), (0, 16, 0, all.mean.arrow));
+    assert_eq!((e.drift_up as usize, e.drift_none as usize, e.drift_down as usize), (all.up, all.none, all.down));
+    assert_eq!((e.drift_rate, e.drift_rate_stderr), (all.mean.rate, all.mean.rate_stderr));
+    let classes: u32 = [e.class_rigid, e.class_1, e.class_2, e.class_3a, e.class_3b, e.class_3c1, e.class_3c2].iter().sum();
+    assert_eq!(classes, 16, "every member ends in a class");
+    // A plain sweep has no ensembles.
+    assert!(!hdf5::File::open(&plain).unwrap().link_exists("ensembles"));
+}
+
+/// With another axis (here the tolerance), `fibersweep table` says in which cells the ensemble
+/// answer is the same in every group: the statistical convergence of docs/sweeps.md.
+#[test]
+fn an_ensemble_at_two_tolerances_says_whether_its_answer_moved() {
+    let dir = scratch("ensemble-tol");
+    let text = "[sweep]\nensemble = 3\n[fixed]\nn_beads = 5\nc0 = 0.1\nperiods = 3\nperturb = 0.02\n[grid]\nk_bend = [2, 100]\ntol = [1e-5, 1e-6]\n";
+    let out = run_sweep_text(&dir, "tol", text);
+    let table = String::from_utf8(fibersweep(&["table", &out.display().to_string()]).stdout).unwrap();
+    assert!(table.contains("tol=1e-5") && table.contains("tol=1e-6"), "{table}");
+    let last = table.lines().last().unwrap();
+    // k(B)* = 2 drifts ↑ by about 0.5°/rotation in both; k(B)* = 100 not at all.
+    assert!(last.starts_with("the same answer in every group (tol=1e-5 | tol=1e-6") && last.contains(": 2 of 2 cells"), "{last}");
+    // Two tolerances are two groups of cells: 4 /ensembles rows of 3 members.
+    let stored = hdf5::File::open(&out).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap();
+    assert_eq!(stored.iter().map(|e| e.members).collect::<Vec<_>>(), [3; 4]);
 }
 
 /// Rows of a results file by job id, in full (wall times, offsets, run and time included).

@@ -6,6 +6,7 @@
     t, lam = fibersweep.series("results/table2.h5", df.loc[3], "t_cross", "lambda_xz")
     t, xyz = fibersweep.snapshots("results/figs13-17.h5", df.loc[0])   # xyz: (snapshots, beads, 3)
     fibersweep.runs("results/table2.h5")          # who wrote the file: one dict per command
+    cells = fibersweep.ensembles("results/table2-chaos.h5")  # a sweep with members: each cell's answer
     rows = fibersweep.load("results/table2.h5")   # the rows as a numpy structured array
 
 Install: `pip install ./python` (scripts/setup.sh installs it editable).
@@ -16,7 +17,7 @@ import pathlib
 import h5py
 import numpy as np
 
-__all__ = ["open", "jobs", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
+__all__ = ["open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
 
 # Which row offset and count (`<group>_offset`, `<group>_count`) select each series, from the schema.
 SCHEMA = pathlib.Path(__file__).resolve().parent / "schema.json"
@@ -50,10 +51,36 @@ def jobs(path):
         rows, msgs, enums = f["jobs"][:], f["messages"].asstr()[:], _enums(f)
     df = pd.DataFrame({name: rows[name] for name in rows.dtype.names})
     for name, names in enums.items():
-        codes = sorted(names)
-        df[name] = pd.Categorical.from_codes([codes.index(c) for c in rows[name]], categories=[names[c] for c in codes])
+        df[name] = _categorical(rows[name], {member: code for code, member in names.items()})
     df["message"] = msgs
     return df.set_index("job_id").sort_index()
+
+
+def _categorical(values, mapping):
+    """Codes as a pandas Categorical of their names (mapping: name -> code), ordered by code."""
+    import pandas as pd
+
+    names = sorted(mapping, key=mapping.get)
+    codes = [mapping[n] for n in names]
+    return pd.Categorical.from_codes([codes.index(c) for c in values], categories=names)
+
+
+def ensembles(path):
+    """The answer of each cell of a sweep with members (`/ensembles`), one row per cell: the cell's
+    parameters (its first member's, `seed` left out), then the members' counts, means and errors,
+    the statistical arrow `drift` and the `regime` (Regular, Chaotic, Undecided) as categoricals;
+    `job_id` is the first member's."""
+    with h5py.File(path, "r") as f:
+        if "ensembles" not in f:
+            raise KeyError(f"{path}: no /ensembles: not a sweep with members ([sweep] ensemble = K), or no run of it has ended")
+        cells = f["ensembles"][:]
+    members = jobs(path)
+    params = [c for c in members.columns[: members.columns.get_loc("status")] if c != "seed"]
+    df = members.loc[cells["job_id"], params].reset_index()
+    for name in cells.dtype.names[1:]:
+        mapping = h5py.check_enum_dtype(cells.dtype[name])
+        df[name] = _categorical(cells[name], mapping) if mapping else cells[name]
+    return df
 
 
 def messages(path):

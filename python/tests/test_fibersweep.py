@@ -7,6 +7,7 @@ import subprocess
 
 import h5py
 import numpy as np
+import pandas as pd
 import pytest
 
 import fibersweep
@@ -14,14 +15,24 @@ import fibersweep
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope="session")
-def tiny(tmp_path_factory):
+def run_sweep(tmp_path_factory, sweep):
+    """The results file of a sweep file the fibersweep binary runs."""
     binary = pathlib.Path(os.environ.get("FIBERSWEEP_BIN", ROOT / "target" / "release" / "fibersweep"))
     if not binary.exists():
         subprocess.run(["cargo", "build", "--release", "-p", "sweep-runner"], cwd=ROOT, check=True)
-    out = tmp_path_factory.mktemp("tiny") / "tiny.h5"
-    subprocess.run([binary, "run", ROOT / "tests" / "sweeps" / "good" / "tiny.toml", "-o", out, "--quiet"], check=True)
+    out = tmp_path_factory.mktemp(sweep.stem) / f"{sweep.stem}.h5"
+    subprocess.run([binary, "run", sweep, "-o", out, "--quiet"], check=True)
     return out
+
+
+@pytest.fixture(scope="session")
+def tiny(tmp_path_factory):
+    return run_sweep(tmp_path_factory, ROOT / "tests" / "sweeps" / "good" / "tiny.toml")
+
+
+@pytest.fixture(scope="session")
+def members(tmp_path_factory):
+    return run_sweep(tmp_path_factory, ROOT / "tests" / "sweeps" / "good" / "ensemble.toml")
 
 
 def test_the_packaged_schema_is_the_checkout_s(tiny):
@@ -75,3 +86,39 @@ def test_runs_say_who_wrote_the_file(tiny):
     assert len(runs) == 1 and (df["run_index"] == 0).all()
     assert runs[0]["host"] == os.uname().nodename
     assert " run " in runs[0]["command"] and runs[0]["finished"] >= runs[0]["started"]
+
+
+def test_ensembles_are_what_the_members_rows_say(members):
+    """Each /ensembles row recomputed here from the members' /jobs rows, with pandas."""
+    cells = fibersweep.ensembles(members)
+    df = fibersweep.jobs(members)
+    with h5py.File(members, "r") as f:
+        min_rate, z = f.attrs["drift_min_rate"], f.attrs["drift_z"]
+    params = [c for c in df.columns[: df.columns.get_loc("status")] if c != "seed"]
+    groups = list(df.groupby(params, observed=True))
+    assert len(cells) == len(groups) == 4
+    for key, g in groups:
+        cell = cells[(cells[params] == pd.Series(dict(zip(params, key)))).all(axis=1)]
+        assert len(cell) == 1, key
+        cell = cell.iloc[0]
+        k = len(g)
+        assert cell["job_id"] == g.index[g["seed"].argmin()] and cell["members"] == k == 4
+        for arrow, column in [("Up", "drift_up"), ("None", "drift_none"), ("Down", "drift_down")]:
+            assert cell[column] == (g["drift"] == arrow).sum()
+        for label in ["rigid", "1", "2", "3A", "3B", "3C1", "3C2"]:
+            assert cell[f"class_{label.lower()}"] == (g["class_last"] == label).sum()
+        for column in ["drift_rate", "lambda_mean", "orbit_constant_mean", "lyapunov_exponent", "lyapunov_late"]:
+            error = "lyapunov_stderr" if column == "lyapunov_exponent" else column.replace("_mean", "") + ("_mean_stderr" if column == "lambda_mean" else "_stderr")
+            assert cell[column] == pytest.approx(g[column].mean(), rel=1e-12), column
+            assert cell[error] == pytest.approx(g[column].std(ddof=1) / np.sqrt(k), rel=1e-9), error
+        mean, se = cell["drift_rate"], cell["drift_rate_stderr"]
+        significant = abs(mean) >= min_rate and abs(mean) >= z * se
+        assert cell["drift"] == ("None" if not significant else "Up" if mean > 0 else "Down")
+        neutral = 2 * 2 * np.log(2) / g["t_end"].mean()
+        late, late_se = cell["lyapunov_late"], cell["lyapunov_late_stderr"]
+        if late > z * late_se and late > neutral:
+            assert cell["regime"] == "Chaotic"
+        elif g["drift"].nunique() == 1 and (g["status"] == "Ok").all():
+            assert cell["regime"] == "Regular"
+        else:
+            assert cell["regime"] == "Undecided"

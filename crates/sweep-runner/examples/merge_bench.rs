@@ -59,6 +59,10 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         lyapunov_exponent: f64::NAN,
         lyapunov_stderr: f64::NAN,
         lyapunov_late: f64::NAN,
+        lambda_mean: f64::NAN,
+        lambda_mean_stderr: f64::NAN,
+        orbit_constant_mean: f64::NAN,
+        orbit_constant_stderr: f64::NAN,
         run_index: 0,
         finished_at: 0.0,
     }

@@ -7,6 +7,7 @@
 //! (no drift distinguishable from zero, or an orbit that has settled). The rate and its standard
 //! error are kept beside the arrow, since drift at k(B)* ≥ 50 is slow and its sign can change.
 
+use crate::outcome::statistics::mean_and_stderr;
 use serde::{Deserialize, Serialize};
 
 /// Thresholds of the drift rule.
@@ -110,16 +111,6 @@ impl DriftRule {
         let count = |a: Arrow| members.iter().filter(|d| d.arrow == a).count();
         EnsembleDrift { mean: self.judge(mean, stderr), up: count(Arrow::Up), none: count(Arrow::None), down: count(Arrow::Down) }
     }
-}
-
-/// The mean of the finite values and its standard error (their spread over √(count); NaN for
-/// fewer than two): what an ensemble's members are summed up by.
-pub fn mean_and_stderr(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
-    let k = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / k;
-    let stderr = if v.len() > 1 { (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (k - 1.0) / k).sqrt() } else { f64::NAN };
-    (mean, stderr)
 }
 
 /// The drift of an ensemble ([`DriftRule::over_members`]).

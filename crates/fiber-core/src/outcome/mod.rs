@@ -1,6 +1,7 @@
 //! What a run concludes from what it measured: the drift of its orbit (Table II's arrow), the
 //! configurational class of each half rotation (Table III), near a wall whether it pole-vaulted,
-//! and the largest Lyapunov exponent of its trajectory (from a twin's separation, [`lyapunov`]).
+//! the largest Lyapunov exponent of its trajectory (from a twin's separation, [`lyapunov`]), and the
+//! means and errors its averages are given with ([`statistics`]).
 //!
 //! Layer: above [`crate::observe`] (it judges its measurements); uses [`crate::params`] and
 //! [`crate::physics`] for the fiber.
@@ -9,3 +10,4 @@ pub(crate) mod class;
 pub(crate) mod drift;
 pub(crate) mod lyapunov;
 pub(crate) mod near_wall;
+pub(crate) mod statistics;

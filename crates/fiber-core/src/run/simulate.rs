@@ -10,6 +10,7 @@ use crate::outcome::class::{Class, ClassRule};
 use crate::outcome::drift::{Drift, DriftRule};
 use crate::outcome::lyapunov::{Benettin, Lyapunov};
 use crate::outcome::near_wall::{orbit_reach, pole_vaulted};
+use crate::outcome::statistics::batch_means;
 use crate::params::{Hydrodynamics, Wall};
 use crate::physics::geometry::{perturb_joints, renormalize, state_len, straight_state};
 use crate::physics::joints;
@@ -106,6 +107,18 @@ impl Outcome {
     /// Apparent orbit constant at each crossing from Eq. 4, tan λxz = C·ar_e, with the rigid chain's ar_e.
     pub fn apparent_orbit_constants(&self) -> Vec<f64> {
         self.crossings.iter().map(|c| c.lambda_xz.to_radians().tan() / self.rigid_ar_e).collect()
+    }
+    /// The time average of λxz over the run's second half (its crossings, one per half rotation:
+    /// the start's transient dropped) and the error of that average by batch means, degrees.
+    pub fn lambda_average(&self) -> (f64, f64) {
+        let late = &self.crossings[self.crossings.len() / 2..];
+        batch_means(&late.iter().map(|c| c.lambda_xz).collect::<Vec<_>>())
+    }
+    /// The same for the apparent orbit constant (Eq. 4; enormous where λxz nears 90°, the start
+    /// along the flow: there λxz's average is the one to read).
+    pub fn orbit_constant_average(&self) -> (f64, f64) {
+        let constants = self.apparent_orbit_constants();
+        batch_means(&constants[constants.len() / 2..])
     }
     /// Distance of the centre of mass from the wall at the last crossing (NaN if none).
     pub fn d_cm_final(&self) -> f64 {

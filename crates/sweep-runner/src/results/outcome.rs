@@ -8,7 +8,7 @@ use hdf5::H5Type;
 
 /// A drift arrow (`fiber_core::Arrow`) as the results file stores it: an HDF5 enum of int8 whose
 /// members are the arrow's names (`Down` −1, `None` 0, `Up` +1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(transparent)]
 pub struct DriftCode(pub i8);
 
@@ -167,6 +167,14 @@ pub struct JobOutcome {
     pub lyapunov_stderr: f64,
     /// The exponent over the second half of the run (what tells chaos from a neutral orbit).
     pub lyapunov_late: f64,
+    /// λxz averaged over the second half of the run's crossings, degrees.
+    pub lambda_mean: f64,
+    /// Its standard error by batch means.
+    pub lambda_mean_stderr: f64,
+    /// The apparent orbit constant averaged over the same crossings.
+    pub orbit_constant_mean: f64,
+    /// Its standard error by batch means.
+    pub orbit_constant_stderr: f64,
     /// The run that computed it: its index in `/runs`.
     pub run_index: u32,
     /// When it finished, Unix seconds.

@@ -38,8 +38,12 @@ impl Output {
         self.runs.len() as u32 - 1
     }
 
-    /// Record that this run ended (its `finished` time).
+    /// Record that this run ended (its `finished` time), after the answers of the ensembles of a
+    /// sweep with members.
     pub fn finish(&mut self) -> Result<()> {
+        if self.sweep.axes.iter().any(|a| a.key == "seed") {
+            self.writer.set_ensembles(&self.sweep.rules.drift)?;
+        }
         let index = self.runs.len() - 1;
         self.runs[index].finished = Some(super::provenance::now());
         self.journal.note_runs(&self.runs[index..])?;

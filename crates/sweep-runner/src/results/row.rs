@@ -186,6 +186,12 @@ impl JobRow {
         JobRow::decode(&row)
     }
 
+    /// A row of zeros (code 0 in every enum), for tests to fill in.
+    #[cfg(test)]
+    pub fn zeroed() -> JobRow {
+        JobRow::decode(&RowBytes([MaybeUninit::new(0); ROW_SIZE])).expect("zeros are a row")
+    }
+
     /// A row as HDF5 read it, or why it is not one of ours.
     pub fn decode(row: &RowBytes) -> Result<JobRow, String> {
         // SAFETY: every byte under a field was written (by `encode` or by HDF5's read of the field).

@@ -157,6 +157,10 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         lyapunov_exponent: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.exponent),
         lyapunov_stderr: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.stderr),
         lyapunov_late: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.late),
+        lambda_mean: of(|o| o.lambda_average().0),
+        lambda_mean_stderr: of(|o| o.lambda_average().1),
+        orbit_constant_mean: of(|o| o.orbit_constant_average().0),
+        orbit_constant_stderr: of(|o| o.orbit_constant_average().1),
         run_index: 0,
         finished_at: f64::NAN,
     };

@@ -1,14 +1,16 @@
 //! The one writer of a results file: it creates the layout and appends finished jobs as they
 //! come (every job already in the journal), then flushes, so a reader sees every finished job.
 
+use super::ensemble::summarise;
 use super::outcome::{ClassCode, Per};
 use super::provenance::RunRecord;
-use super::row::RowBytes;
+use super::row::{read_rows, RowBytes};
 use super::series::{Element, Record, SERIES};
 use crate::sweep::rules::THRESHOLDS;
 use crate::sweep::Sweep;
 use crate::SCHEMA_VERSION;
 use anyhow::{Context, Result};
+use fiber_core::DriftRule;
 use hdf5::types::VarLenUnicode;
 use hdf5::{Dataset, Extent, File, H5Type};
 use std::path::Path;
@@ -95,6 +97,20 @@ impl Writer {
             self.file.flush()
         };
         write().with_context(|| format!("{}: cannot record the end of the run", self.file.filename()))
+    }
+
+    /// Replace `/ensembles` by the answers of the cells of every row written (a sweep with
+    /// members), and flush.
+    pub fn set_ensembles(&mut self, rule: &DriftRule) -> Result<()> {
+        let write = || -> hdf5::Result<()> {
+            let cells = summarise(&read_rows(&self.jobs)?, rule);
+            if self.file.link_exists("ensembles") {
+                self.file.unlink("ensembles")?;
+            }
+            self.file.new_dataset_builder().with_data(&cells).create("ensembles")?;
+            self.file.flush()
+        };
+        write().with_context(|| format!("{}: cannot write the ensembles' answers", self.file.filename()))
     }
 
     /// Append finished jobs in one write per dataset, then flush.
