@@ -1120,6 +1120,32 @@ fn shards_merge_into_what_a_single_run_writes() {
     assert_eq!(records(&partial), records(&whole));
 }
 
+/// A cell's members may land in different shards: each shard's `/ensembles` answers for its own
+/// members, and the merge answers for all of them, as the single run does.
+#[test]
+fn merged_shards_answer_for_every_member_of_a_cell() {
+    let dir = scratch("ensemble-shards");
+    let sweep = fixture("good/ensemble.toml");
+    let whole = dir.join("whole.h5");
+    assert!(run_sweep(&sweep, &whole, &[]).status.success());
+    let ensembles = |p: &Path| hdf5::File::open(p).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap();
+    let shards: Vec<PathBuf> = (0..3).map(|i| dir.join(format!("shard-{i}.h5"))).collect();
+    let mut members_in_shards = 0;
+    for (i, shard) in shards.iter().enumerate() {
+        assert!(run_sweep(&sweep, shard, &["--shard", &format!("{i}/3")]).status.success());
+        members_in_shards += ensembles(shard).iter().map(|e| e.members).sum::<u32>();
+    }
+    assert_eq!(members_in_shards, 16, "every member answered for once, in its shard");
+    let merged = dir.join("merged.h5");
+    let mut args = vec!["merge".to_string(), merged.display().to_string()];
+    args.extend(shards.iter().map(|s| s.display().to_string()));
+    let done = fibersweep(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(done.status.success(), "{}", stderr_of(&done));
+    let (single, joined) = (ensembles(&whole), ensembles(&merged));
+    assert_eq!(single.len(), 4);
+    assert_eq!(format!("{joined:?}"), format!("{single:?}"), "the merge answers as the single run");
+}
+
 #[test]
 fn a_slurm_shard_comes_from_the_array_or_says_what_is_missing() {
     let dir = scratch("slurm-shard");
