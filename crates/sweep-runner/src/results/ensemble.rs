@@ -7,8 +7,9 @@
 //! The regime: **chaotic** when the members' exponent over the second half of their runs is
 //! positive beyond `z` errors and beyond twice what a neutral orbit gives there (its separation
 //! grows linearly, by ln 2 over the second half: 2 ln 2/T); **regular** when not, every member
-//! drifts the same way and none is unconverged as a trajectory; **undecided** otherwise (members
-//! that disagree without measured chaos: more members or longer runs are needed).
+//! drifts the way of the statistical arrow and none is unconverged as a trajectory; **undecided**
+//! otherwise (members that disagree, or agree on × while their mean drifts, without measured chaos:
+//! more members or longer runs are needed).
 
 use super::outcome::DriftCode;
 use super::row::JobRow;
@@ -25,7 +26,8 @@ pub enum Regime {
     /// Neither: the members disagree, or some are unconverged, without measured chaos (code 0).
     #[default]
     Undecided = 0,
-    /// Not chaotic, and every member drifts the same way (and converged, where checked) (code 1).
+    /// Not chaotic, every member drifts the way of the statistical arrow (and converged, where
+    /// checked) (code 1).
     Regular = 1,
     /// The second half's exponent is positive beyond its error and a neutral orbit's (code 2).
     Chaotic = 2,
@@ -139,7 +141,7 @@ impl EnsembleRow {
         let (t_end, _) = mean(|r| r.outcome.t_end);
         let unconverged = done.iter().filter(|r| r.outcome.status == Status::Unconverged).count() as u32;
         let chaotic = lyapunov_late > rule.z * lyapunov_late_stderr && lyapunov_late > NEUTRAL_LATE * (2.0 * 2f64.ln() / t_end);
-        let agree = [ensemble.up, ensemble.none, ensemble.down].contains(&drifts.len());
+        let agree = drifts.iter().all(|d| d.arrow == ensemble.mean.arrow);
         let regime = match (chaotic, agree && unconverged == 0 && !done.is_empty()) {
             (true, _) => Regime::Chaotic,
             (false, true) => Regime::Regular,
@@ -267,6 +269,10 @@ mod tests {
         assert_eq!(cell([0.0, 0.1, 0.0, 0.0], mixed).regime, Regime::Undecided);
         // Not chaotic and the members agree: regular; one unconverged member makes it undecided.
         assert_eq!(cell([0.001; 4], [Arrow::Down; 4]).regime, Regime::Regular);
+        // Every member sees × but their mean drifts: not the answer any member gives, undecided.
+        let rows: Vec<JobRow> = (0..4).map(|s| member(10.0, s, Arrow::None, -1.0 - 0.1 * s as f64, 0.001)).collect();
+        let e = EnsembleRow::of(&rows.iter().collect::<Vec<_>>(), &RULE);
+        assert_eq!((e.drift.arrow(), e.drift_none, e.agreeing(), e.regime), (Arrow::Down, 4, 0, Regime::Undecided));
         let mut rows: Vec<JobRow> = (0..4).map(|s| member(10.0, s, Arrow::Down, -0.5, 0.001)).collect();
         rows[2].outcome.status = Status::Unconverged;
         let e = EnsembleRow::of(&rows.iter().collect::<Vec<_>>(), &RULE);
