@@ -1120,6 +1120,28 @@ fn shards_merge_into_what_a_single_run_writes() {
     assert_eq!(records(&partial), records(&whole));
 }
 
+/// The statistical convergence of a chaotic cell's answer (about 5 minutes: `--ignored`):
+/// `sweeps/chaos-convergence.toml`, two ar ≈ 50 cells at tol 1e-6 and 1e-7, the k(B)* = 20 one
+/// chaotic at both; each answer the same at both tolerances.
+#[test]
+#[ignore]
+fn a_chaotic_cell_s_ensemble_answer_is_the_same_at_tol_and_a_tenth_of_it() {
+    let dir = scratch("chaos-convergence");
+    let out = dir.join("chaos-convergence.h5");
+    let done = run_sweep(&workspace().join("sweeps/chaos-convergence.toml").display().to_string(), &out, &[]);
+    assert!(done.status.success(), "{}", stderr_of(&done));
+    let stored = hdf5::File::open(&out).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap();
+    let rows = Results::read(&out).unwrap().rows;
+    let cell = |k_bend: f64, tol: f64| {
+        let at = |id: u64| rows.iter().find(|r| r.job_id == id).unwrap();
+        *stored.iter().find(|e| at(e.job_id).number("k_bend") == k_bend && at(e.job_id).number("tol") == tol).unwrap()
+    };
+    use sweep_runner::results::ensemble::Regime;
+    assert_eq!((cell(20.0, 1e-6).regime, cell(20.0, 1e-7).regime), (Regime::Chaotic, Regime::Chaotic));
+    let table = String::from_utf8(fibersweep(&["table", &out.display().to_string()]).stdout).unwrap();
+    assert!(table.lines().last().unwrap().ends_with(": 2 of 2 cells"), "{table}");
+}
+
 /// A cell's members may land in different shards: each shard's `/ensembles` answers for its own
 /// members, and the merge answers for all of them, as the single run does.
 #[test]
