@@ -549,8 +549,9 @@ fn spawn_writer(sweep: &Path, out: &Path, extra: &[&str]) -> std::process::Child
 fn a_second_writer_is_refused_and_a_dead_one_s_lock_is_taken_over() {
     let dir = scratch("lock");
     let sweep = dir.join("slow.toml");
-    // Six jobs of about a second each: the first run outlives a heartbeat.
-    std::fs::write(&sweep, SLOW_SWEEP.replace("periods = 2", "periods = 8").replace(", 16, 17, 18, 19, 20, 21", "")).unwrap();
+    // Twelve jobs of about a second each (0.8 s on a fast day): the first run, on one thread,
+    // outlives a heartbeat (5 s) by twice.
+    std::fs::write(&sweep, SLOW_SWEEP.replace("periods = 2", "periods = 8")).unwrap();
     let reference = dir.join("reference.h5");
     assert!(run_sweep(&sweep.display().to_string(), &reference, &[]).status.success());
     let out = dir.join("slow.h5");

@@ -118,7 +118,7 @@ def test_ensembles_are_what_the_members_rows_say(members):
         late, late_se = cell["lyapunov_late"], cell["lyapunov_late_stderr"]
         if late > z * late_se and late > neutral:
             assert cell["regime"] == "Chaotic"
-        elif (g["drift"] == cell["drift"]).all() and (g["status"] == "Ok").all():
+        elif ((g["drift"] == cell["drift"]).all() or (abs(g["drift_rate"] - mean) <= np.maximum(z * g["drift_rate_stderr"], min_rate)).all()) and (g["status"] == "Ok").all():
             assert cell["regime"] == "Regular"
         else:
             assert cell["regime"] == "Undecided"

@@ -55,7 +55,7 @@ pub fn print(group: &str, rows: &[&JobRow], rule: &DriftRule) {
     println!(
         "the arrow of the members' mean drift rate (its standard error from their spread), members drifting that way / members; the mean rate ± its error; \
          the largest Lyapunov exponent, over the run and over its second half (± error); C chaotic (the second half's above {} errors and above twice a neutral orbit's, 2·2 ln 2/T), \
-         R regular (not chaotic, every member drifting the way of the statistical arrow, none unconverged), U undecided",
+         R regular (not chaotic, the members agreeing: each with the statistical arrow, or each rate within z of its own error, or min_rate, of their mean; none unconverged), U undecided",
         rule.z
     );
     for flow in flows {

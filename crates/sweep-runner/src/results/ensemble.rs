@@ -6,10 +6,11 @@
 //!
 //! The regime: **chaotic** when the members' exponent over the second half of their runs is
 //! positive beyond `z` errors and beyond twice what a neutral orbit gives there (its separation
-//! grows linearly, by ln 2 over the second half: 2 ln 2/T); **regular** when not, every member
-//! drifts the way of the statistical arrow and none is unconverged as a trajectory; **undecided**
-//! otherwise (members that disagree, or agree on × while their mean drifts, without measured chaos:
-//! more members or longer runs are needed).
+//! grows linearly, by ln 2 over the second half: 2 ln 2/T); **regular** when not, the members agree
+//! (each drifts the way of the statistical arrow, or each one's drift rate is within what its own
+//! fit resolves of the members' mean: `z` of its error, or `min_rate`) and none is unconverged as a
+//! trajectory; **undecided** otherwise (members that disagree without measured chaos: more members
+//! or longer runs are needed).
 
 use super::outcome::DriftCode;
 use super::row::JobRow;
@@ -26,8 +27,8 @@ pub enum Regime {
     /// Neither: the members disagree, or some are unconverged, without measured chaos (code 0).
     #[default]
     Undecided = 0,
-    /// Not chaotic, every member drifts the way of the statistical arrow (and converged, where
-    /// checked) (code 1).
+    /// Not chaotic, the members agree (each gives the statistical arrow, or each rate is within `z`
+    /// of its error, or `min_rate`, of their mean) and converged, where checked (code 1).
     Regular = 1,
     /// The second half's exponent is positive beyond its error and a neutral orbit's (code 2).
     Chaotic = 2,
@@ -141,7 +142,11 @@ impl EnsembleRow {
         let (t_end, _) = mean(|r| r.outcome.t_end);
         let unconverged = done.iter().filter(|r| r.outcome.status == Status::Unconverged).count() as u32;
         let chaotic = lyapunov_late > rule.z * lyapunov_late_stderr && lyapunov_late > NEUTRAL_LATE * (2.0 * 2f64.ln() / t_end);
-        let agree = drifts.iter().all(|d| d.arrow == ensemble.mean.arrow);
+        // Members agree when each gives the statistical arrow, or when none's own fit can tell its
+        // rate from the members' mean.
+        let same_arrow = drifts.iter().all(|d| d.arrow == ensemble.mean.arrow);
+        let within_fits = drifts.iter().all(|d| (d.rate - ensemble.mean.rate).abs() <= (rule.z * d.rate_stderr).max(rule.min_rate));
+        let agree = same_arrow || within_fits;
         let regime = match (chaotic, agree && unconverged == 0 && !done.is_empty()) {
             (true, _) => Regime::Chaotic,
             (false, true) => Regime::Regular,
@@ -241,8 +246,10 @@ mod tests {
 
     #[test]
     fn an_ensemble_counts_its_members_and_judges_their_mean() {
-        // Rates 1.0, 1.2, 0.8, 1.0: mean 1.0, error √(0.08/3/4) = 0.0816; ↑ by 12 errors.
-        let rows: Vec<JobRow> = [1.0, 1.2, 0.8, 1.0].iter().enumerate().map(|(s, r)| member(10.0, s, Arrow::Up, *r, 0.0017)).collect();
+        // Rates 1.0, 1.2, 0.8, 1.0, each fitted to ±0.1: mean 1.0, error √(0.08/3/4) = 0.0816; ↑
+        // by 12 errors; every member within 3 of its errors of the mean.
+        let mut rows: Vec<JobRow> = [1.0, 1.2, 0.8, 1.0].iter().enumerate().map(|(s, r)| member(10.0, s, Arrow::Up, *r, 0.0017)).collect();
+        rows.iter_mut().for_each(|r| r.outcome.drift_rate_stderr = 0.1);
         let e = EnsembleRow::of(&rows.iter().collect::<Vec<_>>(), &RULE);
         assert_eq!((e.members, e.drift_up, e.drift_none, e.drift_down, e.agreeing()), (4, 4, 0, 0, 4));
         assert_eq!(e.drift.arrow(), Arrow::Up);
@@ -251,6 +258,10 @@ mod tests {
         assert!((e.lambda_mean - 41.5).abs() < 1e-12);
         // A second half at a neutral orbit's 2 ln 2/T = 0.0017: regular, not chaotic.
         assert_eq!(e.regime, Regime::Regular);
+        // The same rates fitted to ±0.01 differ beyond what the fits allow, but every member
+        // drifts ↑ as their mean does: they agree on the answer.
+        rows.iter_mut().for_each(|r| r.outcome.drift_rate_stderr = 0.01);
+        assert_eq!(EnsembleRow::of(&rows.iter().collect::<Vec<_>>(), &RULE).regime, Regime::Regular);
     }
 
     #[test]
@@ -269,10 +280,18 @@ mod tests {
         assert_eq!(cell([0.0, 0.1, 0.0, 0.0], mixed).regime, Regime::Undecided);
         // Not chaotic and the members agree: regular; one unconverged member makes it undecided.
         assert_eq!(cell([0.001; 4], [Arrow::Down; 4]).regime, Regime::Regular);
-        // Every member sees × but their mean drifts: not the answer any member gives, undecided.
-        let rows: Vec<JobRow> = (0..4).map(|s| member(10.0, s, Arrow::None, -1.0 - 0.1 * s as f64, 0.001)).collect();
-        let e = EnsembleRow::of(&rows.iter().collect::<Vec<_>>(), &RULE);
-        assert_eq!((e.drift.arrow(), e.drift_none, e.agreeing(), e.regime), (Arrow::Down, 4, 0, Regime::Undecided));
+        // Rates −1.0 … −1.3, each fitted to ±0.01 and each read × (as if the drift rule had not
+        // seen them): neither the same arrow as their mean nor within their fits.
+        let spread = |stderr: f64| {
+            let mut rows: Vec<JobRow> = (0..4).map(|s| member(10.0, s, Arrow::None, -1.0 - 0.1 * s as f64, 0.001)).collect();
+            rows.iter_mut().for_each(|r| r.outcome.drift_rate_stderr = stderr);
+            EnsembleRow::of(&rows.iter().collect::<Vec<_>>(), &RULE)
+        };
+        assert_eq!(spread(0.01).regime, Regime::Undecided);
+        // The same rates each fitted to ±0.5 (every member × on its own): they agree, and their
+        // mean −1.15 ± 0.065 is the answer, ↓, that no single member could give.
+        let e = spread(0.5);
+        assert_eq!((e.drift.arrow(), e.drift_none, e.agreeing(), e.regime), (Arrow::Down, 4, 0, Regime::Regular));
         let mut rows: Vec<JobRow> = (0..4).map(|s| member(10.0, s, Arrow::Down, -0.5, 0.001)).collect();
         rows[2].outcome.status = Status::Unconverged;
         let e = EnsembleRow::of(&rows.iter().collect::<Vec<_>>(), &RULE);
