@@ -677,6 +677,11 @@ fn a_sweep_stores_each_job_s_lyapunov_exponent_on_request() {
     }
 }
 
+/// The `/ensembles` rows of a results file.
+fn stored_ensembles(path: &Path) -> Vec<EnsembleRow> {
+    hdf5::File::open(path).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap()
+}
+
 /// `ensemble = K` runs K members (seeds 0 … K − 1 of a perturbed start) as jobs: distinct,
 /// reproducible on any thread count, `ensemble = 1, perturb = 0` is the plain job bit for bit, the
 /// table answers per cell from the members, and the error of the members' mean rate falls like
@@ -713,7 +718,7 @@ fn an_ensemble_s_members_are_reproducible_and_answer_per_cell() {
     let cell = format!("{} {}/16 {:+.2}±{:.2}", all.mean.arrow.symbol(), all.agreeing(), all.mean.rate, all.mean.rate_stderr);
     assert!(table.contains("Ensembles") && table.contains(&cell), "{cell} in\n{table}");
     // The file keeps the cell's answer: one /ensembles row, over all 16 members, the table's.
-    let stored = hdf5::File::open(&sixteen).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap();
+    let stored = stored_ensembles(&sixteen);
     assert_eq!(stored.len(), 1);
     let e = stored[0];
     assert_eq!((e.job_id, e.members, e.failed, e.drift.arrow()), (0, 16, 0, all.mean.arrow));
@@ -738,7 +743,7 @@ fn an_ensemble_at_two_tolerances_says_whether_its_answer_moved() {
     // k(B)* = 2 drifts ↑ by about 0.5°/rotation in both; k(B)* = 100 not at all.
     assert!(last.starts_with("the same answer in every group (tol=1e-5 | tol=1e-6") && last.contains(": 2 of 2 cells"), "{last}");
     // Two tolerances are two groups of cells: 4 /ensembles rows of 3 members.
-    let stored = hdf5::File::open(&out).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap();
+    let stored = stored_ensembles(&out);
     assert_eq!(stored.iter().map(|e| e.members).collect::<Vec<_>>(), [3; 4]);
 }
 
@@ -1131,7 +1136,7 @@ fn a_chaotic_cell_s_ensemble_answer_is_the_same_at_tol_and_a_tenth_of_it() {
     let out = dir.join("chaos-convergence.h5");
     let done = run_sweep(&workspace().join("sweeps/chaos-convergence.toml").display().to_string(), &out, &[]);
     assert!(done.status.success(), "{}", stderr_of(&done));
-    let stored = hdf5::File::open(&out).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap();
+    let stored = stored_ensembles(&out);
     let rows = Results::read(&out).unwrap().rows;
     let cell = |k_bend: f64, tol: f64| {
         let at = |id: u64| rows.iter().find(|r| r.job_id == id).unwrap();
@@ -1151,12 +1156,11 @@ fn merged_shards_answer_for_every_member_of_a_cell() {
     let sweep = fixture("good/ensemble.toml");
     let whole = dir.join("whole.h5");
     assert!(run_sweep(&sweep, &whole, &[]).status.success());
-    let ensembles = |p: &Path| hdf5::File::open(p).unwrap().dataset("ensembles").unwrap().read_raw::<EnsembleRow>().unwrap();
     let shards: Vec<PathBuf> = (0..3).map(|i| dir.join(format!("shard-{i}.h5"))).collect();
     let mut members_in_shards = 0;
     for (i, shard) in shards.iter().enumerate() {
         assert!(run_sweep(&sweep, shard, &["--shard", &format!("{i}/3")]).status.success());
-        members_in_shards += ensembles(shard).iter().map(|e| e.members).sum::<u32>();
+        members_in_shards += stored_ensembles(shard).iter().map(|e| e.members).sum::<u32>();
     }
     assert_eq!(members_in_shards, 16, "every member answered for once, in its shard");
     let merged = dir.join("merged.h5");
@@ -1164,7 +1168,7 @@ fn merged_shards_answer_for_every_member_of_a_cell() {
     args.extend(shards.iter().map(|s| s.display().to_string()));
     let done = fibersweep(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(done.status.success(), "{}", stderr_of(&done));
-    let (single, joined) = (ensembles(&whole), ensembles(&merged));
+    let (single, joined) = (stored_ensembles(&whole), stored_ensembles(&merged));
     assert_eq!(single.len(), 4);
     assert_eq!(format!("{joined:?}"), format!("{single:?}"), "the merge answers as the single run");
 }

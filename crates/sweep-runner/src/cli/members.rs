@@ -42,10 +42,21 @@ fn text(cell: &Cell) -> String {
     format!("{} {}/{} {:+.2}±{:.2}{chaos} {}{failed}", e.drift.symbol(), e.agreeing(), e.members, e.drift_rate, e.drift_rate_stderr, e.regime.letter())
 }
 
+/// Every group's table, then (with more than one group) whether each cell's answer is the same
+/// in all of them.
+pub fn print(groups: &[(String, Vec<&JobRow>)], rule: &DriftRule) {
+    let per_group: Vec<Vec<Cell>> = groups.iter().map(|(_, rows)| answers(rows, rule)).collect();
+    for ((group, rows), cells) in groups.iter().zip(&per_group) {
+        print_group(group, rows, cells, rule);
+    }
+    if groups.len() > 1 {
+        print_agreement(groups, &per_group, rule);
+    }
+}
+
 /// The cells' answers for one group (the rows of every member), k(B)* across and C0 down.
-pub fn print(group: &str, rows: &[&JobRow], rule: &DriftRule) {
+fn print_group(group: &str, rows: &[&JobRow], cells: &[Cell], rule: &DriftRule) {
     let (k_bends, c0s) = grid(rows.iter().copied());
-    let cells = answers(rows, rule);
     let flows: Vec<Flow> = Flow::ALL.iter().copied().filter(|f| cells.iter().any(|c| c.flow == Some(*f))).collect();
     println!();
     println!(
@@ -76,8 +87,7 @@ pub fn print(group: &str, rows: &[&JobRow], rule: &DriftRule) {
 /// statistical arrows agree and the mean rates differ by at most `z` of their combined errors (or
 /// by less than the drift rule's `min_rate`, below which it sees no drift). A cell missing from a
 /// group is left out.
-pub fn print_agreement(groups: &[(String, Vec<&JobRow>)], rule: &DriftRule) {
-    let per_group: Vec<Vec<Cell>> = groups.iter().map(|(_, rows)| answers(rows, rule)).collect();
+fn print_agreement(groups: &[(String, Vec<&JobRow>)], per_group: &[Vec<Cell>], rule: &DriftRule) {
     let (mut same, mut differ) = (0, Vec::new());
     for cell in &per_group[0] {
         let others: Vec<&Cell> =

@@ -135,10 +135,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     if ensemble {
         let rule = Reader::open(&args.results).and_then(|r| Ok(DriftRule { min_rate: r.number_attr("drift_min_rate")?, z: r.number_attr("drift_z")? }))?;
-        groups.iter().for_each(|(group, rows)| crate::cli::members::print(group, rows, &rule));
-        if groups.len() > 1 {
-            crate::cli::members::print_agreement(&groups, &rule);
-        }
+        crate::cli::members::print(&groups, &rule);
         return Ok(ExitCode::SUCCESS);
     }
     let tallies: Vec<[Tally; 2]> = groups.iter().map(|(group, rows)| print_group(group, rows)).collect();

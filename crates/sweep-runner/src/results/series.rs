@@ -108,6 +108,8 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
     let o = result.outcome.as_ref();
     let of = |f: fn(&fiber_core::Outcome) -> f64| o.map_or(f64::NAN, f);
     let stats = o.map(|o| o.stats).unwrap_or_default();
+    let (lambda_mean, lambda_mean_stderr) = o.map_or((f64::NAN, f64::NAN), |o| o.lambda_average());
+    let (orbit_constant_mean, orbit_constant_stderr) = o.map_or((f64::NAN, f64::NAN), |o| o.orbit_constant_average());
     let drift = result.drift;
     let check = result.check.as_ref();
     let mut outcome = JobOutcome {
@@ -157,10 +159,10 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         lyapunov_exponent: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.exponent),
         lyapunov_stderr: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.stderr),
         lyapunov_late: o.and_then(|o| o.lyapunov.as_ref()).map_or(f64::NAN, |l| l.late),
-        lambda_mean: of(|o| o.lambda_average().0),
-        lambda_mean_stderr: of(|o| o.lambda_average().1),
-        orbit_constant_mean: of(|o| o.orbit_constant_average().0),
-        orbit_constant_stderr: of(|o| o.orbit_constant_average().1),
+        lambda_mean,
+        lambda_mean_stderr,
+        orbit_constant_mean,
+        orbit_constant_stderr,
         run_index: 0,
         finished_at: f64::NAN,
     };
