@@ -28,7 +28,11 @@ fn one_fiber_json_has_the_documented_fields() {
     let period = v["period_mean"].as_f64().unwrap();
     assert!((period - (t_cross[2] - t_cross[0])).abs() < 1e-9);
     assert!(v["t_end"].as_f64().unwrap() >= t_cross[2]);
-    assert!(v["steps"].as_u64().unwrap() > 1000);
+    // The default (bdf): its work counters, a solve each evaluation and factorisation.
+    let count = |key: &str| v[key].as_u64().unwrap_or_else(|| panic!("`{key}`"));
+    assert!(count("steps") > 100);
+    assert_eq!(count("solves"), count("evaluations") + count("factorizations"));
+    assert!(count("newton_iterations") >= count("steps") && count("factorizations") > 0);
     assert_eq!(v["status"], "ok");
     // One half rotation between successive crossings, each with its class and what decided it.
     let halves = v["half_rotations"].as_array().unwrap();

@@ -31,10 +31,10 @@ fn declared_defaults() -> impl Iterator<Item = (&'static str, &'static Value)> {
     })
 }
 
-/// A default as a job resolves it: `integrator` = "auto" is stored as the method it chose, bs32
+/// A default as a job resolves it: `integrator` = "auto" is stored as the method it chose, bdf
 /// for the flexible fiber of [`DEFAULTS_SWEEP`].
 fn resolved(key: &str, default: &'static Value) -> &'static Value {
-    const CHOSEN: Value = Value::Choice("bs32");
+    const CHOSEN: Value = Value::Choice("bdf");
     if key == "integrator" {
         assert_eq!(default, &Value::Choice("auto"));
         &CHOSEN

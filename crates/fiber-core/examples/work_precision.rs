@@ -78,6 +78,7 @@ fn main() {
         settings.extend([1e-3, 1e-4, 1e-5].map(|tol| (Integrator::Ros2, None, Some(tol))));
         settings.extend([0.1, 0.05, 0.025, 0.0125].map(|dt| (Integrator::Ros34pw2, Some(dt), None)));
         settings.extend([1e-4, 1e-5, 1e-6, 1e-7, 1e-8].map(|tol| (Integrator::Ros34pw2, None, Some(tol))));
+        settings.extend([1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10].map(|tol| (Integrator::Bdf, None, Some(tol))));
         settings.extend([1e-4, 1e-5, 1e-6, 1e-7].map(|tol| (Integrator::Auto, None, Some(tol))));
         settings.retain(|(method, ..)| only.as_ref().is_none_or(|only| only.iter().any(|m| m == method.name())));
         for (method, dt, tol) in settings {

@@ -43,7 +43,7 @@ mod outcome;
 mod run;
 
 pub use error::{Error, Result};
-pub use integrate::{StepStats, Stepper};
+pub use integrate::{fixed_order_bdf, StepStats, Stepper};
 pub use model::Model;
 pub use observe::shape::HalfRotation;
 pub use observe::{Crossing, Observer};

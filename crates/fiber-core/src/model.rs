@@ -42,6 +42,8 @@ pub struct Model {
     shift: Option<Shift>,
     /// Linear solves done so far.
     solves: u64,
+    /// Of them, factorisations of Z + γhK.
+    factorizations: u64,
 }
 
 /// A step with Z + γhK between [`Model::shifted_rates`] and [`Model::shifted_correction`].
@@ -104,6 +106,7 @@ impl Model {
             scene,
             shift: None,
             solves: 0,
+            factorizations: 0,
         }
     }
 
@@ -182,6 +185,7 @@ impl Model {
         }
         let centre = self.instant.solve_shifted(&self.topology, &self.config, &self.loads, &shift.stiffness, &mut shift.omega);
         self.solves += 1;
+        self.factorizations += 1;
         shift.orientation.copy_from_slice(&self.config.orientation);
         orientation_rates(&shift.orientation, y, &shift.omega, dydt);
         self.write_centre_rate(centre, &shift.omega, dydt);
@@ -293,6 +297,10 @@ impl Model {
     /// Linear solves done so far (with Z and with Z + γhK alike).
     pub fn solves(&self) -> u64 {
         self.solves
+    }
+    /// Factorisations of Z + γhK done so far (counted in [`Self::solves`] too).
+    pub fn factorizations(&self) -> u64 {
+        self.factorizations
     }
     /// The fiber.
     pub fn fiber(&self) -> &Fiber {

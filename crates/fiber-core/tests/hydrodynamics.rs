@@ -100,8 +100,8 @@ fn the_rigid_body_calculation_recovers_the_free_draining_chain() {
 /// lag) is the rigid chain's with the same mobility, and longer than free-draining's.
 #[test]
 fn stiff_period_is_the_rigid_chain_s_with_interactions() {
-    for n in [6, 15] {
-        let spec = stiff_spec(n, f64::INFINITY, Flow::Simple, 2.0);
+    for (n, integrator) in [(6, Integrator::Ros2), (15, Integrator::Ros2), (15, Integrator::Bdf)] {
+        let spec = RunSpec { integrator, dt: (integrator == Integrator::Ros2).then_some(0.005), ..stiff_spec(n, f64::INFINITY, Flow::Simple, 2.0) };
         let fiber = spec.fiber.validate().unwrap();
         let rigid = rigid_body_period(&fiber, Hydrodynamics::Rpy);
         let out = run(&spec, 0);
@@ -143,23 +143,25 @@ fn stiff_orbits_are_jeffery_s_with_interactions() {
 fn the_mobility_stays_positive_definite_along_a_run_at_the_wall() {
     use fiber_core::physics::geometry::state_len;
     use fiber_core::{initial_state, Model, Stepper};
-    for hydrodynamics in [Hydrodynamics::RpyWall, Hydrodynamics::Rpy] {
+    for (hydrodynamics, integrator) in
+        [(Hydrodynamics::RpyWall, Integrator::Bs32), (Hydrodynamics::Rpy, Integrator::Bs32), (Hydrodynamics::RpyWall, Integrator::Bdf)]
+    {
         let spec =
             RunSpec { hydrodynamics, wall: Wall::Repulsion, d_cm0: Some(0.6), ..RunSpec::new(FiberSpec::uniform(12, 0.1, 0.1, 10.0), Flow::Simple, 0.5) };
         let run = spec.validate().unwrap();
         let mut model = Model::new(run.fiber.clone(), run.scene());
         let mut y = initial_state(&run);
-        let mut stepper = Stepper::new(Integrator::Bs32, 0.01, Some(1e-6), state_len(run.fiber.n_beads));
+        let mut stepper = Stepper::new(integrator, 0.01, Some(1e-6), state_len(run.fiber.n_beads));
         let (mut t, mut closest) = (0.0, f64::INFINITY);
         for step in 0..300 {
             stepper.step(&mut model, &mut t, &mut y).unwrap();
             model.assemble(&y);
             let m = model.grand_mobility().unwrap().to_owned();
             let asymmetry = (0..m.nrows()).flat_map(|i| (0..m.nrows()).map(move |j| (i, j))).map(|(i, j)| (m[(i, j)] - m[(j, i)]).abs()).fold(0.0, f64::max);
-            assert_eq!(asymmetry, 0.0, "{hydrodynamics:?}, step {step}");
-            assert!(m.llt(Side::Lower).is_ok(), "{hydrodynamics:?}, step {step} at t = {t}: M is not positive definite");
+            assert_eq!(asymmetry, 0.0, "{hydrodynamics:?}, {integrator:?}, step {step}");
+            assert!(m.llt(Side::Lower).is_ok(), "{hydrodynamics:?}, {integrator:?}, step {step} at t = {t}: M is not positive definite");
             closest = closest.min(model.config().position.iter().map(|p| p.y + 0.5 * run.height - 0.5).fold(f64::INFINITY, f64::min));
         }
-        assert!(closest < 0.15, "{hydrodynamics:?}: the fiber came within {closest}σ of the wall only");
+        assert!(closest < 0.15, "{hydrodynamics:?}, {integrator:?}: the fiber came within {closest}σ of the wall only");
     }
 }

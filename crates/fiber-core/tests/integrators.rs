@@ -106,7 +106,7 @@ fn rosenbrock_methods_converge_at_order_two_on_a_stiff_fiber() {
 
 /// L-stability where it is claimed: two beads, one bent joint in a quiescent fluid (a single
 /// mode, θ̇ = −ρθ). One step of ρ·dt = 10³ leaves the bend at R(−10³) of itself: below 1 % for
-/// both Rosenbrock methods (R(∞) = 0), where explicit Euler would multiply it by −999.
+/// both Rosenbrock methods (R(∞) = 0) and BDF-1, where explicit Euler would multiply it by −999.
 #[test]
 fn rosenbrock_methods_damp_a_joint_mode_of_rho_dt_one_thousand_in_one_step() {
     let fiber = FiberSpec::uniform(2, 0.1, 0.1, 1000.0).validate().unwrap();
@@ -123,9 +123,15 @@ fn rosenbrock_methods_damp_a_joint_mode_of_rho_dt_one_thousand_in_one_step() {
     Stepper::new(Integrator::Euler, 1e-9, None, y.len()).step(&mut model, &mut t, &mut probe).unwrap();
     let rho = (theta0 - bend(&mut model, &probe)) / (theta0 * 1e-9);
     assert!(rho > 1000.0, "ρ = {rho}");
-    for method in [Integrator::Ros2, Integrator::Ros34pw2] {
+    for method in [Integrator::Ros2, Integrator::Ros34pw2, Integrator::Bdf] {
         let (mut state, mut t) = (y.clone(), 0.0);
-        Stepper::new(method, 1000.0 / rho, None, y.len()).step(&mut model, &mut t, &mut state).unwrap();
+        if method == Integrator::Bdf {
+            // BDF-1 (implicit Euler, R(z) = 1/(1 − z)), the order a bdf run starts at, its Newton
+            // iteration starting from y_n.
+            state = fiber_core::fixed_order_bdf(&mut model, &[y.clone(), y.clone()], 1000.0 / rho, 1, false).unwrap();
+        } else {
+            Stepper::new(method, 1000.0 / rho, None, y.len()).step(&mut model, &mut t, &mut state).unwrap();
+        }
         let ratio = bend(&mut model, &state) / theta0;
         eprintln!("{}: one step of ρ·dt = 10³ leaves {ratio:.2e} of the bend", method.name());
         assert!(ratio.abs() < 1e-2, "{}: the bend went from {theta0:e} to {ratio:e} of it", method.name());
@@ -133,8 +139,8 @@ fn rosenbrock_methods_damp_a_joint_mode_of_rho_dt_one_thousand_in_one_step() {
 }
 
 #[test]
-fn rosenbrock_methods_run_a_very_stiff_fiber_far_above_the_explicit_limit() {
-    for integrator in [Integrator::Ros2, Integrator::Ros34pw2] {
+fn stiffness_aware_methods_run_a_very_stiff_fiber_far_above_the_explicit_limit() {
+    for integrator in [Integrator::Ros2, Integrator::Ros34pw2, Integrator::Bdf] {
         for solver in Solver::ALL {
             runs_a_very_stiff_fiber(integrator, *solver);
         }
@@ -142,8 +148,10 @@ fn rosenbrock_methods_run_a_very_stiff_fiber_far_above_the_explicit_limit() {
 }
 
 fn runs_a_very_stiff_fiber(integrator: Integrator, solver: Solver) {
-    // k(B)* = 10⁵: explicit Euler needs dt < 5e-6; the Rosenbrock methods take dt = 5e-3.
-    let spec = RunSpec { periods: 1.0, dt: Some(5e-3), integrator, solver, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 1e5), Flow::Simple, 0.5) };
+    // k(B)* = 10⁵: explicit Euler needs dt < 5e-6; the Rosenbrock methods take dt = 5e-3, bdf
+    // what its default tolerance asks.
+    let (dt, tol) = if integrator == Integrator::Bdf { (None, None) } else { (Some(5e-3), None) };
+    let spec = RunSpec { periods: 1.0, dt, tol, integrator, solver, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 1e5), Flow::Simple, 0.5) };
     let run = spec.validate().unwrap();
     let out = simulate(&run, Recording::default());
     assert_eq!(out.stop, Stop::Rotations, "{} ({}): {:?}", integrator.name(), solver.name(), out.stop);
@@ -160,27 +168,23 @@ fn runs_a_very_stiff_fiber(integrator: Integrator, solver: Solver) {
     }
 }
 
-/// `auto`: bs32 where the explicit step is not far below the accuracy-bound one, ROS34PW2 on
-/// stiff fibers, the choice stored in the run (what `/jobs` and `--json` report), and a tighter
-/// tolerance moving the boundary toward the stiffer fibers.
+/// `auto`: bdf at every stiffness and tolerance (docs/accuracy.md: it takes the fewest solves of
+/// the methods here on every fiber measured), at its own default tolerance 10⁻⁸ when none is
+/// given, the choice stored in the run (what `/jobs` and `--json` report).
 #[test]
-fn auto_chooses_by_the_stiffness_and_the_tolerance() {
+fn auto_chooses_bdf() {
     let chosen =
         |k_bend: f64, tol: Option<f64>| RunSpec { tol, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, k_bend), Flow::Simple, 0.2) }.validate().unwrap();
     assert_eq!(RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.2).integrator, Integrator::Auto, "the default");
-    for (k_bend, tol, expected) in [
-        (10.0, None, Integrator::Bs32),
-        (30.0, None, Integrator::Bs32),
-        (70.0, None, Integrator::Bs32),
-        (100.0, None, Integrator::Ros34pw2),
-        (2500.0, None, Integrator::Ros34pw2),
-        (100.0, Some(1e-9), Integrator::Bs32),
-    ] {
+    for (k_bend, tol) in [(1.0, None), (10.0, None), (100.0, None), (2500.0, None), (100.0, Some(1e-6))] {
         let run = chosen(k_bend, tol);
-        assert_eq!(run.integrator, expected, "k(B)* = {k_bend}, tol {tol:?}");
-        assert_eq!(run.tol, Some(tol.unwrap_or(1e-6)), "an adaptive run");
+        assert_eq!(run.integrator, Integrator::Bdf, "k(B)* = {k_bend}, tol {tol:?}");
+        assert_eq!(run.tol, Some(tol.unwrap_or(1e-8)), "an adaptive run");
         assert_eq!(chosen(k_bend, tol), run, "the same choice again");
     }
+    // Other adaptive methods keep the default of 10⁻⁶.
+    let bs32 = RunSpec { integrator: Integrator::Bs32, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.2) };
+    assert_eq!(bs32.validate().unwrap().tol, Some(1e-6));
 }
 
 /// Crossings located on ROS34PW2's dense output keep the method's order: λxz and the time of the

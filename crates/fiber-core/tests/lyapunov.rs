@@ -32,10 +32,15 @@ fn a_stiff_fiber_s_jeffery_orbit_has_an_exponent_that_vanishes_as_the_run_length
     assert!(long.late.abs() < 3.0 * 2.0 * 2f64.ln() / t_end, "the second half's rate {} against 2 ln 2/T = {}", long.late, 2.0 * 2f64.ln() / t_end);
 }
 
-/// `auto` takes ROS34PW2 for a run that measures its exponent, whatever the stiffness: bs32's
-/// steps at its stability bound would let the twin grow in the fastest bending mode (docs/chaos.md).
+/// `auto` takes ROS34PW2 for a run that measures its exponent, whatever the stiffness: the twin
+/// steps exactly as its reference, which a multistep method's history does not allow (and bs32's
+/// steps at its stability bound would let the twin grow in the fastest bending mode, docs/chaos.md);
+/// bdf with a twin is refused, naming the key.
 #[test]
 fn auto_measures_exponents_with_an_l_stable_method() {
     let flexible = |lyapunov| RunSpec { lyapunov, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.2) }.validate().unwrap().integrator;
-    assert_eq!((flexible(0.0), flexible(2.0)), (Integrator::Bs32, Integrator::Ros34pw2));
+    assert_eq!((flexible(0.0), flexible(2.0)), (Integrator::Bdf, Integrator::Ros34pw2));
+    let spec = RunSpec { lyapunov: 2.0, integrator: Integrator::Bdf, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.2) };
+    let err = spec.validate().unwrap_err().to_string();
+    assert!(err.contains("`lyapunov`") && err.contains("bdf"), "{err}");
 }

@@ -100,13 +100,15 @@ fn parabolic_flow_period_equals_simple_shear() {
 /// end-to-end vector's phase shifts once, so the first rotation differs from the chain's period
 /// (−3.2e-4 at N = 15: that shift, not a period error). From the second rotation on, the period is
 /// the closed-form chain's. ROS2 and ROS34PW2 at dt = 0.002: their time-step errors are far below
-/// 1e-5 here.
+/// 1e-5 here; bdf at its default tolerance likewise.
 #[test]
 fn periodic_period_is_the_rigid_chain_s() {
-    for (n, integrator) in [(10, Integrator::Ros2), (15, Integrator::Ros2), (15, Integrator::Ros34pw2)] {
+    for (n, integrator) in [(10, Integrator::Ros2), (15, Integrator::Ros2), (15, Integrator::Ros34pw2), (15, Integrator::Bdf)] {
+        // bdf at its default tolerance.
+        let dt = (integrator != Integrator::Bdf).then_some(0.002);
         let spec = RunSpec {
             periods: 3.0,
-            dt: Some(0.002),
+            dt,
             integrator,
             solver: Solver::Chain,
             ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, 2500.0), Flow::Simple, f64::INFINITY)

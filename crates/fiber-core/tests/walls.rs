@@ -48,6 +48,24 @@ fn a_repulsion_only_pole_vaults_without_slowing_down() {
     assert!((finer.d_cm_final() - out.d_cm_final()).abs() < 0.01, "converged: {} against {}", finer.d_cm_final(), out.d_cm_final());
 }
 
+/// (a) with bdf: the same pole-vault, every step checked against the wall.
+#[test]
+fn a_repulsion_only_pole_vaults_with_bdf_too() {
+    let (out, vaulted, ratio) = run(&RunSpec { integrator: Integrator::Bdf, ..sec_3b(Wall::Repulsion, 0.0, 1e-6, 1e-7, 2.0) });
+    assert!(vaulted);
+    assert!(out.d_cm_final() > 7.9 && out.d_cm_final() < 8.2, "to about half a fiber length: {}", out.d_cm_final());
+    assert!((ratio - 1.0).abs() < 1e-3, "no slow-down: {ratio}");
+}
+
+/// (b) with bdf: near contact with the lubricating wall, the same answer as ROS2's.
+#[test]
+fn b_wall_resistance_with_bdf_too() {
+    let (out, vaulted, ratio) = run(&RunSpec { integrator: Integrator::Bdf, ..sec_3b(Wall::Hydro, 0.0, 1e-6, 1e-7, 1.0) });
+    assert!(!vaulted);
+    assert!(out.d_cm.iter().all(|d| *d < 4.5), "never half way to 8.2σ: {:?}", out.d_cm);
+    assert!(ratio > 1.1, "lubrication slows the rotation: {ratio}");
+}
+
 #[test]
 fn b_wall_resistance_keeps_the_fiber_near_the_wall_and_slows_it() {
     let (out, vaulted, ratio) = run(&sec_3b(Wall::Hydro, 0.0, 1e-6, 1e-5, 1.0));
@@ -101,6 +119,10 @@ fn no_step_puts_a_bead_through_the_wall() {
     let adaptive = unstopped(Some(1e-5));
     assert!(matches!(adaptive.stop, Stop::Failed(Error::StepTooSmall { .. })), "{:?}", adaptive.stop);
     assert!(adaptive.stats.rejected > 10);
+    let mut spec = RunSpec { integrator: Integrator::Bdf, ..sec_3b(Wall::Repulsion, 0.0, 1e-6, 1e-5, 1.0) };
+    spec.fiber.f0 = 0.0;
+    let bdf = simulate(&spec.validate().unwrap(), Recording::default());
+    assert!(matches!(bdf.stop, Stop::Failed(Error::StepTooSmall { .. })), "bdf: {:?}", bdf.stop);
 }
 
 #[test]

@@ -19,11 +19,11 @@ pub mod sweep;
 
 /// Version of the results file's layout; bump on any change a reader could notice. Part of a
 /// sweep's identity (the journal's records are packed in the layout), so it sits below every layer.
-pub const SCHEMA_VERSION: &str = "1.8";
+pub const SCHEMA_VERSION: &str = "1.9";
 
 /// What the current layout changed from the one before, for the message that refuses an older file.
 pub const SCHEMA_CHANGE: &str =
-    "1.8 added the rows' time averages `lambda_mean`, `orbit_constant_mean` and their errors, and `/ensembles`: the answer of each cell of a sweep with members";
+    "1.9 added the integrator `bdf` (and `auto` now chooses it) and the rows' work counters `evaluations`, `factorizations`, `newton_iterations`";
 
 /// FNV-1a, 64 bits: the journal records' checksum and the sweep identity's hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

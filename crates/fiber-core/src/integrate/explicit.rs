@@ -30,7 +30,7 @@ pub(crate) fn tableau(method: Integrator) -> &'static Tableau {
         Integrator::Heun => &HEUN,
         Integrator::Rk4 => &RK4,
         Integrator::Bs32 => &BS32,
-        Integrator::Ros2 | Integrator::Ros34pw2 | Integrator::Auto => unreachable!("{} is not explicit Runge–Kutta", method.name()),
+        Integrator::Ros2 | Integrator::Ros34pw2 | Integrator::Bdf | Integrator::Auto => unreachable!("{} is not explicit Runge–Kutta", method.name()),
     }
 }
 

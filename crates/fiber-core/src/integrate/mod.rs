@@ -9,6 +9,7 @@
 //! Layer: above [`crate::model`], which is all a method sees of the problem (rates, the solve
 //! with Z + γhK, the error norm, the wall check); no method names a solver.
 
+mod bdf;
 mod explicit;
 mod rosenbrock;
 
@@ -26,20 +27,22 @@ impl Integrator {
             Integrator::Heun | Integrator::Ros2 => 2,
             Integrator::Bs32 | Integrator::Ros34pw2 => 3,
             Integrator::Rk4 => 4,
+            // The highest; the order varies from 1 with the step.
+            Integrator::Bdf => bdf::MAX_ORDER as u32,
             Integrator::Auto => unreachable!("`auto` is resolved to a method when the run is validated"),
         }
     }
     /// Whether the method has an embedded error estimate (so `tol` can choose its steps).
     pub fn has_error_estimate(self) -> bool {
-        matches!(self, Integrator::Bs32 | Integrator::Ros2 | Integrator::Ros34pw2)
+        matches!(self, Integrator::Bs32 | Integrator::Ros2 | Integrator::Ros34pw2 | Integrator::Bdf)
     }
     /// Whether the joints' stiffness is taken implicitly (the step is not bound by it).
     pub fn is_stiffness_aware(self) -> bool {
-        matches!(self, Integrator::Ros2 | Integrator::Ros34pw2)
+        matches!(self, Integrator::Ros2 | Integrator::Ros34pw2 | Integrator::Bdf)
     }
     /// Whether it must have `tol` (its whole point is adaptivity).
     pub fn needs_tolerance(self) -> bool {
-        self == Integrator::Bs32
+        matches!(self, Integrator::Bs32 | Integrator::Bdf)
     }
 }
 
@@ -50,8 +53,15 @@ pub struct StepStats {
     pub steps: u64,
     /// Steps tried and rejected by the error estimate.
     pub rejected: u64,
-    /// Solves of Z ω = t (or of the Rosenbrock matrix), i.e. factorisations.
+    /// Solves of Z ω = t and factorisations of a stiffness-aware method's matrix: `evaluations` +
+    /// `factorizations`, the cost of a run.
     pub solves: u64,
+    /// Evaluations of the rates (each one solve of Z ω = t).
+    pub evaluations: u64,
+    /// Factorisations of Z + γhK (Rosenbrock stages, the BDF Newton matrix).
+    pub factorizations: u64,
+    /// Newton iterations (BDF; 0 for the other methods).
+    pub newton_iterations: u64,
 }
 
 /// Largest rotation (radians) a joint may make in one step. Far above what an accurate step does
@@ -184,6 +194,8 @@ enum Method {
         tableau: &'static rosenbrock::Tableau,
         work: rosenbrock::Work,
     },
+    /// Variable-order BDF, which keeps its own history.
+    Bdf(Box<bdf::Bdf>),
 }
 
 /// The trajectory through the last accepted step, between its two end states.
@@ -194,6 +206,8 @@ enum Through<'a> {
     Hermite { y0: &'a [f64], f0: &'a [f64], y1: &'a [f64], f1: &'a [f64], h: f64 },
     /// The method's own dense output from its stages.
     Stages { tableau: &'static rosenbrock::Tableau, y0: &'a [f64], k: &'a [Vec<f64>], h: f64 },
+    /// BDF's interpolating polynomial through its last states.
+    Polynomial(&'a bdf::Bdf),
 }
 
 impl Interpolant<'_> {
@@ -208,6 +222,7 @@ impl Interpolant<'_> {
                 }
             }
             Through::Stages { tableau, y0, k, h } => rosenbrock::dense_state(tableau, y0, h, k, s, out),
+            Through::Polynomial(bdf) => bdf.state_at(s, out),
         }
     }
 }
@@ -218,6 +233,7 @@ impl Stepper {
         let method = match integrator {
             Integrator::Ros2 => Method::Rosenbrock { tableau: &rosenbrock::ROS2, work: rosenbrock::Work::new(state_len) },
             Integrator::Ros34pw2 => Method::Rosenbrock { tableau: &rosenbrock::ROS34PW2, work: rosenbrock::Work::new(state_len) },
+            Integrator::Bdf => Method::Bdf(Box::new(bdf::Bdf::adaptive(dt, tol.expect("bdf runs with `tol` (checked when the run is validated)"), state_len))),
             Integrator::Auto => unreachable!("`auto` is resolved to a method when the run is validated"),
             explicit => Method::Explicit {
                 tableau: explicit::tableau(explicit),
@@ -253,6 +269,7 @@ impl Stepper {
             Method::Rosenbrock { tableau, work } => {
                 rosenbrock::has_dense_output(tableau).then(|| Interpolant(Through::Stages { tableau, y0: &self.start, k: work.stages(), h }))
             }
+            Method::Bdf(bdf) => Some(Interpolant(Through::Polynomial(bdf))),
         }
     }
 
@@ -260,6 +277,13 @@ impl Stepper {
     pub fn step(&mut self, model: &mut Model, t: &mut f64, y: &mut [f64]) -> Result<()> {
         let n = model.n_beads();
         let t0 = *t;
+        if let Method::Bdf(bdf) = &mut self.method {
+            let stepped = bdf.step(model, t, y, &mut self.stats);
+            self.dt = bdf.h;
+            self.count(model);
+            self.last_step = Some(*t - t0);
+            return stepped;
+        }
         self.start.copy_from_slice(y);
         loop {
             let step = self.stats.steps + 1;
@@ -283,8 +307,9 @@ impl Stepper {
                     work.step(model, y, h, tableau, self.tol.is_some());
                     self.tol.map(|tol| model.error_norm(work.error(), y, tol))
                 }
+                Method::Bdf(_) => unreachable!("bdf takes its own steps"),
             };
-            self.stats.solves = model.solves();
+            self.count(model);
             let (proposal, err) = self.proposal();
             // Near a wall a proposal must keep every bead centre on the fluid's side, and for an
             // adaptive step the beads' gaps are part of the error, relative to themselves.
@@ -327,11 +352,22 @@ impl Stepper {
         }
     }
 
+    /// The model's and the method's work counters into the stats.
+    fn count(&mut self, model: &Model) {
+        self.stats.solves = model.solves();
+        self.stats.factorizations = model.factorizations();
+        self.stats.evaluations = self.stats.solves - self.stats.factorizations;
+        if let Method::Bdf(bdf) = &self.method {
+            self.stats.newton_iterations = bdf.iterations;
+        }
+    }
+
     /// The state the last step proposed, and its local error estimate (valid when adaptive).
     fn proposal(&self) -> (&[f64], &[f64]) {
         match &self.method {
             Method::Rosenbrock { work, .. } => (work.proposal(), work.error()),
             Method::Explicit { work, .. } => (work.proposal(), work.error()),
+            Method::Bdf(_) => unreachable!("bdf accepts its own steps"),
         }
     }
 
@@ -340,8 +376,21 @@ impl Stepper {
         match &mut self.method {
             Method::Rosenbrock { work, .. } => y.copy_from_slice(work.proposal()),
             Method::Explicit { work, .. } => work.accept(y),
+            Method::Bdf(_) => unreachable!("bdf accepts its own steps"),
         }
         renormalize(y, n);
         self.stats.steps += 1;
     }
+}
+
+/// Fixed-step, fixed-order BDF-k (`ndf`: NDF-k) from the k + 1 states y_{n−k} … y_n at spacing
+/// `h` (oldest first), `steps` steps, each Newton iteration taken to round-off: the state at the
+/// end. For measuring the formula's order; runs use [`Integrator::Bdf`].
+pub fn fixed_order_bdf(model: &mut Model, history: &[Vec<f64>], h: f64, steps: usize, ndf: bool) -> Result<Vec<f64>> {
+    let mut bdf = bdf::Bdf::fixed(h, history, ndf);
+    let (mut t, mut y, mut stats) = (0.0, history[history.len() - 1].clone(), StepStats::default());
+    for _ in 0..steps {
+        bdf.step(model, &mut t, &mut y, &mut stats)?;
+    }
+    Ok(y)
 }

@@ -62,6 +62,11 @@ choice! {
         /// joints' stiffness as ROS2 takes it: four solves per step (one of Z + γhK), an embedded
         /// second-order estimate and a third-order dense output for the crossings.
         Ros34pw2 = "ros34pw2",
+        /// Variable-order (1–5), variable-step BDF (the NDF variant up to order 4), adaptive with
+        /// `tol`: the implicit formula solved by Newton iterations whose matrix takes the joints'
+        /// stiffness K (factored rarely, kept over many steps), so the step is set by accuracy, not
+        /// by ρ, and the order holds on stiff fibers; an interpolating polynomial for the crossings.
+        Bdf = "bdf",
         /// The method chosen from the run's stiffness and tolerance (`crate::run::setup`); a run
         /// always resolves it to one of the others, the one reported and stored.
         Auto = "auto",

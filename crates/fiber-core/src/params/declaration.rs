@@ -189,15 +189,15 @@ pub const PARAMS: &[Param] = &[
         is(Value::Choice("auto")),
         Range::Named,
         "",
-        "Time integrator: `auto` chooses bs32 or ros34pw2 from the stiffness and `tol`, ros34pw2 whenever `lyapunov` is set (stored as the method chosen); explicit Euler is the paper's.",
+        "Time integrator: `auto` chooses bdf, ros34pw2 whenever `lyapunov` is set (stored as the method chosen); explicit Euler is the paper's.",
     ),
     param(
         "tol",
         Number,
-        Derived("none (fixed steps; NaN in /jobs); 1e-6 for bs32 and auto"),
+        Derived("none (fixed steps; NaN in /jobs); 1e-8 for bdf (and auto), 1e-6 for bs32"),
         Range::Positive,
         "rad",
-        "Local error tolerance: set, the step adapts (bs32, ros2, ros34pw2).",
+        "Local error tolerance: set, the step adapts (bs32, ros2, ros34pw2, bdf).",
     ),
     param(
         "t_max",
@@ -345,7 +345,7 @@ mod tests {
             assert_eq!(Flow::from_name(f.name()), Some(*f));
             assert_eq!(*f as usize, i);
         }
-        assert_eq!(Integrator::NAMES, ["euler", "heun", "rk4", "bs32", "ros2", "ros34pw2", "auto"]);
+        assert_eq!(Integrator::NAMES, ["euler", "heun", "rk4", "bs32", "ros2", "ros34pw2", "bdf", "auto"]);
         assert_eq!(Integrator::from_name("rk45"), None);
     }
 

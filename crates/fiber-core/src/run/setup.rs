@@ -135,18 +135,33 @@ impl RunSpec {
         let integrator = match self.integrator {
             // A Lyapunov twin needs an L-stable method: at an explicit method's stability bound
             // its separation grows in the fastest bending mode at a numerical rate (docs/chaos.md).
+            // A Lyapunov twin steps exactly as its reference, which a multistep method cannot
+            // promise (its steps depend on its history): the one-step ROS34PW2 for those.
             Integrator::Auto if self.lyapunov > 0.0 => Integrator::Ros34pw2,
-            Integrator::Auto => automatic(&fiber, given_tol.unwrap_or(DEFAULT_TOL)),
+            // bdf takes fewer solves than every other method here at every stiffness and
+            // tolerance measured (docs/accuracy.md, "The integrators compared").
+            Integrator::Auto => Integrator::Bdf,
             chosen => chosen,
         };
         let tol = match given_tol {
             Some(tol) if !integrator.has_error_estimate() => {
-                return Err(invalid("tol", tol, format!("no `tol` with integrator `{}` (only bs32, ros2 and ros34pw2 adapt their step)", integrator.name())));
+                return Err(invalid(
+                    "tol",
+                    tol,
+                    format!("no `tol` with integrator `{}` (only bs32, ros2, ros34pw2 and bdf adapt their step)", integrator.name()),
+                ));
             }
             Some(tol) => Some(tol),
-            None if integrator.needs_tolerance() || self.integrator == Integrator::Auto => Some(DEFAULT_TOL),
+            None if integrator.needs_tolerance() || self.integrator == Integrator::Auto => Some(default_tol(integrator)),
             None => None,
         };
+        if integrator == Integrator::Bdf && self.lyapunov > 0.0 {
+            return Err(invalid(
+                "lyapunov",
+                self.lyapunov,
+                "0 with `integrator` = \"bdf\" (a Lyapunov twin steps exactly as its reference, and a multistep method's steps depend on its own history: take ros34pw2, which `auto` chooses for such runs)",
+            ));
+        }
         let dt = check("dt", self.dt.unwrap_or_else(|| default_dt(&fiber, integrator, tol)))?;
         let t_max = match self.t_max {
             Some(t) => t,
@@ -203,21 +218,15 @@ fn check_hydrodynamics(hydrodynamics: Hydrodynamics, wall: Wall, solver: Solver)
     }
 }
 
-/// The tolerance of an adaptive run that names none.
-const DEFAULT_TOL: f64 = 1e-6;
-
-/// `integrator` = "auto": the method for a fiber and a tolerance, from the parameters alone (a
-/// rerun makes the same choice). An explicit step is held to about 2.5/ρ by the fastest elastic
-/// mode (ρ ≈ 3.9·k(B)*, N = 15); ROS34PW2's only by accuracy ([`ros34pw2_step`]). One ROS34PW2 step
-/// costs about three bs32 steps (four solves, one with Z + γhK, three stage corrections), and at
-/// the same tol its λxz is the less accurate (at k(B)* = 70 on Table II: 0.11° from the converged
-/// value, bs32 0.001°), so it is chosen once its step is the longer by eight times: ρ·h ≥ 20
-/// (k(B)* ≳ 78 at tol = 10⁻⁶; docs/accuracy.md has the measurements behind the numbers).
-fn automatic(fiber: &Fiber, tol: f64) -> Integrator {
-    if fastest_joint_rate(fiber) * ros34pw2_step(tol) >= 20.0 {
-        Integrator::Ros34pw2
+/// The tolerance of an adaptive run that names none: for bdf 10⁻⁸, where the stiff fiber's period
+/// (rotation 2, k(B)* = 2500) is within 5·10⁻⁶ of the closed form (2.2·10⁻⁶ measured; at 10⁻⁶ it
+/// is 2.7·10⁻⁵: `tol` bounds each step's error, and a period sums some 300 of them), for the
+/// others 10⁻⁶ (bs32's step is held far below it by stability; docs/accuracy.md).
+fn default_tol(integrator: Integrator) -> f64 {
+    if integrator == Integrator::Bdf {
+        1e-8
     } else {
-        Integrator::Bs32
+        1e-6
     }
 }
 

@@ -131,6 +131,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "half_rotations": half_rotations,
             "rigid_ar_e": outcome.rigid_ar_e, "theta0_deg": outcome.theta0,
             "t_end": outcome.t_end, "steps": outcome.stats.steps, "rejected": outcome.stats.rejected, "solves": outcome.stats.solves,
+            "evaluations": outcome.stats.evaluations, "factorizations": outcome.stats.factorizations, "newton_iterations": outcome.stats.newton_iterations,
             "wall_time_s": wall,
             "end_to_end_length": { "initial": outcome.initial_length, "min": outcome.min_length, "max": outcome.max_length },
             "elastic_energy_end": outcome.final_energy,
@@ -187,13 +188,16 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall:
         println!("{:>9} {:>12.4} {:>10.4} {:>10} {:>10} {:>10.4}   {}", i, c.t, c.lambda_xz, orbit, period, outcome.d_cm[i], half(i));
     }
     println!(
-        "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {}, wall time = {:.2} s",
+        "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {} ({} evaluations, {} factorisations; {} Newton iterations), wall time = {:.2} s",
         outcome.periods.len(),
         outcome.period_mean(),
         outcome.t_end,
         outcome.stats.steps,
         outcome.stats.rejected,
         outcome.stats.solves,
+        outcome.stats.evaluations,
+        outcome.stats.factorizations,
+        outcome.stats.newton_iterations,
         wall
     );
     if let Some(l) = &outcome.lyapunov {

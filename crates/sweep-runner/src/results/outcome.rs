@@ -105,8 +105,14 @@ pub struct JobOutcome {
     pub steps: u64,
     /// Rejected steps.
     pub rejected: u64,
-    /// Linear solves.
+    /// Linear solves: evaluations + factorizations.
     pub solves: u64,
+    /// Evaluations of the rates.
+    pub evaluations: u64,
+    /// Factorisations of Z + γhK.
+    pub factorizations: u64,
+    /// Newton iterations (bdf).
+    pub newton_iterations: u64,
     /// Seconds the run took.
     pub wall_time: f64,
     /// 1 converged, 0 not, −1 not checked.

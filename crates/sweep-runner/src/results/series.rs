@@ -125,6 +125,9 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         steps: stats.steps,
         rejected: stats.rejected,
         solves: stats.solves,
+        evaluations: stats.evaluations,
+        factorizations: stats.factorizations,
+        newton_iterations: stats.newton_iterations,
         wall_time: result.wall_time,
         converged: match (check, result.status) {
             (Some((verdict, _, _)), _) => verdict.converged as i8,

@@ -26,9 +26,26 @@ pub fn seconds_per_solve(run: &Run) -> f64 {
         Solver::Lu => dense,
         Solver::Chain => 1.5e-7 * n,
     };
-    // ROS34PW2's stages add a correction with Z + γhK to each solve: 1.5× (N = 15, the chain).
-    let stages = if run.integrator == Integrator::Ros34pw2 { 1.5 } else { 1.0 };
+    // ROS34PW2's stages add a correction with Z + γhK to each solve: 1.5× (N = 15, the chain);
+    // bdf's Newton iterations likewise, with its history's arithmetic: 2.2× (Table II, the chain:
+    // 7.0 µs a solve against bs32's 3.2 back to back).
+    let stages = match run.integrator {
+        Integrator::Ros34pw2 => 1.5,
+        Integrator::Bdf => 2.2,
+        _ => 1.0,
+    };
     solve * stages * if run.wall == Wall::Hydro { 1.2 } else { 1.0 }
+}
+
+/// bdf's solves per step (Newton iterations and the factorisations amortised over the steps),
+/// its mean step at `tol`, and the cost of its refinement to a tenth of the tolerance, measured on
+/// the Table II main job at tol 10⁻⁸ (84 jobs, N = 15: 1.86 solves a step, a mean step of 0.127,
+/// 0.10 at k(B)* = 10 to 0.15 at 100; the check at 10⁻⁹ took 1.38× the time) and as tol^0.17
+/// between 10⁻⁶ and 10⁻⁸ (the stiff fiber's 0.29 and 0.14).
+const BDF_SOLVES_PER_STEP: f64 = 1.86;
+const BDF_REFINEMENT: f64 = 1.38;
+fn bdf_step(tol: f64) -> f64 {
+    0.127 * (tol / 1e-8).powf(0.17)
 }
 
 /// Solves per step of each integrator (ROS2: its two stage solves).
@@ -38,6 +55,7 @@ pub fn solves_per_step(integrator: Integrator) -> f64 {
         Integrator::Heun | Integrator::Ros2 => 2.0,
         Integrator::Bs32 => 3.0,
         Integrator::Rk4 | Integrator::Ros34pw2 => 4.0,
+        Integrator::Bdf => BDF_SOLVES_PER_STEP,
         Integrator::Auto => unreachable!("`auto` is resolved when the run is validated"),
     }
 }
@@ -52,6 +70,7 @@ pub fn estimated_steps(run: &Run) -> f64 {
     match (run.integrator, run.tol) {
         (Integrator::Bs32, Some(_)) => span * fastest_joint_rate(&run.fiber) / 2.5,
         (Integrator::Ros34pw2, Some(tol)) => span / ros34pw2_step(tol),
+        (Integrator::Bdf, Some(tol)) => span / bdf_step(tol),
         _ => span / run.dt,
     }
 }
@@ -63,6 +82,7 @@ fn refinement_cost(run: &Run) -> f64 {
     match (run.integrator, run.tol) {
         (_, None) => 2.0,
         (Integrator::Ros34pw2, Some(_)) => 10f64.cbrt(),
+        (Integrator::Bdf, Some(_)) => BDF_REFINEMENT,
         (_, Some(_)) => 1.0,
     }
 }

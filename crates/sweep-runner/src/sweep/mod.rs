@@ -475,8 +475,8 @@ mod tests {
         assert!(!s.converge);
         assert_eq!(s.rules.drift, fiber_core::DriftRule::default());
         let run = &s.job(&s.jobs[0]).run;
-        // `auto` resolves: bs32 for a flexible fiber.
-        assert_eq!((run.flow, run.height, run.periods, run.integrator), (Flow::Simple, 25.0, 10.0, Integrator::Bs32));
+        // `auto` resolves: bdf.
+        assert_eq!((run.flow, run.height, run.periods, run.integrator), (Flow::Simple, 25.0, 10.0, Integrator::Bdf));
         assert_eq!(run.fiber.k_twist, vec![50.0 * 2.0 / 3.0; 3]);
     }
 }
