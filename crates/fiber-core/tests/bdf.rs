@@ -5,6 +5,9 @@
 //! the method's accuracy, it damps a stiff joint mode, runs a very stiff fiber with either solver,
 //! and `auto` takes it.
 
+mod common;
+
+use common::orientation_distance;
 use fiber_core::physics::rigid::RigidChain;
 use fiber_core::{fixed_order_bdf, simulate, FiberSpec, Flow, Integrator, Model, Recording, RunSpec, Solver, Stepper, Stop};
 
@@ -33,19 +36,6 @@ fn reference_states(spec: &RunSpec, dt: f64, every: f64, count: usize, t_end: f6
 /// Where the fixed-step runs start (1/γ̇).
 const T0: f64 = 1.0;
 
-/// Orientation error in radians, the largest over beads (±q the same rotation).
-fn distance(a: &[f64], b: &[f64], n: usize) -> f64 {
-    a[..4 * n]
-        .chunks_exact(4)
-        .zip(b[..4 * n].chunks_exact(4))
-        .map(|(p, q)| {
-            let d = p.iter().zip(q).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
-            let s = p.iter().zip(q).map(|(x, y)| (x + y).powi(2)).sum::<f64>().sqrt();
-            2.0 * d.min(s)
-        })
-        .fold(0.0, f64::max)
-}
-
 /// BDF-k and NDF-k with fixed steps `h` and `h/2` from exact starting values for `t_end`: the
 /// observed orders, within 0.3 of k.
 fn fixed_order_convergence(spec: RunSpec, dt_ref: f64, h: f64, t_end: f64) {
@@ -58,7 +48,7 @@ fn fixed_order_convergence(spec: RunSpec, dt_ref: f64, h: f64, t_end: f64) {
                 let history: Vec<Vec<f64>> = (0..=k).map(|j| states[j * stride].clone()).collect();
                 let mut model = Model::with_solver(run.fiber.clone(), run.scene(), run.solver);
                 let steps = ((t_end - k as f64 * h) / h).round() as usize;
-                distance(&fixed_order_bdf(&mut model, &history, h, steps, ndf).unwrap(), &reference, n)
+                orientation_distance(&fixed_order_bdf(&mut model, &history, h, steps, ndf).unwrap(), &reference, n)
             };
             let (coarse, fine) = (error(h, 2), error(h / 2.0, 1));
             let observed = (coarse / fine).log2();

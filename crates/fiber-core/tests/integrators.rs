@@ -5,6 +5,9 @@
 //! above explicit Euler's limit with its invariants intact, with either solver of Z + γhK (dense
 //! LU, or the chain's hinge forces); `auto` chooses by the stiffness and the tolerance.
 
+mod common;
+
+use common::orientation_distance;
 use fiber_core::math::{Quat, Vec3};
 use fiber_core::physics::geometry::{state_len, straight_state};
 use fiber_core::physics::rigid::RigidChain;
@@ -25,27 +28,14 @@ fn smooth_end_state(integrator: Integrator, solver: Solver, dt: f64) -> Vec<f64>
     y
 }
 
-/// Orientation error in radians (largest over beads) between two states.
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a[..32]
-        .chunks_exact(4)
-        .zip(b[..32].chunks_exact(4))
-        .map(|(p, q)| {
-            let d = p.iter().zip(q).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
-            let s = p.iter().zip(q).map(|(x, y)| (x + y).powi(2)).sum::<f64>().sqrt();
-            2.0 * d.min(s)
-        })
-        .fold(0.0, f64::max)
-}
-
 #[test]
 fn fixed_step_methods_converge_at_their_order() {
     let reference = smooth_end_state(Integrator::Rk4, Solver::Lu, 0.0025);
     let methods = [(Integrator::Euler, 0.01), (Integrator::Heun, 0.04), (Integrator::Rk4, 0.04), (Integrator::Ros2, 0.0025), (Integrator::Ros34pw2, 0.005)];
     let on_the_chain = [((Integrator::Ros2, 0.0025), Solver::Chain), ((Integrator::Ros34pw2, 0.005), Solver::Chain)];
     for ((method, dt), solver) in methods.into_iter().map(|m| (m, Solver::Lu)).chain(on_the_chain) {
-        let e1 = distance(&smooth_end_state(method, solver, dt), &reference);
-        let e2 = distance(&smooth_end_state(method, solver, dt / 2.0), &reference);
+        let e1 = orientation_distance(&smooth_end_state(method, solver, dt), &reference, 8);
+        let e2 = orientation_distance(&smooth_end_state(method, solver, dt / 2.0), &reference, 8);
         let observed = (e1 / e2).log2();
         let p = method.order() as f64;
         let name = format!("{} ({})", method.name(), solver.name());

@@ -102,13 +102,13 @@ struct Newton {
     rate: f64,
 }
 
-/// The last accepted step's interpolating polynomial: D_0 … D_k at spacing `h`, ending at `t`.
+/// The last accepted step's interpolating polynomial: D_0 … D_k at spacing `h` (the step's
+/// length), ending at `t`.
 struct Dense {
     d: Vec<Vec<f64>>,
     order: usize,
     h: f64,
     t: f64,
-    length: f64,
 }
 
 /// How the steps are chosen.
@@ -145,10 +145,8 @@ pub(crate) struct Bdf {
     rate: Vec<f64>,
     delta: Vec<f64>,
     error: Vec<f64>,
-    /// Newton iterations so far.
+    /// Newton iterations so far (the model counts the factorisations).
     pub(crate) iterations: u64,
-    /// Factorisations of the Newton matrix so far.
-    pub(crate) factorizations: u64,
 }
 
 impl Bdf {
@@ -187,7 +185,7 @@ impl Bdf {
             newton: None,
             handed: zero.clone(),
             started: false,
-            dense: Dense { d: vec![zero.clone(); MAX_ORDER + 1], order: 1, h, t: 0.0, length: 0.0 },
+            dense: Dense { d: vec![zero.clone(); MAX_ORDER + 1], order: 1, h, t: 0.0 },
             predicted: zero.clone(),
             psi: zero.clone(),
             y: zero.clone(),
@@ -197,23 +195,19 @@ impl Bdf {
             delta: zero.clone(),
             error: zero,
             iterations: 0,
-            factorizations: 0,
         }
     }
 
-    /// The rates at `y` read with unit Euler parameters.
-    fn evaluate(model: &mut Model, unit: &mut Vec<f64>, y: &[f64], rate: &mut [f64]) {
-        unit.clear();
-        unit.extend_from_slice(y);
-        renormalize(unit, model.n_beads());
+    /// The rates at `y` read with unit Euler parameters (`unit` is scratch for them).
+    fn evaluate(model: &mut Model, unit: &mut [f64], y: &[f64], rate: &mut [f64]) {
+        normalised(unit, y, model.n_beads());
         model.rates(unit, rate);
     }
 
     /// Start a history at `y`: order 1, D_1 = h f(y).
     fn start(&mut self, model: &mut Model, y: &[f64]) {
         self.d[0].copy_from_slice(y);
-        self.handed.copy_from_slice(y);
-        renormalize(&mut self.handed, model.n_beads());
+        normalised(&mut self.handed, y, model.n_beads());
         Bdf::evaluate(model, &mut self.unit, y, &mut self.rate);
         for (d, f) in self.d[1].iter_mut().zip(&self.rate) {
             *d = self.h * f;
@@ -248,7 +242,6 @@ impl Bdf {
         at.extend_from_slice(&self.handed);
         // The rate this returns (with K implicit) is not the method's: only the factors are kept.
         model.shifted_rates(&at, c, &mut self.rate);
-        self.factorizations += 1;
         self.newton = Some(Newton { c, at, steps: 0, rate: 1.0 });
     }
 
@@ -256,13 +249,10 @@ impl Bdf {
     /// current matrix; whether it converged, and the iterations it took.
     fn iterate(&mut self, model: &mut Model, c: f64) -> (bool, usize) {
         let newton = self.newton.as_mut().expect("a Newton matrix is factored before the iteration");
-        let tol = match self.control {
-            Control::Adaptive(tol) => tol,
-            Control::Fixed => 1.0,
-        };
-        let (target, max_iterations) = match self.control {
-            Control::Adaptive(_) => (NEWTON_TOL, NEWTON_MAX_ITERATIONS),
-            Control::Fixed => (FIXED_NEWTON_TOL, FIXED_NEWTON_MAX_ITERATIONS),
+        // The norm's scale, the target in it, the iterations allowed.
+        let (tol, target, max_iterations) = match self.control {
+            Control::Adaptive(tol) => (tol, NEWTON_TOL, NEWTON_MAX_ITERATIONS),
+            Control::Fixed => (1.0, FIXED_NEWTON_TOL, FIXED_NEWTON_MAX_ITERATIONS),
         };
         // A stale matrix scales the stiff modes' corrections by c/c_W: 2/(1 + c/c_W) balances
         // them against the others' (CVODE).
@@ -361,8 +351,7 @@ impl Bdf {
             for (e, d) in self.error.iter_mut().zip(&self.correction) {
                 *e = error_constant * d;
             }
-            self.unit.copy_from_slice(&self.y);
-            renormalize(&mut self.unit, model.n_beads());
+            normalised(&mut self.unit, &self.y, model.n_beads());
             let Control::Adaptive(tol) = self.control else {
                 if let Err((bead, distance)) = model.wall_check(&self.unit, None) {
                     return Err(Error::ThroughWall { step, t: t0, bead, distance, dt: h });
@@ -403,9 +392,8 @@ impl Bdf {
         for (row, d) in self.dense.d.iter_mut().zip(&self.d).take(k + 1) {
             row.copy_from_slice(d);
         }
-        self.dense = Dense { d: std::mem::take(&mut self.dense.d), order: k, h: self.h, t: *t, length: *t - t0 };
-        y.copy_from_slice(&self.d[0]);
-        renormalize(y, model.n_beads());
+        (self.dense.order, self.dense.h, self.dense.t) = (k, self.h, *t);
+        normalised(y, &self.d[0], model.n_beads());
         self.handed.copy_from_slice(y);
         stats.steps += 1;
         if let Some(newton) = &mut self.newton {
@@ -442,7 +430,7 @@ impl Bdf {
     /// The last accepted step's interpolant: the state at fraction `s` of it, into `out`.
     pub(crate) fn state_at(&self, s: f64, out: &mut [f64]) {
         let dense = &self.dense;
-        let time = dense.t - dense.length * (1.0 - s);
+        let time = dense.t - dense.h * (1.0 - s);
         out.copy_from_slice(&dense.d[0]);
         // y(t) = D_0 + Σ_{j=1..k} D_j Π_{i<j} (t − t_{n−i}) / ((i + 1) h).
         let mut product = 1.0;
@@ -462,4 +450,10 @@ fn scaled_norm(model: &Model, row: &[f64], constant: f64, y: &[f64], tol: f64, s
         *e = constant * d;
     }
     model.error_norm(scratch, y, tol)
+}
+
+/// `out` = `y` with unit Euler parameters.
+fn normalised(out: &mut [f64], y: &[f64], n: usize) {
+    out.copy_from_slice(y);
+    renormalize(out, n);
 }

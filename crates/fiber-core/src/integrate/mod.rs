@@ -184,6 +184,14 @@ pub struct Stepper {
 
 /// A method's scratch.
 enum Method {
+    /// A one-step method: its steps proposed, checked and accepted by [`Stepper::step`].
+    OneStep(Box<OneStep>),
+    /// Variable-order BDF, which keeps its own history and accepts its own steps.
+    Bdf(Box<bdf::Bdf>),
+}
+
+/// A one-step method's scratch.
+enum OneStep {
     /// An explicit Runge–Kutta tableau; fixed steps watch for the signature of instability.
     Explicit {
         tableau: &'static explicit::Tableau,
@@ -194,8 +202,32 @@ enum Method {
         tableau: &'static rosenbrock::Tableau,
         work: rosenbrock::Work,
     },
-    /// Variable-order BDF, which keeps its own history.
-    Bdf(Box<bdf::Bdf>),
+}
+
+impl OneStep {
+    /// The state the last step proposed, and its local error estimate (valid when adaptive).
+    fn proposal(&self) -> (&[f64], &[f64]) {
+        match self {
+            OneStep::Rosenbrock { work, .. } => (work.proposal(), work.error()),
+            OneStep::Explicit { work, .. } => (work.proposal(), work.error()),
+        }
+    }
+
+    /// Take the proposed state as the new one, its Euler parameters renormalised.
+    fn accept(&mut self, y: &mut [f64], n: usize) {
+        match self {
+            OneStep::Rosenbrock { work, .. } => y.copy_from_slice(work.proposal()),
+            OneStep::Explicit { work, .. } => work.accept(y),
+        }
+        renormalize(y, n);
+    }
+}
+
+/// The model's work counters into `stats` (solves = evaluations + factorisations).
+fn count(stats: &mut StepStats, model: &Model) {
+    stats.solves = model.solves();
+    stats.factorizations = model.factorizations();
+    stats.evaluations = stats.solves - stats.factorizations;
 }
 
 /// The trajectory through the last accepted step, between its two end states.
@@ -231,15 +263,15 @@ impl Stepper {
     /// A stepper of `integrator` from step `dt`, adaptive with `tol`, for states of `state_len`.
     pub fn new(integrator: Integrator, dt: f64, tol: Option<f64>, state_len: usize) -> Self {
         let method = match integrator {
-            Integrator::Ros2 => Method::Rosenbrock { tableau: &rosenbrock::ROS2, work: rosenbrock::Work::new(state_len) },
-            Integrator::Ros34pw2 => Method::Rosenbrock { tableau: &rosenbrock::ROS34PW2, work: rosenbrock::Work::new(state_len) },
+            Integrator::Ros2 => Method::OneStep(Box::new(OneStep::Rosenbrock { tableau: &rosenbrock::ROS2, work: rosenbrock::Work::new(state_len) })),
+            Integrator::Ros34pw2 => Method::OneStep(Box::new(OneStep::Rosenbrock { tableau: &rosenbrock::ROS34PW2, work: rosenbrock::Work::new(state_len) })),
             Integrator::Bdf => Method::Bdf(Box::new(bdf::Bdf::adaptive(dt, tol.expect("bdf runs with `tol` (checked when the run is validated)"), state_len))),
             Integrator::Auto => unreachable!("`auto` is resolved to a method when the run is validated"),
-            explicit => Method::Explicit {
+            explicit => Method::OneStep(Box::new(OneStep::Explicit {
                 tableau: explicit::tableau(explicit),
                 work: explicit::Work::new(state_len),
                 watch: tol.is_none().then(|| InstabilityWatch::new(state_len)),
-            },
+            })),
         };
         Stepper { integrator, dt, tol, method, start: vec![0.0; state_len], start_rate: vec![0.0; state_len], last_step: None, stats: StepStats::default() }
     }
@@ -249,8 +281,10 @@ impl Stepper {
     /// exactly as its reference did so that their truncation errors cancel in the separation.
     pub fn follower(integrator: Integrator, state_len: usize) -> Self {
         let mut stepper = Stepper::new(integrator, 0.0, None, state_len);
-        if let Method::Explicit { watch, .. } = &mut stepper.method {
-            *watch = None;
+        if let Method::OneStep(one_step) = &mut stepper.method {
+            if let OneStep::Explicit { watch, .. } = one_step.as_mut() {
+                *watch = None;
+            }
         }
         stepper
     }
@@ -262,13 +296,15 @@ impl Stepper {
     pub fn interpolant<'a>(&'a mut self, model: &mut Model, y: &'a [f64]) -> Option<Interpolant<'a>> {
         let h = self.last_step?;
         match &mut self.method {
-            Method::Explicit { work, .. } => {
-                work.ensure_rate(model, y);
-                Some(Interpolant(Through::Hermite { y0: &self.start, f0: &self.start_rate, y1: y, f1: work.rate(), h }))
-            }
-            Method::Rosenbrock { tableau, work } => {
-                rosenbrock::has_dense_output(tableau).then(|| Interpolant(Through::Stages { tableau, y0: &self.start, k: work.stages(), h }))
-            }
+            Method::OneStep(one_step) => match one_step.as_mut() {
+                OneStep::Explicit { work, .. } => {
+                    work.ensure_rate(model, y);
+                    Some(Interpolant(Through::Hermite { y0: &self.start, f0: &self.start_rate, y1: y, f1: work.rate(), h }))
+                }
+                OneStep::Rosenbrock { tableau, work } => {
+                    rosenbrock::has_dense_output(tableau).then(|| Interpolant(Through::Stages { tableau, y0: &self.start, k: work.stages(), h }))
+                }
+            },
             Method::Bdf(bdf) => Some(Interpolant(Through::Polynomial(bdf))),
         }
     }
@@ -277,19 +313,23 @@ impl Stepper {
     pub fn step(&mut self, model: &mut Model, t: &mut f64, y: &mut [f64]) -> Result<()> {
         let n = model.n_beads();
         let t0 = *t;
-        if let Method::Bdf(bdf) = &mut self.method {
-            let stepped = bdf.step(model, t, y, &mut self.stats);
-            self.dt = bdf.h;
-            self.count(model);
-            self.last_step = Some(*t - t0);
-            return stepped;
-        }
+        let method = match &mut self.method {
+            Method::Bdf(bdf) => {
+                let stepped = bdf.step(model, t, y, &mut self.stats);
+                self.dt = bdf.h;
+                count(&mut self.stats, model);
+                self.stats.newton_iterations = bdf.iterations;
+                self.last_step = Some(*t - t0);
+                return stepped;
+            }
+            Method::OneStep(method) => method.as_mut(),
+        };
         self.start.copy_from_slice(y);
         loop {
             let step = self.stats.steps + 1;
             let h = self.dt;
-            let norm = match &mut self.method {
-                Method::Rosenbrock { tableau, work } => {
+            let norm = match method {
+                OneStep::Rosenbrock { tableau, work } => {
                     work.step(model, y, h, tableau, self.tol.is_some());
                     // A stiff mode relaxes in one step (L-stability): only a non-finite step is refused.
                     if work.proposal().iter().any(|x| !x.is_finite()) {
@@ -297,7 +337,7 @@ impl Stepper {
                     }
                     self.tol.map(|tol| model.error_norm(work.error(), y, tol))
                 }
-                Method::Explicit { tableau, work, watch } => {
+                OneStep::Explicit { tableau, work, watch } => {
                     work.ensure_rate(model, y);
                     check_rate(work.rate(), n, h, step, *t)?;
                     if let Some(watch) = watch {
@@ -307,10 +347,9 @@ impl Stepper {
                     work.step(model, y, h, tableau, self.tol.is_some());
                     self.tol.map(|tol| model.error_norm(work.error(), y, tol))
                 }
-                Method::Bdf(_) => unreachable!("bdf takes its own steps"),
             };
-            self.count(model);
-            let (proposal, err) = self.proposal();
+            count(&mut self.stats, model);
+            let (proposal, err) = method.proposal();
             // Near a wall a proposal must keep every bead centre on the fluid's side, and for an
             // adaptive step the beads' gaps are part of the error, relative to themselves.
             let gap_error = match model.wall_check(proposal, norm.map(|_| err)) {
@@ -328,7 +367,8 @@ impl Stepper {
             };
             let norm = norm.zip(self.tol).map(|(norm, tol)| norm.max(gap_error / tol));
             let Some(norm) = norm else {
-                self.accept(y, n);
+                method.accept(y, n);
+                self.stats.steps += 1;
                 *t += h;
                 self.last_step = Some(*t - t0);
                 return Ok(());
@@ -340,7 +380,8 @@ impl Stepper {
             }
             self.dt = next_step(h, norm, p);
             if norm <= 1.0 {
-                self.accept(y, n);
+                method.accept(y, n);
+                self.stats.steps += 1;
                 *t += h;
                 self.last_step = Some(*t - t0);
                 return Ok(());
@@ -350,36 +391,6 @@ impl Stepper {
                 return Err(Error::StepTooSmall { step, t: *t, dt: self.dt });
             }
         }
-    }
-
-    /// The model's and the method's work counters into the stats.
-    fn count(&mut self, model: &Model) {
-        self.stats.solves = model.solves();
-        self.stats.factorizations = model.factorizations();
-        self.stats.evaluations = self.stats.solves - self.stats.factorizations;
-        if let Method::Bdf(bdf) = &self.method {
-            self.stats.newton_iterations = bdf.iterations;
-        }
-    }
-
-    /// The state the last step proposed, and its local error estimate (valid when adaptive).
-    fn proposal(&self) -> (&[f64], &[f64]) {
-        match &self.method {
-            Method::Rosenbrock { work, .. } => (work.proposal(), work.error()),
-            Method::Explicit { work, .. } => (work.proposal(), work.error()),
-            Method::Bdf(_) => unreachable!("bdf accepts its own steps"),
-        }
-    }
-
-    /// Take the proposed state as the new one.
-    fn accept(&mut self, y: &mut [f64], n: usize) {
-        match &mut self.method {
-            Method::Rosenbrock { work, .. } => y.copy_from_slice(work.proposal()),
-            Method::Explicit { work, .. } => work.accept(y),
-            Method::Bdf(_) => unreachable!("bdf accepts its own steps"),
-        }
-        renormalize(y, n);
-        self.stats.steps += 1;
     }
 }
 

@@ -133,13 +133,12 @@ impl RunSpec {
         }
         let given_tol = self.tol.map(|tol| check("tol", tol)).transpose()?;
         let integrator = match self.integrator {
-            // A Lyapunov twin needs an L-stable method: at an explicit method's stability bound
-            // its separation grows in the fastest bending mode at a numerical rate (docs/chaos.md).
-            // A Lyapunov twin steps exactly as its reference, which a multistep method cannot
-            // promise (its steps depend on its history): the one-step ROS34PW2 for those.
+            // A Lyapunov twin steps exactly as its reference, which a multistep method's history
+            // does not allow, and needs an L-stable method (at an explicit method's stability
+            // bound its separation grows in the fastest bending mode, docs/chaos.md): ROS34PW2.
             Integrator::Auto if self.lyapunov > 0.0 => Integrator::Ros34pw2,
-            // bdf takes fewer solves than every other method here at every stiffness and
-            // tolerance measured (docs/accuracy.md, "The integrators compared").
+            // bdf took the fewest solves of the methods here on every fiber measured
+            // (docs/accuracy.md, "Steps set by the accuracy: bdf").
             Integrator::Auto => Integrator::Bdf,
             chosen => chosen,
         };

@@ -64,6 +64,20 @@ pub fn state_from_absolute(abs: &[Quat], y: &[f64]) -> Vec<f64> {
     out
 }
 
+/// Orientation error in radians between two states of `n` beads: the largest over beads of the
+/// rotation between them (2|δq| for a small one; ±q are the same rotation).
+pub fn orientation_distance(a: &[f64], b: &[f64], n: usize) -> f64 {
+    a[..4 * n]
+        .chunks_exact(4)
+        .zip(b[..4 * n].chunks_exact(4))
+        .map(|(p, q)| {
+            let d = p.iter().zip(q).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
+            let s = p.iter().zip(q).map(|(x, y)| (x + y).powi(2)).sum::<f64>().sqrt();
+            2.0 * d.min(s)
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Place the wall `gap` below the lowest bead's surface of state `y`: the channel height that
 /// puts the wall (at y = −H/2) there.
 pub fn near_the_wall(model: &mut Model, y: &[f64], gap: f64) {
