@@ -1269,3 +1269,51 @@ fn a_sweep_keeps_each_job_s_classes_and_on_request_its_last_rotation() {
         .iter()
         .all(|r| r.outcome.snapshot_count == 0 && r.outcome.xyz_count == 0 && r.outcome.count_of(Class::PureSTurn) + r.outcome.count_of(Class::Springy) == 6));
 }
+
+/// `stress = "on"`: `one --json` has a stress entry per rotation aligned with `periods_each` and one
+/// per crossing, their mean; a sweep stores the same means in `/jobs` and the per-rotation values as
+/// series, bit for bit; off, the columns are NaN and the series NaN per rotation.
+#[test]
+fn the_fiber_s_stress_is_reported_and_stored_as_one_computes_it() {
+    let dir = scratch("stress");
+    let text = "[fixed]\nn_beads = 8\nk1 = 0.1\nk2 = 0.1\nperiods = 3\nc0 = inf\nflow = \"simple\"\n[grid]\nk_bend = [10, 2500]\nstress = [\"off\", \"on\"]\n";
+    let out = run_sweep_text(&dir, "stress", text);
+    let results = Results::read(&out).unwrap();
+    let reader = sweep_runner::results::reader::Reader::open(&out).unwrap();
+    let eta_series = reader.series(series_index("series/eta_p")).unwrap();
+    for row in &results.rows {
+        let k = row.number("k_bend").to_string();
+        let on = row.param("stress") == &Value::Choice("on");
+        let (offset, count) = row.outcome.span(sweep_runner::results::Per::Rotation);
+        let stored = &eta_series[offset as usize..(offset + count) as usize];
+        if !on {
+            assert!(row.outcome.eta_p_mean.is_nan() && row.outcome.stress_evaluations == 0 && stored.iter().all(|x| x.is_nan()));
+            continue;
+        }
+        let done =
+            fibersweep(&["one", "--n-beads", "8", "--k1", "0.1", "--k2", "0.1", "--periods", "3", "--c0", "inf", "--k-bend", &k, "--stress", "on", "--json"]);
+        assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&done.stdout).unwrap();
+        let each = v["stress_each"].as_array().unwrap();
+        assert_eq!(each.len(), v["periods_each"].as_array().unwrap().len());
+        assert_eq!(v["stress_crossings"].as_array().unwrap().len(), v["lambda_xz"].as_array().unwrap().len());
+        let eta: Vec<f64> = each.iter().map(|e| e["eta_p"].as_f64().unwrap()).collect();
+        assert_eq!(eta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), stored.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        let mean = v["stress_mean"]["eta_p"].as_f64().unwrap();
+        assert!((mean - eta.iter().sum::<f64>() / eta.len() as f64).abs() < 1e-12 * mean.abs());
+        assert_eq!(mean.to_bits(), row.outcome.eta_p_mean.to_bits());
+        for e in each {
+            let (xx, yy, zz, xy) = (e["xx"].as_f64().unwrap(), e["yy"].as_f64().unwrap(), e["zz"].as_f64().unwrap(), e["xy"].as_f64().unwrap());
+            // Simple shear: γ̇ = 1 (N1 and N2 are averaged as themselves, so to round-off of S).
+            let scale = 1e-12 * (xx.abs() + yy.abs() + zz.abs() + xy.abs());
+            assert_eq!(e["eta_p"].as_f64().unwrap(), xy);
+            assert!((e["n1"].as_f64().unwrap() - (xx - yy)).abs() < scale && (e["n2"].as_f64().unwrap() - (yy - zz)).abs() < scale, "{e}");
+        }
+        assert!(v["stress_evaluations"].as_u64().unwrap() > 2 * v["steps"].as_u64().unwrap());
+        assert_eq!(v["stress_evaluations"].as_u64().unwrap(), row.outcome.stress_evaluations);
+    }
+    // The table shows the stress beside Table II.
+    let table = fibersweep(&["table", &out.display().to_string()]);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(text.contains("η_p = S_xy/γ̇") && text.contains("N1/γ̇"), "{text}");
+}

@@ -5,6 +5,7 @@
     ds = fibersweep.open("results/table2.h5")     # xarray Dataset whose dimensions are the sweep's axes
     t, lam = fibersweep.series("results/table2.h5", df.loc[3], "t_cross", "lambda_xz")
     t, xyz = fibersweep.snapshots("results/figs13-17.h5", df.loc[0])   # xyz: (snapshots, beads, 3)
+    eta, n1 = fibersweep.series("results/table2-stress.h5", df.loc[3], "eta_p", "n1")  # stress per rotation
     fibersweep.runs("results/table2.h5")          # who wrote the file: one dict per command
     cells = fibersweep.ensembles("results/table2-chaos.h5")  # a sweep with members: each cell's answer
     rows = fibersweep.load("results/table2.h5")   # the rows as a numpy structured array

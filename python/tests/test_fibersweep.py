@@ -122,3 +122,28 @@ def test_ensembles_are_what_the_members_rows_say(members):
             assert cell["regime"] == "Regular"
         else:
             assert cell["regime"] == "Undecided"
+
+
+@pytest.fixture(scope="session")
+def stress(tmp_path_factory):
+    return run_sweep(tmp_path_factory, ROOT / "tests" / "sweeps" / "good" / "stress.toml")
+
+
+def test_the_stress_columns_are_their_series_means(stress):
+    df = fibersweep.jobs(stress)
+    with h5py.File(stress, "r") as f:
+        rows = f["jobs"][:]
+        for q in ["eta_p", "n1", "n2"]:
+            for row in rows:
+                per_rotation = f["series/" + q][row["rotation_offset"]:][:row["rotation_count"]]
+                assert len(per_rotation) == row["rotations"] == 3
+                assert per_rotation.mean() == pytest.approx(row[q + "_mean"], rel=1e-12, abs=1e-15)
+    eta, n1 = fibersweep.series(stress, df.loc[0], "eta_p", "n1")
+    assert len(eta) == len(n1) == 3
+    # The flexible fiber (k(B)* = 10) buckles: N1 > 0 and a lower viscosity than the stiff one's,
+    # whose N1 averages to zero (docs/stress.md).
+    flexible, stiff = df[df.k_bend == 10].iloc[0], df[df.k_bend == 2500].iloc[0]
+    assert flexible.n1_mean > 0.05 * flexible.eta_p_mean
+    assert abs(stiff.n1_mean) < 1e-3 * stiff.eta_p_mean
+    assert flexible.eta_p_mean < stiff.eta_p_mean
+    assert (df.stress_evaluations > 2 * df.steps).all()

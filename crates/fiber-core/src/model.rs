@@ -13,6 +13,7 @@ use crate::params::{Fiber, Hydrodynamics, Solver, Wall};
 use crate::physics::geometry::{ChainTopology, Configuration};
 use crate::physics::resistance::{ZETA_R, ZETA_T};
 use crate::physics::scene::Scene;
+use crate::physics::stress::Stresslet;
 use crate::physics::{excluded_volume, joints, wall};
 use crate::solve::block_tridiagonal::Block;
 use crate::solve::dense::{AngularVelocitySystem, ResistanceSums};
@@ -264,7 +265,13 @@ impl Model {
     /// W_h = 0 (Σ_k β_hk = 0), so it does not depend on ω.
     fn write_centre_rate(&self, found: Option<Vec3>, omega: &[f64], dydt: &mut [f64]) {
         let n = self.fiber.n_beads;
-        let v_cm = found.unwrap_or_else(|| {
+        dydt[4 * n..4 * n + 3].copy_from_slice(&self.centre_velocity(found, omega).to_array());
+    }
+
+    /// ṙ_cm as [`Self::write_centre_rate`] writes it.
+    fn centre_velocity(&self, found: Option<Vec3>, omega: &[f64]) -> Vec3 {
+        let n = self.fiber.n_beads;
+        found.unwrap_or_else(|| {
             let total = self.loads.drive.iter().fold(Vec3::ZERO, |a, &d| a + d);
             match &self.loads.sums {
                 None => (1.0 / (n as f64 * ZETA_T)) * total,
@@ -277,8 +284,52 @@ impl Model {
                     (total - drag).scaled(sums.mobility)
                 }
             }
-        });
-        dydt[4 * n..4 * n + 3].copy_from_slice(&v_cm.to_array());
+        })
+    }
+
+    /// The fiber's stresslet at state `y` ([`crate::physics::stress`]): one evaluation (counted
+    /// as a solve), then the fluid's force and torque on every bead. Free-draining they are each
+    /// bead's resistance times its slip, ζt (u∞ − v_n) and ζr (Ω∞ − ω_n); with interactions, by
+    /// each bead's balance, minus its loads: the joints', excluded volume's and wall's, and the
+    /// hinge forces' (+f_j on bead j+1 at lever −b e_{j+1}, −f_j on bead j at +a e_j).
+    pub fn stress_at(&mut self, y: &[f64]) -> Stresslet {
+        self.assemble(y);
+        self.solve();
+        let n = self.fiber.n_beads;
+        let omega = self.solution();
+        let spin = |b: usize| Vec3::new(omega[3 * b], omega[3 * b + 1], omega[3 * b + 2]);
+        let config = &self.config;
+        let (a, b) = (self.topology.half_ball, self.topology.half_socket);
+        // Bead velocities walked hinge to hinge from the base, then shifted to the centre's.
+        let mut velocity = Vec::with_capacity(n);
+        let (mut v, mut sum) = (Vec3::ZERO, Vec3::ZERO);
+        for k in 0..n {
+            if k > 0 {
+                v += a * spin(k - 1).cross(config.axis[k - 1]) + b * spin(k).cross(config.axis[k]);
+            }
+            velocity.push(v);
+            sum += v;
+        }
+        let shift = self.centre_velocity(self.instant.centre_velocity(), omega) - (1.0 / n as f64) * sum;
+        let (flow, height, loads) = (self.scene.flow, self.scene.height, &self.loads);
+        let hinges = self.instant.hinge_forces();
+        let hinge = |j: usize| hinges.map_or(Vec3::ZERO, |f| Vec3::new(f[3 * j], f[3 * j + 1], f[3 * j + 2]));
+        let mut stress = Stresslet::new(flow.shear_rate(config.centre_of_mass.y, height));
+        for (k, (&x, &v)) in config.position.iter().zip(&velocity).enumerate() {
+            let slip = flow.velocity(x, height) - (v + shift);
+            let spin_slip = flow.half_vorticity(x, height) - spin(k);
+            let (force, torque) = match hinges {
+                None => (slip.scaled(loads.zeta_t[k]), spin_slip.scaled(loads.zeta_r[k])),
+                Some(_) => {
+                    let inboard = if k > 0 { hinge(k - 1) } else { Vec3::ZERO };
+                    let outboard = if k + 1 < n { hinge(k) } else { Vec3::ZERO };
+                    let lever_torque = -(a * config.axis[k].cross(outboard)) - b * config.axis[k].cross(inboard);
+                    (-(loads.force[k] + inboard - outboard), -(loads.moment[k] + lever_torque))
+                }
+            };
+            stress.add(x - config.centre_of_mass, force, torque, slip, spin_slip);
+        }
+        stress
     }
 
     /// Velocity of bead k at the last evaluated state, given the centre-of-mass velocity:

@@ -66,6 +66,13 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         lambda_mean_stderr: f64::NAN,
         orbit_constant_mean: f64::NAN,
         orbit_constant_stderr: f64::NAN,
+        eta_p_mean: f64::NAN,
+        eta_p_stderr: f64::NAN,
+        n1_mean: f64::NAN,
+        n1_stderr: f64::NAN,
+        n2_mean: f64::NAN,
+        n2_stderr: f64::NAN,
+        stress_evaluations: 0,
         run_index: 0,
         finished_at: 0.0,
     }

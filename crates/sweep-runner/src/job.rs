@@ -3,7 +3,7 @@
 //! failed result with its reason.
 
 use crate::sweep::{Job, Sweep};
-use fiber_core::{refined, simulate, Class, Drift, Outcome, Recording, Verdict};
+use fiber_core::{refined, simulate, Class, Drift, Outcome, Recording, Run, Switch, Verdict};
 use hdf5::H5Type;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
@@ -109,7 +109,8 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
             check_class_last: None,
         };
     }
-    let finer = refined(&job.run);
+    // The check compares orbits; the stress is read in the run itself.
+    let finer = Run { stress: Switch::Off, ..refined(&job.run) };
     let (status, message, check) = match timed(&finer, Recording::default()) {
         Err(message) => (Status::Unconverged, format!("the finer run (dt = {}, tol = {:?}) {message}", finer.dt, finer.tol), None),
         Ok((fine, fine_wall)) => match fine.failure() {

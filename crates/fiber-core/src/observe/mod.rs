@@ -4,12 +4,15 @@
 //! rock angle λxz (angle between R and Z, 0–90°, tan λxz = C·ar_e for Jeffery, Eq. 4); the
 //! rotation periods T γ̇ (a rotation is two crossings); spins per period of the middle bead about
 //! its axis; the largest YZ-projection angle λyz; and the end-to-end length. What the shape does
-//! in each half rotation is measured in [`shape`].
+//! in each half rotation is measured in [`shape`], the fiber's stress through each rotation in
+//! [`stress`].
 //!
 //! Layer: above [`crate::integrate`] in the run's order: it uses [`crate::physics`] (the chain's
-//! geometry) and, to locate crossings between steps, the stepper's [`Interpolant`]; nothing of the model.
+//! geometry) and, to locate crossings between steps, the stepper's [`Interpolant`]; only the stress
+//! needs a model (one of its own, [`stress`]).
 
 pub(crate) mod shape;
+pub(crate) mod stress;
 
 use crate::integrate::Interpolant;
 use crate::math::{Quat, Vec3};
@@ -229,6 +232,11 @@ impl Observer {
         }
         self.seen += 1;
         self.prev = Some((t, r, middle, y[y_cm]));
+    }
+
+    /// The time of the crossing located last, confirmed or still waiting for confirmation.
+    pub fn latest_crossing(&self) -> Option<f64> {
+        self.pending.or(self.crossings.last().copied()).map(|c| c.t)
     }
 
     /// Record a crossing; it ends the half rotation begun at the one before (if any).

@@ -1,7 +1,8 @@
 //! What a run concludes from what it measured: the drift of its orbit (Table II's arrow), the
 //! configurational class of each half rotation (Table III), near a wall whether it pole-vaulted,
 //! the largest Lyapunov exponent of its trajectory (from a twin's separation, [`lyapunov`]), and the
-//! means and errors its averages are given with ([`statistics`]).
+//! means and errors its averages are given with ([`statistics`]), the fiber's stress among them
+//! ([`stress`]).
 //!
 //! Layer: above [`crate::observe`] (it judges its measurements); uses [`crate::params`] and
 //! [`crate::physics`] for the fiber.
@@ -11,3 +12,4 @@ pub(crate) mod drift;
 pub(crate) mod lyapunov;
 pub(crate) mod near_wall;
 pub(crate) mod statistics;
+pub(crate) mod stress;

@@ -132,6 +132,16 @@ choice! {
 }
 
 choice! {
+    /// An optional reading a run takes or not (what is off costs nothing).
+    pub enum Switch {
+        /// Not taken.
+        Off = "off",
+        /// Taken.
+        On = "on",
+    }
+}
+
+choice! {
     /// How the excluded-volume force of Eq. 19, F0·exp(−10·x), measures the separation x.
     pub enum ExcludedVolume {
         /// x = |r_n − r_m| − σ, the surface gap: a real repulsion at contact (F0 at touching beads).

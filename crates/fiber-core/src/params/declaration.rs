@@ -1,7 +1,7 @@
 //! The declaration of every run parameter ([`PARAMS`]): its key, kind, default, range, unit and
 //! documentation, with the checks and defaults read from it.
 
-use super::choices::{ExcludedVolume, Flow, Hydrodynamics, Integrator, Solver, TwistReading, Wall};
+use super::choices::{ExcludedVolume, Flow, Hydrodynamics, Integrator, Solver, Switch, TwistReading, Wall};
 use crate::error::{invalid, Result};
 use std::f64::consts::PI;
 
@@ -275,6 +275,15 @@ pub const PARAMS: &[Param] = &[
         "Amplitude of a random bend and twist of every joint of the straight start (each joint turned by up to this about each axis, drawn from `seed`); 0: the straight start.",
     ),
     param("seed", Count, is(Value::Count(0)), Range::Count { min: 0, max: u32::MAX as usize }, "", "Seed of the start's perturbation: the same seed, the same start, on any machine (a sweep's `ensemble = K` runs seeds 0 … K − 1)."),
+    // What the run reads besides its orbit.
+    param(
+        "stress",
+        Kind::Choice(Switch::NAMES),
+        is(Value::Choice("off")),
+        Range::Named,
+        "",
+        "The fiber's stress (its stresslet; η_p, N1, N2) averaged over each rotation and read at each crossing; on costs about two evaluations per step (docs/stress.md).",
+    ),
 ];
 
 /// The declaration of `key`.

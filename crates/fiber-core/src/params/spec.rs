@@ -1,7 +1,7 @@
 //! The fiber and the run as a user describes them ([`FiberSpec`], [`RunSpec`]: every key of
 //! [`super::PARAMS`]) and the validated fiber everything downstream trusts ([`Fiber`]).
 
-use super::choices::{ExcludedVolume, Flow, Hydrodynamics, Integrator, Solver, TwistReading, Wall};
+use super::choices::{ExcludedVolume, Flow, Hydrodynamics, Integrator, Solver, Switch, TwistReading, Wall};
 use super::declaration::{check, check_all, declared, default_choice, default_number, Value};
 use crate::error::{invalid, Result};
 use serde::{Deserialize, Serialize};
@@ -177,6 +177,8 @@ pub struct RunSpec {
     pub perturb: f64,
     /// `seed` of [`PARAMS`](crate::params::PARAMS).
     pub seed: usize,
+    /// `stress` of [`PARAMS`](crate::params::PARAMS).
+    pub stress: Switch,
 }
 
 impl RunSpec {
@@ -201,6 +203,7 @@ impl RunSpec {
             lyapunov: default_number("lyapunov"),
             perturb: default_number("perturb"),
             seed: 0,
+            stress: default_choice("stress", Switch::from_name),
         }
     }
 }
@@ -256,6 +259,7 @@ impl RunSpec {
             "hydrodynamics" => self.hydrodynamics = choice(key, value, Hydrodynamics::from_name)?,
             "lyapunov" => self.lyapunov = number(key, value)?,
             "perturb" => self.perturb = number(key, value)?,
+            "stress" => self.stress = choice(key, value, Switch::from_name)?,
             "seed" => match value {
                 Value::Count(n) => self.seed = *n,
                 other => return Err(format!("`seed`: expected a count, found {other}")),

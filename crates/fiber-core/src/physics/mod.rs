@@ -1,7 +1,7 @@
 //! The physics of one instant, piece by piece: the chain's geometry from its state, the joints'
 //! elastic torques, bead–bead excluded volume, the imposed flow, the wall's repulsion and
-//! resistance, an isolated bead's resistance, the grand mobility of interacting beads, the scene (which effects a run computes), and the
-//! rigid chain's closed forms (the analytic references).
+//! resistance, an isolated bead's resistance, the grand mobility of interacting beads, the scene (which effects a run computes), the
+//! fiber's stresslet from the fluid's forces, and the rigid chain's closed forms (the analytic references).
 //!
 //! Layer: above [`crate::params`]; uses nothing else of the crate (but [`crate::math`] and
 //! [`crate::error`]). Public, so that tests and benchmarks can check each piece alone.
@@ -14,4 +14,5 @@ pub mod mobility;
 pub mod resistance;
 pub mod rigid;
 pub mod scene;
+pub mod stress;
 pub mod wall;

@@ -3,7 +3,7 @@
 //! the defaults that need the physics (the step from the stiffness, `t_max` from the rigid period).
 
 use crate::error::{invalid, Result};
-use crate::params::{check, Fiber, Flow, Hydrodynamics, Integrator, RunSpec, Solver, Value, Wall};
+use crate::params::{check, Fiber, Flow, Hydrodynamics, Integrator, RunSpec, Solver, Switch, Value, Wall};
 use crate::physics::rigid::RigidChain;
 use crate::physics::scene::Scene;
 use serde::Serialize;
@@ -48,6 +48,8 @@ pub struct Run {
     pub perturb: f64,
     /// `seed` of [`PARAMS`](crate::params::PARAMS): the seed of that perturbation.
     pub seed: usize,
+    /// `stress` of [`PARAMS`](crate::params::PARAMS): whether the run reads the fiber's stress.
+    pub stress: Switch,
 }
 
 impl Run {
@@ -85,6 +87,7 @@ impl Run {
             "lyapunov" => Value::Number(self.lyapunov),
             "perturb" => Value::Number(self.perturb),
             "seed" => Value::Count(self.seed),
+            "stress" => Value::Choice(self.stress.name()),
             _ => return None,
         })
     }
@@ -188,6 +191,7 @@ impl RunSpec {
             lyapunov: check("lyapunov", self.lyapunov)?,
             perturb: check("perturb", self.perturb)?,
             seed: check("seed", self.seed as f64).map(|_| self.seed)?,
+            stress: self.stress,
         })
     }
 }

@@ -5,13 +5,14 @@ use crate::integrate::{StepStats, Stepper};
 use crate::math::Vec3;
 use crate::model::Model;
 use crate::observe::shape::HalfRotation;
+use crate::observe::stress::{StressReadings, StressWatch};
 use crate::observe::{Crossing, Observer, Sample};
 use crate::outcome::class::{Class, ClassRule};
 use crate::outcome::drift::{Drift, DriftRule};
 use crate::outcome::lyapunov::{Benettin, Lyapunov};
 use crate::outcome::near_wall::{orbit_reach, pole_vaulted};
 use crate::outcome::statistics::batch_means;
-use crate::params::{Hydrodynamics, Wall};
+use crate::params::{Hydrodynamics, Switch, Wall};
 use crate::physics::geometry::{perturb_joints, renormalize, state_len, straight_state};
 use crate::physics::joints;
 use crate::physics::rigid::{start_angle, RigidChain};
@@ -75,6 +76,8 @@ pub struct Outcome {
     /// The largest finite-time Lyapunov exponent, when the run measures it (`lyapunov` > 0) and
     /// its twin could follow to the end.
     pub lyapunov: Option<Lyapunov>,
+    /// The fiber's stress over each rotation and at each crossing, when the run reads it (`stress` = "on").
+    pub stress: Option<StressReadings>,
 }
 
 impl Outcome {
@@ -316,6 +319,7 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
     }
     observer.observe(t, &y, None);
     let mut twin = (run.lyapunov > 0.0).then(|| Twin::start(run, &y));
+    let mut stress = (run.stress == Switch::On).then(|| StressWatch::start(Model::with_solver(run.fiber.clone(), run.scene(), run.solver), &y));
     let stop = loop {
         if observer.crossings.len() >= wanted_crossings {
             break Stop::Rotations;
@@ -334,7 +338,11 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
             album.take(&mut model, t, &y);
         }
         let seen = observer.crossings.len();
-        observer.observe(t, &y, stepper.interpolant(&mut model, &y).as_ref());
+        let step = stepper.interpolant(&mut model, &y);
+        observer.observe(t, &y, step.as_ref());
+        if let Some(stress) = &mut stress {
+            stress.step(t0, t, &y, step.as_ref(), observer.latest_crossing());
+        }
         if observer.crossings.len() > seen {
             album.keep_since(&observer.crossings);
         }
@@ -344,6 +352,7 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
     let ar_e = RigidChain::of(&run.fiber).equivalent_aspect_ratio();
     let snapshots = album.finish(&observer.crossings);
     let d_cm = observer.crossings.iter().map(|c| c.y_cm + 0.5 * run.height).collect();
+    let stress = stress.map(|watch| watch.finish(&observer.crossings));
     Outcome {
         stop,
         periods: observer.rotation_times().map(|p| p * shear_rate).collect(),
@@ -365,5 +374,6 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         snapshots,
         final_state: y,
         lyapunov: twin.filter(|twin| twin.followed).map(|twin| twin.benettin.result()),
+        stress,
     }
 }

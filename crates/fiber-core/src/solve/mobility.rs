@@ -194,6 +194,11 @@ impl MobilitySystem {
         &self.omega
     }
 
+    /// The hinge forces f_j (3 per hinge) after [`Self::solve`].
+    pub fn hinge_forces(&self) -> &[f64] {
+        &self.f
+    }
+
     /// The centre of mass's velocity (the beads' mean) after [`Self::solve`].
     pub fn centre(&self) -> Vec3 {
         self.centre

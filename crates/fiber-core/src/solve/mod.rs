@@ -128,6 +128,12 @@ impl Instant {
         self.interacting().map(MobilitySystem::centre)
     }
 
+    /// The hinge forces after [`Self::solve`], where the way finds them with ω (the interacting
+    /// beads'); free-draining the fluid's forces follow from the beads' motion (the model's).
+    pub(crate) fn hinge_forces(&self) -> Option<&[f64]> {
+        self.interacting().map(MobilitySystem::hinge_forces)
+    }
+
     /// Solve (Z + γhK) ω = t into `omega` for the configuration last assembled (and not yet solved),
     /// `stiffness[j]` being γhK of joint j; the factors stay for [`Self::solve_shifted_torques`].
     /// Returns the centre's velocity where the way finds it (as [`Self::centre_velocity`]).

@@ -144,6 +144,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "status": if failure.is_some() { "failed" } else { "ok" },
             "error": failure,
             "drift": { "arrow": drift.arrow.symbol(), "rate": finite_or_null(drift.rate), "rate_stderr": finite_or_null(drift.rate_stderr) },
+            "stress_each": outcome.stress.as_ref().map(|s| &s.each),
+            "stress_mean": outcome.stress.as_ref().map(|s| s.mean().0),
+            "stress_stderr": outcome.stress.as_ref().map(|s| s.mean().1),
+            "stress_crossings": outcome.stress.as_ref().map(|s| &s.at_crossings),
+            "stress_evaluations": outcome.stress.as_ref().map(|s| s.evaluations),
             "lyapunov_exponent": outcome.lyapunov.as_ref().map(|l| serde_json::json!({
                 "exponent": finite_or_null(l.exponent), "stderr": finite_or_null(l.stderr), "running": l.running,
             })),
@@ -202,6 +207,17 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall:
     );
     if let Some(l) = &outcome.lyapunov {
         println!("largest Lyapunov exponent: {:.5} ± {:.5} γ̇ ({} renormalisations of the twin)", l.exponent, l.stderr, l.running.len());
+    }
+    if let Some(stress) = &outcome.stress {
+        println!("stress over each rotation (η_p = S_xy/γ̇ in πησ³ per fiber, N1/γ̇ and N2/γ̇ likewise; γ̇ the shear rate at the centre of mass):");
+        for (k, r) in stress.each.iter().enumerate() {
+            println!("  rotation {:>3}: η_p = {:.6}, N1/γ̇ = {:+.4e}, N2/γ̇ = {:+.4e}", k + 1, r.eta_p, r.n1, r.n2);
+        }
+        let (m, e) = stress.mean();
+        println!(
+            "  mean: η_p = {:.6} ± {:.1e}, N1/γ̇ = {:+.4e} ± {:.1e}, N2/γ̇ = {:+.4e} ± {:.1e} ({} evaluations for the readings)",
+            m.eta_p, e.eta_p, m.n1, e.n1, m.n2, e.n2, stress.evaluations
+        );
     }
     if let Some(vaulted) = outcome.pole_vault(run) {
         let ratio = fiber_core::period_ratio(run, outcome);

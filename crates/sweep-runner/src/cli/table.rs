@@ -1,6 +1,7 @@
 //! `fibersweep table`: a results file as Table II (the drift of λxz) and Table III (the
 //! configurational class of the last half rotation), k(B)* across, C0 down, simple shear with
-//! parabolic in parentheses, beside the paper's cells, each agreement marked.
+//! parabolic in parentheses, beside the paper's cells, each agreement marked; and, where the jobs
+//! read the fiber's stress, its η_p and N1 on the same grid.
 
 use crate::cli::cells::{c0_text, flow_of, grid};
 use crate::job::Status;
@@ -241,6 +242,10 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
         ),
     }
 
+    if rows.iter().any(|r| r.outcome.eta_p_mean.is_finite()) {
+        print_stress(rows, &cells, width);
+    }
+
     heading(
         "Table III: class of the last half rotation (rigid; 1 flexible spin; 2 flexible spin-rotation; 3A springy; 3B U-turn; 3C1 S-loopturn; 3C2 pure S-turn)",
     );
@@ -263,6 +268,30 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
         println!("Where this model's class differs from the paper's, docs/reproduction.md (Table III) says why.");
     }
     tally
+}
+
+/// The fiber's stress beside Table II (`stress` = "on"): η_p and N1/γ̇ averaged over the rotations,
+/// simple shear / parabolic, in πησ³ per fiber (docs/stress.md); `?` where the job is not a result.
+fn print_stress(rows: &[&JobRow], (k_bends, c0s): &(Vec<f64>, Vec<f64>), width: usize) {
+    type Column = fn(&JobRow) -> f64;
+    let tables: [(&str, Column); 2] =
+        [("η_p = S_xy/γ̇, the fiber's share of the shear viscosity", |r| r.outcome.eta_p_mean), ("N1/γ̇ = (S_xx − S_yy)/γ̇", |r| r.outcome.n1_mean)];
+    for (title, value) in tables {
+        println!("{title}, πησ³ per fiber (mean over the rotations; errors in the file), simple shear / parabolic:");
+        println!("{:<10}{}", "C0\\k(B)*", k_bends.iter().map(|k| pad(&k.to_string(), width)).collect::<String>());
+        for &c in c0s {
+            let mut line = format!("{:<10}", c0_text(c));
+            for &k in k_bends {
+                let cell = |flow| match job_at(rows, k, c, flow) {
+                    None => "-".to_string(),
+                    Some(r) if r.outcome.status != Status::Ok => "?".to_string(),
+                    Some(r) => format!("{:.3}", value(r)),
+                };
+                line += &pad(&format!("{}/{}", cell(Flow::Simple), cell(Flow::Parabolic)), width);
+            }
+            println!("{line}");
+        }
+    }
 }
 
 /// The cells of one table over `(k_bends, c0s)`, `entry` of each job beside `paper`'s (when the

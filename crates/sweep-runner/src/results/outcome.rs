@@ -181,6 +181,21 @@ pub struct JobOutcome {
     pub orbit_constant_mean: f64,
     /// Its standard error by batch means.
     pub orbit_constant_stderr: f64,
+    /// The fiber's share of the shear viscosity η_p = S_xy/γ̇, the mean of its rotations' averages,
+    /// πησ³ per fiber (NaN when the run does not read the stress).
+    pub eta_p_mean: f64,
+    /// Its standard error by batch means over the rotations.
+    pub eta_p_stderr: f64,
+    /// N1/γ̇ = (S_xx − S_yy)/γ̇, the same mean.
+    pub n1_mean: f64,
+    /// Its standard error.
+    pub n1_stderr: f64,
+    /// N2/γ̇ = (S_yy − S_zz)/γ̇, the same mean.
+    pub n2_mean: f64,
+    /// Its standard error.
+    pub n2_stderr: f64,
+    /// Evaluations the stress readings took (0 when not read).
+    pub stress_evaluations: u64,
     /// The run that computed it: its index in `/runs`.
     pub run_index: u32,
     /// When it finished, Unix seconds.

@@ -5,6 +5,7 @@ use super::outcome::{ClassCode, DriftCode, JobOutcome, Per};
 use super::row::JobRow;
 use crate::job::{JobResult, Status};
 use crate::sweep::point::values_of;
+use fiber_core::StressValues;
 
 /// How a series is stored.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,7 +31,7 @@ const fn series(name: &'static str, per: Per, element: Element) -> SeriesDecl {
 }
 
 /// The per-job series, concatenated over jobs, in a [`Record`]'s order.
-pub const SERIES: [SeriesDecl; 12] = [
+pub const SERIES: [SeriesDecl; 15] = [
     series("series/t_cross", Per::Crossing, Element::F64),
     series("series/lambda_xz", Per::Crossing, Element::F64),
     series("series/d_cm", Per::Crossing, Element::F64),
@@ -41,6 +42,9 @@ pub const SERIES: [SeriesDecl; 12] = [
     series("series/xz_loop", Per::Crossing, Element::F64),
     series("series/period", Per::Rotation, Element::F64),
     series("series/spins", Per::Rotation, Element::F64),
+    series("series/eta_p", Per::Rotation, Element::F64),
+    series("series/n1", Per::Rotation, Element::F64),
+    series("series/n2", Per::Rotation, Element::F64),
     series("series/snapshot_t", Per::Snapshot, Element::F64),
     series("series/snapshot_xyz", Per::Coordinate, Element::F64),
 ];
@@ -82,6 +86,9 @@ impl Record {
                     half(|h| h.xz_loop),
                     o.periods.clone(),
                     o.spins.clone(),
+                    per_rotation(o, |s| s.eta_p),
+                    per_rotation(o, |s| s.n1),
+                    per_rotation(o, |s| s.n2),
                     o.snapshots.iter().map(|s| s.t).collect(),
                     o.snapshots.iter().flat_map(|s| s.beads.iter().flatten().copied()).collect(),
                 ]
@@ -90,6 +97,14 @@ impl Record {
         };
         let count = |per: Per| series[SERIES.iter().position(|d| d.per == per).expect("every group has a series")].len();
         Record { row: row_of(result, Per::ALL.map(count)), message: result.message.clone(), series }
+    }
+}
+
+/// A stress reading over each rotation (NaN for each when the run does not read the stress).
+fn per_rotation(o: &fiber_core::Outcome, f: fn(&StressValues) -> f64) -> Vec<f64> {
+    match &o.stress {
+        Some(s) => s.each.iter().map(f).collect(),
+        None => vec![f64::NAN; o.periods.len()],
     }
 }
 
@@ -110,6 +125,10 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
     let stats = o.map(|o| o.stats).unwrap_or_default();
     let (lambda_mean, lambda_mean_stderr) = o.map_or((f64::NAN, f64::NAN), |o| o.lambda_average());
     let (orbit_constant_mean, orbit_constant_stderr) = o.map_or((f64::NAN, f64::NAN), |o| o.orbit_constant_average());
+    let stress = o.and_then(|o| o.stress.as_ref());
+    let stress_mean = stress.map(|s| s.mean());
+    let stress_of = |f: fn(&StressValues) -> f64| stress_mean.map_or((f64::NAN, f64::NAN), |(mean, error)| (f(&mean), f(&error)));
+    let ((eta_p_mean, eta_p_stderr), (n1_mean, n1_stderr), (n2_mean, n2_stderr)) = (stress_of(|s| s.eta_p), stress_of(|s| s.n1), stress_of(|s| s.n2));
     let drift = result.drift;
     let check = result.check.as_ref();
     let mut outcome = JobOutcome {
@@ -166,6 +185,13 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         lambda_mean_stderr,
         orbit_constant_mean,
         orbit_constant_stderr,
+        eta_p_mean,
+        eta_p_stderr,
+        n1_mean,
+        n1_stderr,
+        n2_mean,
+        n2_stderr,
+        stress_evaluations: stress.map_or(0, |s| s.evaluations),
         run_index: 0,
         finished_at: f64::NAN,
     };

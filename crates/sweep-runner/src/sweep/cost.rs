@@ -2,7 +2,7 @@
 //! sweep's jobs start (longest first) and the balance of its shards. No timing enters, so every
 //! shard of a sweep computes the same estimate, on any machine.
 
-use fiber_core::{fastest_joint_rate, ros34pw2_step, Hydrodynamics, Integrator, Run, Solver, Wall};
+use fiber_core::{fastest_joint_rate, ros34pw2_step, Hydrodynamics, Integrator, Run, Solver, Switch, Wall};
 
 /// Seconds per evaluation of the rates (one solve), calibrated on this project's 2-core machine
 /// (`examples/solver_cost.rs`, docs/solver_cost.csv; within 25 % there from N = 15 to 1000):
@@ -95,9 +95,16 @@ pub fn longest_first(cost: &[f64]) -> Vec<usize> {
     order
 }
 
-/// A job's estimated CPU seconds (with its finer run when `converge`; twice that with a Lyapunov twin).
+/// Evaluations the stress readings (`stress` = "on") add to each step of the run (not of its finer
+/// run): the two Gauss points on the step's interpolant.
+const STRESS_SOLVES_PER_STEP: f64 = 2.0;
+
+/// A job's estimated CPU seconds (with its finer run when `converge`; twice that with a Lyapunov
+/// twin; the stress readings on the run itself).
 pub fn job_seconds(run: &Run, converge: bool) -> f64 {
-    let refine = if converge { 1.0 + refinement_cost(run) } else { 1.0 };
+    let per_step = solves_per_step(run.integrator);
+    let stress = if run.stress == Switch::On { STRESS_SOLVES_PER_STEP / per_step } else { 0.0 };
+    let runs = 1.0 + stress + if converge { refinement_cost(run) } else { 0.0 };
     let twin = if run.lyapunov > 0.0 { 2.0 } else { 1.0 };
-    twin * refine * estimated_steps(run) * solves_per_step(run.integrator) * seconds_per_solve(run)
+    twin * runs * estimated_steps(run) * per_step * seconds_per_solve(run)
 }

@@ -1,0 +1,234 @@
+//! The fiber's stress (`stress` = "on", `physics::stress`) against what does not come from it:
+//! the energy identity at single instants (the flow's power S : E = the power dissipated + the rate
+//! the fiber stores elastic energy, with that rate by finite differences of the energy), a rigid
+//! body's stress computed here from the grand mobility alone (force- and torque-free rigid motion,
+//! integrated along its own Jeffery orbit), the symmetry that makes a rigid fiber's N1 average to
+//! zero, and a buckling fiber's N1 > 0 (Becker & Shelley 2001).
+
+mod common;
+
+use common::{random_bent_state, rng};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side};
+use fiber_core::math::Vec3;
+use fiber_core::physics::geometry::state_len;
+use fiber_core::physics::{excluded_volume, joints, mobility};
+use fiber_core::{simulate, FiberSpec, Flow, Hydrodynamics, Model, Recording, RunSpec, Scene, Solver, Stop, StressValues, Switch};
+
+/// The fiber's stored energy at state `y`: the joints' and the excluded volume's.
+fn energy(model: &mut Model, y: &[f64]) -> f64 {
+    let fiber = model.fiber().clone();
+    let config = model.configuration_of(y);
+    joints::elastic_energy(&fiber, config, y) + excluded_volume::energy(&fiber, &config.position)
+}
+
+#[test]
+fn the_flow_s_power_is_the_dissipation_plus_the_stored_energy_s_rate() {
+    let cases = [(Hydrodynamics::FreeDraining, Solver::Lu), (Hydrodynamics::FreeDraining, Solver::Chain), (Hydrodynamics::Rpy, Solver::Lu)];
+    let mut rng = rng(31);
+    for (hydrodynamics, solver) in cases {
+        for trial in 0..4 {
+            let n = 15;
+            let fiber = FiberSpec::uniform(n, 0.1, 0.1, 10.0).validate().unwrap();
+            let scene = Scene { hydrodynamics, ..Scene::unbounded(Flow::Simple, 25.0) };
+            let mut model = Model::with_solver(fiber, scene, solver);
+            // Bent by up to 0.4 rad a joint: the joints store and release energy at O(1) rates.
+            let y = random_bent_state(&mut rng, n, 0.4);
+            let s = model.stress_at(&y);
+            let mut rates = vec![0.0; state_len(n)];
+            model.rates(&y, &mut rates);
+            let eps = 1e-6;
+            let shifted = |sign: f64| y.iter().zip(&rates).map(|(y, r)| y + sign * eps * r).collect::<Vec<_>>();
+            let stored = (energy(&mut model, &shifted(1.0)) - energy(&mut model, &shifted(-1.0))) / (2.0 * eps);
+            // Simple shear: E_xy = E_yx = ½, so S : E = S_xy.
+            let flow_power = s.components()[3];
+            let scale = s.dissipation.abs() + stored.abs();
+            let mismatch = (flow_power - s.dissipation - stored).abs() / scale;
+            eprintln!(
+                "{hydrodynamics:?} {solver:?} #{trial}: S:E = {flow_power:.6}, dissipation {:.6} + dE/dt {stored:.6}, mismatch {mismatch:.1e}, torque {:.1e}",
+                s.dissipation,
+                s.torque.norm()
+            );
+            assert!(mismatch < 1e-7, "{hydrodynamics:?}: S:E = {flow_power} against {} + {stored}", s.dissipation);
+            assert!(stored.abs() > 0.05 * scale, "the case stores energy at a rate worth testing: {stored}");
+            // A free fiber feels no total torque: the stresslet's antisymmetric part vanishes.
+            assert!(s.torque.norm() < 1e-10 * scale, "torque {:?}", s.torque);
+        }
+    }
+}
+
+/// A rigid straight chain of N beads along `p`, spacing `bond`, centre at the origin, in simple
+/// shear u = (y + H/2, 0, 0), Ω∞ = (0, 0, −½), with the grand mobility of `hydrodynamics`:
+/// the rigid velocity and spin (U, Ω) that make it force- and torque-free, and its stresslet
+/// S = Σ sym(x_k ⊗ F_k) as [xx, yy, zz, xy, xz, yz]. With R = M⁻¹ and Σ the rigid motion's map
+/// (V_k = U + Ω × x_k, ω_k = Ω), F = R (V∞ − Σ ξ) and Σᵀ F = 0, so ξ = (Σᵀ R Σ)⁻¹ Σᵀ R V∞.
+fn rigid(n: usize, bond: f64, p: Vec3, hydrodynamics: Hydrodynamics, height: f64) -> (Vec3, [f64; 6]) {
+    let dim = 6 * n;
+    let x: Vec<Vec3> = (0..n).map(|k| ((k as f64 - 0.5 * (n - 1) as f64) * bond) * p).collect();
+    let mut m = vec![0.0; dim * dim];
+    mobility::grand(&x, hydrodynamics, height, &mut m);
+    let m = Mat::from_fn(dim, dim, |i, j| m[j * dim + i]);
+    let sigma = Mat::from_fn(dim, 6, |row, col| {
+        let (k, part, c) = (row / 6, (row % 6) / 3, row % 3);
+        match (part, col < 3) {
+            (0, true) => f64::from(u8::from(c == col)),
+            // V_k = U + Ω × x_k: the column of Ω_j is e_j × x_k.
+            (0, false) => Vec3::new(f64::from(u8::from(col == 3)), f64::from(u8::from(col == 4)), f64::from(u8::from(col == 5))).cross(x[k]).to_array()[c],
+            (_, true) => 0.0,
+            (_, false) => f64::from(u8::from(c == col - 3)),
+        }
+    });
+    let ambient = Mat::from_fn(dim, 1, |row, _| match row % 6 {
+        0 => x[row / 6].y + 0.5 * height,
+        5 => -0.5,
+        _ => 0.0,
+    });
+    let llt = m.llt(Side::Lower).expect("the grand mobility is positive definite");
+    let (r_sigma, r_ambient) = (llt.solve(&sigma), llt.solve(&ambient));
+    let xi = (sigma.transpose() * &r_sigma).llt(Side::Lower).unwrap().solve(sigma.transpose() * &r_ambient);
+    let force = &r_ambient - &r_sigma * &xi;
+    let mut s = [0.0; 6];
+    for (k, xk) in x.iter().enumerate() {
+        let f = Vec3::new(force[(6 * k, 0)], force[(6 * k + 1, 0)], force[(6 * k + 2, 0)]);
+        let (x, f) = (xk.to_array(), f.to_array());
+        for (slot, (i, j)) in [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)].into_iter().enumerate() {
+            s[slot] += 0.5 * (x[i] * f[j] + x[j] * f[i]);
+        }
+    }
+    (Vec3::new(xi[(3, 0)], xi[(4, 0)], xi[(5, 0)]), s)
+}
+
+/// The rigid chain's stresslet averaged over one rotation of its own orbit from `p0` (in the XZ
+/// plane): ṗ = Ω × p by RK4, to the second crossing of the XZ plane after the start.
+fn rigid_rotation_average(n: usize, bond: f64, p0: Vec3, hydrodynamics: Hydrodynamics, height: f64) -> [f64; 6] {
+    let dt = 0.02;
+    let rate = |p: Vec3| rigid(n, bond, p, hydrodynamics, height).0.cross(p);
+    let (mut p, mut t, mut crossings) = (p0, 0.0, 0);
+    let mut sum = [0.0; 6];
+    let mut s_prev = rigid(n, bond, p, hydrodynamics, height).1;
+    loop {
+        let k1 = rate(p);
+        let k2 = rate(p + (0.5 * dt) * k1);
+        let k3 = rate(p + (0.5 * dt) * k2);
+        let k4 = rate(p + dt * k3);
+        let next = (p + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)).normalized();
+        let s_next = rigid(n, bond, next, hydrodynamics, height).1;
+        if p.y != 0.0 && p.y * next.y <= 0.0 {
+            crossings += 1;
+            if crossings == 2 {
+                // The last part of the step, to the crossing, at the linearly interpolated stress.
+                let f = p.y / (p.y - next.y);
+                for i in 0..6 {
+                    sum[i] += 0.5 * f * dt * (s_prev[i] + (s_prev[i] + f * (s_next[i] - s_prev[i])));
+                }
+                t += f * dt;
+                return sum.map(|v| v / t);
+            }
+        }
+        for i in 0..6 {
+            sum[i] += 0.5 * dt * (s_prev[i] + s_next[i]);
+        }
+        (p, s_prev, t) = (next, s_next, t + dt);
+    }
+}
+
+fn components(v: &StressValues) -> [f64; 6] {
+    [v.xx, v.yy, v.zz, v.xy, v.xz, v.yz]
+}
+
+/// The largest difference of two stresslets relative to `scale`; S_xz and S_yz by magnitude at a
+/// crossing, where only λxz (not the sign of x·z) is known.
+fn relative_difference(fiber: &[f64; 6], reference: &[f64; 6], signed: bool, scale: f64) -> f64 {
+    (0..6).map(|i| if signed || i < 4 { (fiber[i] - reference[i]).abs() } else { (fiber[i].abs() - reference[i].abs()).abs() }).fold(0.0, f64::max) / scale
+}
+
+/// The largest component of a stresslet.
+fn largest(s: &[f64; 6]) -> f64 {
+    s.iter().fold(0.0f64, |a, s| a.max(s.abs()))
+}
+
+/// How far a stiff fiber's stress is from the rigid chain's: at t = 0 (straight), at the crossings
+/// after the start (along the end-to-end vector there) and over its second rotation
+/// (against the rigid orbit through that rotation's first crossing, so the same orbit constant).
+/// Differences relative to the largest stress of the orbit, the rod at 45° in the flow–gradient
+/// plane (the components that vanish for a rigid rod, N1 among them, are O(1/k(B)*) of it).
+fn rigid_limit(k_bend: f64, hydrodynamics: Hydrodynamics, c0: f64) -> (f64, f64, f64) {
+    let (n, height) = (15, 25.0);
+    let spec = RunSpec { periods: 2.0, stress: Switch::On, hydrodynamics, ..RunSpec::new(FiberSpec::uniform(n, 0.1, 0.1, k_bend), Flow::Simple, c0) };
+    let run = spec.validate().unwrap();
+    let out = simulate(&run, Recording::default());
+    assert_eq!(out.stop, Stop::Rotations);
+    let stress = out.stress.as_ref().expect("read when on");
+    assert_eq!(stress.at_crossings.len(), out.crossings.len());
+    assert_eq!(stress.each.len(), out.periods.len());
+    let bond = run.fiber.bond_length();
+    let along = |lambda_xz: f64| {
+        let l = lambda_xz.to_radians();
+        Vec3::new(l.sin(), 0.0, l.cos())
+    };
+    let scale = largest(&rigid(n, bond, Vec3::new(1.0, 1.0, 0.0).normalized(), hydrodynamics, height).1);
+    let at_start = relative_difference(&components(&stress.at_crossings[0]), &rigid(n, bond, along(out.theta0), hydrodynamics, height).1, true, scale);
+    let at_crossings = out
+        .crossings
+        .iter()
+        .zip(&stress.at_crossings)
+        .skip(1)
+        .map(|(c, s)| relative_difference(&components(s), &rigid(n, bond, along(c.lambda_xz), hydrodynamics, height).1, false, scale))
+        .fold(0.0, f64::max);
+    let rigid_mean = rigid_rotation_average(n, bond, along(out.crossings[2].lambda_xz), hydrodynamics, height);
+    let mean = relative_difference(&components(&stress.each[1]), &rigid_mean, true, scale);
+    eprintln!(
+        "k(B)* = {k_bend}, {hydrodynamics:?}, C0 = {c0}: start within {at_start:.1e}, crossings {at_crossings:.1e}, rotation 2 {mean:.1e} (η_p {:.5} vs {:.5}; N1 {:.1e})",
+        stress.each[1].eta_p, rigid_mean[3], stress.each[1].n1
+    );
+    (at_start, at_crossings, mean)
+}
+
+#[test]
+fn a_stiff_fiber_s_stress_is_the_rigid_body_s() {
+    for hydrodynamics in [Hydrodynamics::FreeDraining, Hydrodynamics::Rpy] {
+        for c0 in [f64::INFINITY, 0.5, 0.1] {
+            let (start, crossings, mean) = rigid_limit(2500.0, hydrodynamics, c0);
+            let (_, stiffer, stiffer_mean) = rigid_limit(25000.0, hydrodynamics, c0);
+            let case = format!("{hydrodynamics:?}, C0 = {c0}");
+            // At t = 0 the straight fiber's joints carry no torque, so for its first 1/ρ it moves
+            // as a freely jointed chain, not a rigid one: its stress there is its own (printed).
+            let _ = start;
+            // What remains is the fiber's bending, O(1/k(B)*) (with rpy the rod's N1 of 7·10⁻⁴ of
+            // the scale at 2500 is most of it): ten times stiffer, about ten times closer.
+            assert!(mean < 2e-4 && stiffer_mean < 2e-5, "{case}: the rotation's average {mean:e}, {stiffer_mean:e} at k(B)* = 25000");
+            assert!(crossings < 1e-3 && stiffer < 1e-4 && stiffer < 0.2 * crossings, "{case}: at the crossings {crossings:e}, {stiffer:e} at k(B)* = 25000");
+        }
+    }
+}
+
+#[test]
+fn a_buckling_fiber_raises_the_first_normal_stress_difference() {
+    // k(B)* = 10, C0 = ∞: the S-turns of Table III, buckled in the compressional quadrant each flip.
+    let spec = RunSpec {
+        periods: 6.0,
+        stress: Switch::On,
+        solver: Solver::Chain,
+        ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, f64::INFINITY)
+    };
+    let out = simulate(&spec.validate().unwrap(), Recording::default());
+    let stress = out.stress.unwrap();
+    let (mean, error) = stress.mean();
+    let (n1, err) = (mean.n1, error.n1);
+    eprintln!("k(B)* = 10, C0 = inf: N1 = {n1:.4e} ± {err:.1e}, η_p = {:.4} over {} rotations", mean.eta_p, stress.each.len());
+    assert!(stress.each.iter().all(|r| r.n1 > 0.0), "every rotation's N1 > 0: {:?}", stress.each.iter().map(|r| r.n1).collect::<Vec<_>>());
+    assert!(n1 > 10.0 * err.max(1e-12), "N1 = {n1} ± {err}");
+}
+
+#[test]
+fn reading_the_stress_leaves_the_run_as_it_was() {
+    for hydrodynamics in [Hydrodynamics::FreeDraining, Hydrodynamics::Rpy] {
+        let base = RunSpec { periods: 1.0, hydrodynamics, ..RunSpec::new(FiberSpec::uniform(10, 0.1, 0.1, 30.0), Flow::Parabolic, 0.5) };
+        let off = simulate(&base.validate().unwrap(), Recording::default());
+        let on = simulate(&RunSpec { stress: Switch::On, ..base }.validate().unwrap(), Recording::default());
+        assert!(off.stress.is_none());
+        assert_eq!((&off.crossings, &off.periods, off.stats.solves, off.t_end), (&on.crossings, &on.periods, on.stats.solves, on.t_end));
+        assert_eq!(off.final_state, on.final_state);
+        assert!(on.stress.unwrap().evaluations > 2 * on.stats.steps);
+    }
+}
