@@ -25,10 +25,17 @@ fn main() {
             println!("cargo:rerun-if-changed={git_dir}/{name}");
         }
     }
+    // Each tracked file, not the folders: what a build or a test writes beside them (the Python
+    // extension in python/fibersweep, __pycache__) changes no tracked file and rebuilds nothing.
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    for entry in ["crates", "scripts", "tests", "sweeps", "docs", "results-schema", "python", "README.md", "Cargo.toml", "Cargo.lock"] {
-        if root.join(entry).exists() {
-            println!("cargo:rerun-if-changed={}", root.join(entry).display());
+    match git(&["-C", &root.display().to_string(), "ls-files"]) {
+        Some(files) => files.lines().for_each(|f| println!("cargo:rerun-if-changed={}", root.join(f).display())),
+        None => {
+            for entry in ["crates", "scripts", "tests", "sweeps", "docs", "results-schema", "python", "README.md", "Cargo.toml", "Cargo.lock"] {
+                if root.join(entry).exists() {
+                    println!("cargo:rerun-if-changed={}", root.join(entry).display());
+                }
+            }
         }
     }
 }

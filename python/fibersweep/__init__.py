@@ -1,6 +1,8 @@
-"""Read fibersweep results files (HDF5, layout in results-schema/README.md).
+"""Run fibersweep in-process and read its results files (HDF5, layout in results-schema/README.md).
 
     import fibersweep
+    r = fibersweep.one(k_bend=10, c0=0.2, periods=10)   # one fiber, in-process (fibersweep.engine)
+    fibersweep.run("sweeps/table2-quick.toml", "results/quick.h5")   # a sweep, in-process
     df = fibersweep.jobs("results/table2.h5")     # pandas DataFrame by job_id, enums as categories
     ds = fibersweep.open("results/table2.h5")     # xarray Dataset whose dimensions are the sweep's axes
     t, lam = fibersweep.series("results/table2.h5", df.loc[3], "t_cross", "lambda_xz")
@@ -10,7 +12,9 @@
     cells = fibersweep.ensembles("results/table2-chaos.h5")  # a sweep with members: each cell's answer
     rows = fibersweep.load("results/table2.h5")   # the rows as a numpy structured array
 
-Install: `pip install ./python` (scripts/setup.sh installs it editable).
+Install: `pip install ./python` builds the engine from source (Rust needed);
+`maturin build --release` in python/ makes a wheel that installs without it (docs/results-file.md).
+scripts/setup.sh installs it editable.
 """
 import json
 import pathlib
@@ -18,7 +22,17 @@ import pathlib
 import h5py
 import numpy as np
 
-__all__ = ["open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
+__all__ = ["one", "run", "params", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
+
+
+def __getattr__(name):
+    """The engine's functions (fibersweep.engine), imported when first used: the readers work
+    without the compiled extension."""
+    if name in ("one", "run", "params", "Result"):
+        from . import engine
+
+        return getattr(engine, name)
+    raise AttributeError(f"module 'fibersweep' has no attribute {name!r}")
 
 # Which row offset and count (`<group>_offset`, `<group>_count`) select each series, from the schema.
 SCHEMA = pathlib.Path(__file__).resolve().parent / "schema.json"

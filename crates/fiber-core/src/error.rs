@@ -75,6 +75,10 @@ pub enum Error {
         /// What was not finite.
         what: &'static str,
     },
+
+    /// The caller stopped the run ([`crate::Recording::cancel`]) before it ended.
+    #[error("cancelled before the end (interrupted)")]
+    Cancelled,
 }
 
 fn unstable_symptom(joint: usize, rotation: f64, growth: f64) -> String {

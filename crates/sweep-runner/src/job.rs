@@ -6,6 +6,7 @@ use crate::sweep::{Job, Sweep};
 use fiber_core::{refined, simulate, Class, Drift, Outcome, Recording, Run, Switch, Verdict};
 use hdf5::H5Type;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// How a job ended, with the integer codes the results file stores (an HDF5 enum of int8).
@@ -52,15 +53,16 @@ fn guarded<T>(work: impl FnOnce() -> T) -> Result<T, String> {
     })
 }
 
-fn timed(run: &fiber_core::Run, recording: Recording) -> Result<(Outcome, f64), String> {
+fn timed(run: &fiber_core::Run, recording: Recording<'_>) -> Result<(Outcome, f64), String> {
     let started = Instant::now();
     let outcome = guarded(|| simulate(run, recording))?;
     Ok((outcome, started.elapsed().as_secs_f64()))
 }
 
-/// Run one job of `sweep`: simulate, judge, and (with `converge`) check against the finer run.
-pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
-    let (outcome, wall_time) = match timed(&job.run, Recording { snapshots: sweep.record, ..Recording::default() }) {
+/// Run one job of `sweep`: simulate, judge, and (with `converge`) check against the finer run;
+/// `cancel`, once set, ends its runs after their step in progress (the result is then a failure).
+pub fn execute(sweep: &Sweep, job: Job, cancel: Option<&AtomicBool>) -> JobResult {
+    let (outcome, wall_time) = match timed(&job.run, Recording { snapshots: sweep.record, cancel, ..Recording::default() }) {
         Ok(done) => done,
         Err(message) => {
             return JobResult {
@@ -111,7 +113,7 @@ pub fn execute(sweep: &Sweep, job: Job) -> JobResult {
     }
     // The check compares orbits; the stress is read in the run itself.
     let finer = Run { stress: Switch::Off, ..refined(&job.run) };
-    let (status, message, check) = match timed(&finer, Recording::default()) {
+    let (status, message, check) = match timed(&finer, Recording { cancel, ..Recording::default() }) {
         Err(message) => (Status::Unconverged, format!("the finer run (dt = {}, tol = {:?}) {message}", finer.dt, finer.tol), None),
         Ok((fine, fine_wall)) => match fine.failure() {
             Some(e) => (Status::Unconverged, format!("the finer run failed: {e}"), None),

@@ -18,6 +18,7 @@ use crate::physics::joints;
 use crate::physics::rigid::{start_angle, RigidChain};
 use crate::run::setup::Run;
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Why a run ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,6 +29,8 @@ pub enum Stop {
     TimeLimit,
     /// A step failed; everything observed before it is kept.
     Failed(Error),
+    /// [`Recording::cancel`] was set: the caller stopped the run (everything observed is kept).
+    Cancelled,
 }
 
 /// What a run produced.
@@ -131,10 +134,11 @@ impl Outcome {
     pub fn pole_vault(&self, run: &Run) -> Option<bool> {
         (run.wall != Wall::None).then(|| pole_vaulted(run.d_cm0, self.d_cm_final(), orbit_reach(&run.fiber, run.c0)))
     }
-    /// Why the run failed, if it did.
+    /// Why the run failed (or was cancelled), if it did.
     pub fn failure(&self) -> Option<String> {
         match &self.stop {
             Stop::Failed(e) => Some(e.to_string()),
+            Stop::Cancelled => Some(Error::Cancelled.to_string()),
             _ => None,
         }
     }
@@ -142,6 +146,7 @@ impl Outcome {
     pub fn into_result(self) -> Result<Outcome> {
         match self.stop {
             Stop::Failed(e) => Err(e),
+            Stop::Cancelled => Err(Error::Cancelled),
             _ => Ok(self),
         }
     }
@@ -161,11 +166,13 @@ pub fn initial_state(run: &Run) -> Vec<f64> {
 
 /// Options that do not change the physics.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Recording {
+pub struct Recording<'a> {
     /// Keep a trajectory sample every this many steps (0: none).
     pub sample_every: u64,
     /// Which instants to keep every bead's centre at.
     pub snapshots: Snapshots,
+    /// Set from elsewhere (a Ctrl-C, a sweep stopping) to end the run after the step in progress.
+    pub cancel: Option<&'a AtomicBool>,
 }
 
 /// When to keep the bead centres.
@@ -300,12 +307,12 @@ pub fn period_ratio(run: &Run, outcome: &Outcome) -> f64 {
 }
 
 /// Run from the straight start until `periods` rotations are seen or `t_max` is reached.
-pub fn simulate(run: &Run, recording: Recording) -> Outcome {
+pub fn simulate(run: &Run, recording: Recording<'_>) -> Outcome {
     simulate_from(run, initial_state(run), recording)
 }
 
 /// Run from a given state `y` (layout of [`crate::physics::geometry::state_len`]).
-pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcome {
+pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording<'_>) -> Outcome {
     let n = run.fiber.n_beads;
     assert_eq!(y.len(), state_len(n), "state vector of the wrong length");
     let mut model = Model::with_solver(run.fiber.clone(), run.scene(), run.solver);
@@ -326,6 +333,9 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording) -> Outcom
         }
         if t >= run.t_max {
             break Stop::TimeLimit;
+        }
+        if recording.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            break Stop::Cancelled;
         }
         let t0 = t;
         if let Err(e) = stepper.step(&mut model, &mut t, &mut y) {

@@ -7,7 +7,7 @@ use crate::sweep::rules::Rules;
 use crate::sweep::Sweep;
 use anyhow::{anyhow, bail, Context, Result};
 use fiber_core::params::{param_of, Value, PARAMS};
-use fiber_core::{simulate, ClassRule, Recording, Run, Snapshots, Stop};
+use fiber_core::{simulate, ClassRule, Outcome, Recording, Run, Snapshots, Stop};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -108,59 +108,66 @@ pub fn run(args: Args) -> Result<ExitCode> {
         (false, 0) => Snapshots::None,
         (false, n) => Snapshots::EverySteps(n),
     };
-    let outcome = simulate(&run, Recording { sample_every: args.samples, snapshots });
+    let outcome = simulate(&run, Recording { sample_every: args.samples, snapshots, cancel: None });
     let wall = started.elapsed().as_secs_f64();
     let failure = outcome.failure();
     if args.json {
-        let drift = outcome.drift(&rules.drift);
-        let classes = outcome.classes(&rules.classify);
-        let half_rotations: Vec<serde_json::Value> = outcome
-            .half_rotations
-            .iter()
-            .zip(&classes)
-            .map(|(h, c)| serde_json::json!({ "class": c.label(), "hook": h.hook, "parity": h.parity, "xz_loop": h.xz_loop, "spin": h.spin, "lambda_xz": h.lambda_xz }))
-            .collect();
-        let mut json = serde_json::json!({
-            "job_id": job_id,
-            "period_mean": finite_or_null(outcome.period_mean()),
-            "periods_each": outcome.periods,
-            "lambda_xz": outcome.crossings.iter().map(|c| c.lambda_xz).collect::<Vec<_>>(),
-            "t_cross": outcome.crossings.iter().map(|c| c.t).collect::<Vec<_>>(),
-            "c_apparent": outcome.apparent_orbit_constants().into_iter().map(finite_or_null).collect::<Vec<_>>(),
-            "spins": outcome.spins,
-            "half_rotations": half_rotations,
-            "rigid_ar_e": outcome.rigid_ar_e, "theta0_deg": outcome.theta0,
-            "t_end": outcome.t_end, "steps": outcome.stats.steps, "rejected": outcome.stats.rejected, "solves": outcome.stats.solves,
-            "evaluations": outcome.stats.evaluations, "factorizations": outcome.stats.factorizations, "newton_iterations": outcome.stats.newton_iterations,
-            "wall_time_s": wall,
-            "end_to_end_length": { "initial": outcome.initial_length, "min": outcome.min_length, "max": outcome.max_length },
-            "elastic_energy_end": outcome.final_energy,
-            "d_cm": outcome.d_cm,
-            "d_cm_final": finite_or_null(outcome.d_cm_final()),
-            "pole_vault": outcome.pole_vault(&run),
-            "period_ratio": finite_or_null(fiber_core::period_ratio(&run, &outcome)),
-            "samples": outcome.samples,
-            "snapshots": outcome.snapshots,
-            "status": if failure.is_some() { "failed" } else { "ok" },
-            "error": failure,
-            "drift": { "arrow": drift.arrow.symbol(), "rate": finite_or_null(drift.rate), "rate_stderr": finite_or_null(drift.rate_stderr) },
-            "stress_each": outcome.stress.as_ref().map(|s| &s.each),
-            "stress_mean": outcome.stress.as_ref().map(|s| s.mean().0),
-            "stress_stderr": outcome.stress.as_ref().map(|s| s.mean().1),
-            "stress_crossings": outcome.stress.as_ref().map(|s| &s.at_crossings),
-            "stress_evaluations": outcome.stress.as_ref().map(|s| s.evaluations),
-            "lyapunov_exponent": outcome.lyapunov.as_ref().map(|l| serde_json::json!({
-                "exponent": finite_or_null(l.exponent), "stderr": finite_or_null(l.stderr), "running": l.running,
-            })),
-        });
-        for (p, v) in PARAMS.iter().zip(values_of(&run)) {
-            json[p.key] = json_of(&v);
-        }
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        println!("{}", serde_json::to_string_pretty(&report(&run, &rules, job_id, &outcome, wall))?);
     } else {
         print_table(&run, &outcome, &rules.classify, wall);
     }
     Ok(if failure.is_some() { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+/// The JSON object `--json` prints for `outcome` of `run` (judged by `rules`; `job_id` when it
+/// reruns a sweep's job; `wall` seconds): what the Python extension returns too.
+pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, wall: f64) -> serde_json::Value {
+    let failure = outcome.failure();
+    let drift = outcome.drift(&rules.drift);
+    let classes = outcome.classes(&rules.classify);
+    let half_rotations: Vec<serde_json::Value> = outcome
+        .half_rotations
+        .iter()
+        .zip(&classes)
+        .map(|(h, c)| serde_json::json!({ "class": c.label(), "hook": h.hook, "parity": h.parity, "xz_loop": h.xz_loop, "spin": h.spin, "lambda_xz": h.lambda_xz }))
+        .collect();
+    let mut json = serde_json::json!({
+        "job_id": job_id,
+        "period_mean": finite_or_null(outcome.period_mean()),
+        "periods_each": outcome.periods,
+        "lambda_xz": outcome.crossings.iter().map(|c| c.lambda_xz).collect::<Vec<_>>(),
+        "t_cross": outcome.crossings.iter().map(|c| c.t).collect::<Vec<_>>(),
+        "c_apparent": outcome.apparent_orbit_constants().into_iter().map(finite_or_null).collect::<Vec<_>>(),
+        "spins": outcome.spins,
+        "half_rotations": half_rotations,
+        "rigid_ar_e": outcome.rigid_ar_e, "theta0_deg": outcome.theta0,
+        "t_end": outcome.t_end, "steps": outcome.stats.steps, "rejected": outcome.stats.rejected, "solves": outcome.stats.solves,
+        "evaluations": outcome.stats.evaluations, "factorizations": outcome.stats.factorizations, "newton_iterations": outcome.stats.newton_iterations,
+        "wall_time_s": wall,
+        "end_to_end_length": { "initial": outcome.initial_length, "min": outcome.min_length, "max": outcome.max_length },
+        "elastic_energy_end": outcome.final_energy,
+        "d_cm": outcome.d_cm,
+        "d_cm_final": finite_or_null(outcome.d_cm_final()),
+        "pole_vault": outcome.pole_vault(run),
+        "period_ratio": finite_or_null(fiber_core::period_ratio(run, outcome)),
+        "samples": outcome.samples,
+        "snapshots": outcome.snapshots,
+        "status": if failure.is_some() { "failed" } else { "ok" },
+        "error": failure,
+        "drift": { "arrow": drift.arrow.symbol(), "rate": finite_or_null(drift.rate), "rate_stderr": finite_or_null(drift.rate_stderr) },
+        "stress_each": outcome.stress.as_ref().map(|s| &s.each),
+        "stress_mean": outcome.stress.as_ref().map(|s| s.mean().0),
+        "stress_stderr": outcome.stress.as_ref().map(|s| s.mean().1),
+        "stress_crossings": outcome.stress.as_ref().map(|s| &s.at_crossings),
+        "stress_evaluations": outcome.stress.as_ref().map(|s| s.evaluations),
+        "lyapunov_exponent": outcome.lyapunov.as_ref().map(|l| serde_json::json!({
+            "exponent": finite_or_null(l.exponent), "stderr": finite_or_null(l.stderr), "running": l.running,
+        })),
+    });
+    for (p, v) in PARAMS.iter().zip(values_of(run)) {
+        json[p.key] = json_of(&v);
+    }
+    json
 }
 
 fn finite_or_null(x: f64) -> serde_json::Value {
@@ -232,5 +239,6 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall:
         Stop::Rotations => {}
         Stop::TimeLimit => println!("stopped at t_max = {} before all rotations were seen", run.t_max),
         Stop::Failed(e) => println!("FAILED: {e}"),
+        Stop::Cancelled => println!("CANCELLED: {}", fiber_core::Error::Cancelled),
     }
 }

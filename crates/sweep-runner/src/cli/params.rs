@@ -43,15 +43,44 @@ fn one_line(object: &serde_json::Value) -> String {
 /// The README's parameter table.
 pub fn markdown_table() -> String {
     let mut table = String::from("| key | values | default | unit | meaning |\n|---|---|---|---|---|\n");
-    for p in PARAMS {
-        let default = match &p.default {
-            ParamDefault::Required => "required".to_string(),
-            ParamDefault::Value(v) => format!("`{v}`"),
-            ParamDefault::Derived(how) => how.to_string(),
-        };
-        table += &format!("| `{}` | {} | {default} | {} | {} |\n", p.key, values(p), p.unit, p.doc);
+    for row in rows() {
+        let default = if row.default_is_value { format!("`{}`", row.default) } else { row.default };
+        table += &format!("| `{}` | {} | {default} | {} | {} |\n", row.key, row.values, row.unit, row.meaning);
     }
     table
+}
+
+/// One parameter as the table lists it.
+#[derive(serde::Serialize)]
+pub struct Row {
+    /// The key.
+    pub key: &'static str,
+    /// The values it accepts.
+    pub values: String,
+    /// `required`, a value, or how it is derived from the others.
+    pub default: String,
+    /// Whether `default` is a value.
+    pub default_is_value: bool,
+    /// Its unit.
+    pub unit: &'static str,
+    /// What it means.
+    pub meaning: &'static str,
+}
+
+/// Every parameter as the table lists it: the README's table and the Python extension's
+/// `params()` read these.
+pub fn rows() -> Vec<Row> {
+    PARAMS
+        .iter()
+        .map(|p| {
+            let (default, default_is_value) = match &p.default {
+                ParamDefault::Required => ("required".to_string(), false),
+                ParamDefault::Value(v) => (v.to_string(), true),
+                ParamDefault::Derived(how) => (how.to_string(), false),
+            };
+            Row { key: p.key, values: values(p), default, default_is_value, unit: p.unit, meaning: p.doc }
+        })
+        .collect()
 }
 
 fn values(p: &Param) -> String {

@@ -11,6 +11,7 @@ use crate::sweep::{costs, Slot, Sweep};
 use anyhow::{Context, Result};
 use fiber_core::params::Value;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::cell::RefCell;
 use std::collections::BTreeSet;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -58,14 +59,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
     let shard = args.shard.as_deref().map(|text| Shard::parse(text, |name| std::env::var(name).ok())).transpose()?;
     let threads = match args.threads {
-        Some(n) => Some(n),
-        None => slurm_cpus()?,
+        Some(n) => n,
+        None => slurm_cpus()?.unwrap_or_else(rayon::current_num_threads),
     };
-    if let Some(job) = sweep.heaviest.map(|slot| sweep.job(&slot)) {
-        let label = if job.label.is_empty() { String::new() } else { format!(" ({})", job.label) };
-        crate::cli::resources::check_memory(&job.run, &format!("{}: job {}{label}: ", args.sweep.display(), job.id))?;
-    }
-    let threads = threads.unwrap_or_else(rayon::current_num_threads);
     if args.dry_run {
         let (sweep, shard_loads) = match shard {
             Some(shard) => sweep.restrict_to(shard)?,
@@ -81,29 +77,149 @@ pub fn run(args: Args) -> Result<ExitCode> {
             None => Path::new("results").join(format!("{stem}.h5")),
         }
     });
+    let request = Request {
+        sweep,
+        sweep_file: args.sweep.display().to_string(),
+        inputs: vec![args.sweep.clone()],
+        output,
+        threads,
+        shard,
+        options: output::Options { force: args.force, retry_failed: args.retry_failed, prune: args.prune },
+        command: command_line(),
+    };
+    watch_signals();
+    let bar = RefCell::new(None::<ProgressBar>);
+    let log_lines = !args.quiet && !std::io::stderr().is_terminal();
+    let progress = |p: &Progress| {
+        let mut bar = bar.borrow_mut();
+        let bar = bar.get_or_insert_with(|| progress_bar(p.total as u64, args.quiet));
+        bar.set_message(format!("{} running, {} failed, {} unconverged", p.running, p.failed, p.unconverged));
+        bar.set_position(p.written as u64);
+    };
+    let each = |result: &JobResult| {
+        if log_lines {
+            eprintln!("{}", job_line(result));
+        }
+    };
+    let hooks = Hooks { stop: &interrupted, progress: &progress, each: &each, notes: !args.quiet };
+    let ran = run_sweep(&request, &hooks);
+    if let Some(bar) = bar.borrow().as_ref() {
+        bar.finish_and_clear();
+    }
+    match ran? {
+        Ran::Interrupted { done, jobs } => {
+            eprintln!("interrupted: {done} of {jobs} jobs are done and in {}; running the same command again resumes", request.output.display());
+            std::process::exit(130);
+        }
+        Ran::Completed { total, failed, unconverged, seconds } => {
+            if !args.quiet {
+                eprintln!(
+                    "{total} jobs in {seconds:.1} s: {} ok, {unconverged} unconverged, {failed} failed; results in {}",
+                    total - failed - unconverged,
+                    request.output.display()
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// A sweep to run into a results file: what `fibersweep run` and the Python extension's `run` give.
+pub struct Request {
+    /// The sweep, read.
+    pub sweep: Sweep,
+    /// Its file's name as the results file records it.
+    pub sweep_file: String,
+    /// Files the output must not be (the sweep file).
+    pub inputs: Vec<PathBuf>,
+    /// The results file.
+    pub output: PathBuf,
+    /// Worker threads.
+    pub threads: usize,
+    /// The shard to run, if one.
+    pub shard: Option<Shard>,
+    /// Start over, retry the failed, prune what the sweep no longer has.
+    pub options: output::Options,
+    /// Who asks, as the lock and the provenance record it.
+    pub command: String,
+}
+
+/// How far a run has got, as [`Hooks::progress`] is told after each batch is written.
+pub struct Progress {
+    /// Jobs written by this run.
+    pub written: usize,
+    /// Jobs this run has to do.
+    pub total: usize,
+    /// Of those written, failed.
+    pub failed: usize,
+    /// Of those written, unconverged.
+    pub unconverged: usize,
+    /// Jobs in flight.
+    pub running: usize,
+}
+
+/// What the caller of [`run_sweep`] is asked and told as it goes.
+pub struct Hooks<'a> {
+    /// Asked between results (every 100 ms at most): stop now. The jobs in flight are cancelled
+    /// after their step in progress; every job written stays, and a rerun resumes.
+    pub stop: &'a dyn Fn() -> bool,
+    /// Told after each batch of results is written.
+    pub progress: &'a dyn Fn(&Progress),
+    /// Told each result as it is written.
+    pub each: &'a dyn Fn(&JobResult),
+    /// Print the output's notes (a resume's, a lock taken over) to stderr.
+    pub notes: bool,
+}
+
+/// How a run ended.
+pub enum Ran {
+    /// Every pending job ran.
+    Completed {
+        /// How many.
+        total: usize,
+        /// Of them, failed.
+        failed: usize,
+        /// Of them, unconverged.
+        unconverged: usize,
+        /// In how long, seconds.
+        seconds: f64,
+    },
+    /// [`Hooks::stop`] said stop.
+    Interrupted {
+        /// Jobs in the file.
+        done: usize,
+        /// Of the sweep's.
+        jobs: usize,
+    },
+}
+
+/// Run (or resume) a sweep into its results file: jobs on a rayon pool of `threads`, this thread
+/// the one writer, every result in the journal before the next is taken.
+pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
+    let Request { sweep, sweep_file, inputs, output, threads, shard, options, command } = request;
+    if let Some(job) = sweep.heaviest.map(|slot| sweep.job(&slot)) {
+        let label = if job.label.is_empty() { String::new() } else { format!(" ({})", job.label) };
+        crate::cli::resources::check_memory(&job.run, &format!("{sweep_file}: job {}{label}: ", job.id))?;
+    }
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
     }
-    output::refuse_inputs(&output, &[&args.sweep])?;
-    let (mut lock, takeover) = WriterLock::acquire(&output, &command_line())?;
+    output::refuse_inputs(output, &inputs.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
+    let (mut lock, takeover) = WriterLock::acquire(output, command)?;
     if let Some(message) = takeover {
         eprintln!("{message}");
     }
-    let options = output::Options { force: args.force, retry_failed: args.retry_failed, prune: args.prune };
-    let mut opened = output::open(&output, sweep, shard, &args.sweep.display().to_string(), options, RunRecord::this(command_line(), threads))?;
+    let mut opened = output::open(output, sweep.clone(), *shard, sweep_file, *options, RunRecord::this(command.clone(), *threads))?;
     let (sweep, done, run_index) = (opened.sweep.clone(), opened.done.clone(), opened.run_index());
     let pending: Vec<Slot> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).copied().collect();
-    if let Some(note) = opened.note.as_ref().filter(|_| !args.quiet) {
+    if let Some(note) = opened.note.as_ref().filter(|_| hooks.notes) {
         eprintln!("{note}");
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-    watch_signals();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(*threads).build()?;
     let total = pending.len();
-    let bar = progress_bar(total as u64, args.quiet);
-    let log_lines = !args.quiet && bar.is_hidden();
     let running = Mutex::new(BTreeSet::new());
     let abort = AtomicBool::new(false);
-    let (mut failed, mut unconverged) = (0usize, 0usize);
+    let (mut failed, mut unconverged, mut written, mut interrupted) = (0usize, 0usize, 0usize, false);
     let started = Instant::now();
     let (tx, rx) = mpsc::channel::<JobResult>();
     let write_error = std::thread::scope(|scope| {
@@ -119,26 +235,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
                         break;
                     }
                     in_flight(running).insert(pending[i].id);
-                    let result = execute(sweep, sweep.job(&pending[i]));
+                    let result = execute(sweep, sweep.job(&pending[i]), Some(abort));
                     in_flight(running).remove(&pending[i].id);
-                    // The writer only hangs up after a write error; then `abort` is set.
+                    // The writer hangs up after a write error or a stop; then `abort` is set.
                     let _ = tx.send(result);
                 }
             });
         });
-        // The writer: every result is on disk before the next one is taken. It looks for SIGINT or
-        // SIGTERM between results: then the pool stops taking jobs and, the last write done, the
-        // process ends (jobs still running are lost; the journal holds every one reported).
-        let mut written = 0;
+        // The writer: every result is on disk before the next one is taken. It asks whether to
+        // stop between results: then the pool stops taking jobs and cancels those in flight,
+        // whose results are not written (the journal holds every one reported before).
         let mut last_beat = Instant::now();
+        (hooks.progress)(&Progress { written, total, failed, unconverged, running: 0 });
         loop {
-            if interrupted() {
+            if (hooks.stop)() {
                 abort.store(true, Ordering::Relaxed);
-                bar.finish_and_clear();
-                let done = done.len() + written;
-                eprintln!("interrupted: {done} of {} jobs are done and in {}; running the same command again resumes", sweep.jobs.len(), output.display());
-                lock.release();
-                std::process::exit(130);
+                interrupted = true;
+                return None;
             }
             if last_beat.elapsed() >= lock::HEARTBEAT {
                 last_beat = Instant::now();
@@ -166,28 +279,20 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     Status::Unconverged => unconverged += 1,
                     Status::Ok => {}
                 }
-                if log_lines {
-                    eprintln!("{}", job_line(result));
-                }
+                (hooks.each)(result);
             }
-            bar.set_message(format!("{} running, {failed} failed, {unconverged} unconverged", in_flight(running).len()));
-            bar.inc(results.len() as u64);
+            (hooks.progress)(&Progress { written, total, failed, unconverged, running: in_flight(running).len() });
         }
         opened.finish().err()
     });
-    bar.finish_and_clear();
     if let Some(e) = write_error {
         return Err(e.context("the sweep stopped; every job finished before this error is in the journal, and running the same command again resumes"));
     }
-    if !args.quiet {
-        eprintln!(
-            "{total} jobs in {:.1} s: {} ok, {unconverged} unconverged, {failed} failed; results in {}",
-            started.elapsed().as_secs_f64(),
-            total - failed - unconverged,
-            output.display()
-        );
+    if interrupted {
+        lock.release();
+        return Ok(Ran::Interrupted { done: done.len() + written, jobs: sweep.jobs.len() });
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Ran::Completed { total, failed, unconverged, seconds: started.elapsed().as_secs_f64() })
 }
 
 /// Most results written in one batch (one journal fsync, one HDF5 append).

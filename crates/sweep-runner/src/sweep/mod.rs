@@ -165,7 +165,7 @@ impl Sweep {
         let fixed = point::point_of_table(&section("fixed"), "fixed").map_err(|(key, e)| bad(&key, e))?;
         let mut axes = Vec::new();
         for (key, v) in &section("grid") {
-            let p = param_of(key).ok_or_else(|| bad(&format!("grid.{key}"), point::unknown_key()))?;
+            let p = param_of(key).ok_or_else(|| bad(&format!("grid.{key}"), point::unknown_key(key)))?;
             if point::get(&fixed, p.key).is_some() {
                 return Err(bad(&format!("grid.{key}"), "set in both [fixed] and [grid]: expected one of them".into()));
             }

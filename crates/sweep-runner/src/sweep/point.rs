@@ -75,20 +75,46 @@ pub fn point_of_table(table: &toml::Table, section: &str) -> Result<Point, (Stri
     let name = |key: &str| if section.is_empty() { key.to_string() } else { format!("{section}.{key}") };
     let mut point = Point::new();
     for (key, v) in table {
-        let p = param_of(key).ok_or_else(|| (name(key), unknown_key()))?;
+        let p = param_of(key).ok_or_else(|| (name(key), unknown_key(key)))?;
         point.push((p.key, value_of(p, v).map_err(|e| (name(key), e))?));
     }
     Ok(point)
 }
 
-/// The error for a key no parameter has.
-pub fn unknown_key() -> String {
-    format!("unknown key: expected one of {}", PARAMS.iter().map(|p| p.key).collect::<Vec<_>>().join(", "))
+/// The error for a key no parameter has: the closest known key (by edit distance) first.
+pub fn unknown_key(key: &str) -> String {
+    let closest = PARAMS.iter().map(|p| p.key).min_by_key(|k| edit_distance(key, k)).expect("parameters are declared");
+    format!("unknown key: did you mean `{closest}`? (expected one of {})", PARAMS.iter().map(|p| p.key).collect::<Vec<_>>().join(", "))
+}
+
+/// Levenshtein distance: the fewest insertions, deletions and substitutions from `a` to `b`.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let substituted = diagonal + usize::from(ca != *cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substituted.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_unknown_key_names_the_closest_known() {
+        assert_eq!(edit_distance("k_bnd", "k_bend"), 1);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert!(unknown_key("k_bnd").starts_with("unknown key: did you mean `k_bend`?"), "{}", unknown_key("k_bnd"));
+        assert!(unknown_key("nbeads").starts_with("unknown key: did you mean `n_beads`?"));
+    }
     use fiber_core::{FiberSpec, Flow, Integrator};
     use std::collections::BTreeSet;
 

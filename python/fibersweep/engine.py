@@ -1,0 +1,124 @@
+"""The engine in-process: one fiber, a sweep and the vocabulary, computed by the compiled
+extension `fibersweep._engine` (crates/fibersweep-py) with the GIL released.
+
+    import fibersweep
+    r = fibersweep.one(k_bend=10, c0=0.2, periods=10)    # the keys of sweep files and `fibersweep one`
+    r.lambda_xz, r.t_cross, r.periods_each                # numpy arrays; r.drift, r.status, ...
+    r.to_xarray()                                         # per crossing and per rotation
+    df = fibersweep.run("sweeps/table2-quick.toml", "results/quick.h5")   # the jobs, as fibersweep.jobs reads them
+    fibersweep.params()                                   # every parameter, as a DataFrame
+
+Bad input raises ValueError with the command line's message, before any step. A Ctrl-C while the
+engine computes raises KeyboardInterrupt within a fraction of a second; a sweep's results file and
+journal are then as the command line's SIGINT leaves them (running it again resumes).
+"""
+import json
+import os
+import sys
+
+import numpy as np
+
+from . import _engine
+
+# JSON fields of `fibersweep one --json` that are numeric series: numpy arrays on the result.
+_ARRAYS = ["lambda_xz", "t_cross", "c_apparent", "periods_each", "spins", "d_cm"]
+
+
+class Result:
+    """What `one` returns: every field of `fibersweep one --json` as an attribute (numeric series
+    as numpy arrays, `classes` the half rotations' classes as an array of their labels,
+    `snapshots` as an (n, N, 3) array with their times in `snapshot_t`, the
+    stress per rotation and per crossing as dicts of arrays when read), and the JSON itself in
+    `fields`. The arrays are made when first asked for: a result costs no more than its JSON."""
+
+    def __init__(self, fields):
+        self.fields = fields
+
+    def __getattr__(self, key):
+        fields = self.__dict__["fields"]
+        if key in _ARRAYS:
+            value = np.array([np.nan if v is None else v for v in fields[key]], dtype=float)
+        elif key in ("snapshots", "snapshot_t"):
+            snaps = fields.get("snapshots") or []
+            value = np.array([s["t"] for s in snaps], dtype=float) if key == "snapshot_t" else np.array([s["beads"] for s in snaps], dtype=float).reshape(len(snaps), fields["n_beads"], 3)
+        elif key == "classes":
+            value = np.array([h["class"] for h in fields["half_rotations"]])
+        elif key in ("stress_each", "stress_crossings") and fields.get(key):
+            value = {q: np.array([e[q] for e in fields[key]], dtype=float) for q in fields[key][0]}
+        elif key in fields:
+            return fields[key]
+        else:
+            raise AttributeError(f"fibersweep.Result has no field {key!r}")
+        setattr(self, key, value)
+        return value
+
+    def __repr__(self):
+        return f"<fibersweep.Result {self.status}: {len(self.periods_each)} rotations, drift {self.drift['arrow']}, T = {self.period_mean}>"
+
+    def to_xarray(self):
+        """The series as an xarray Dataset: per crossing (t_cross, lambda_xz, c_apparent, d_cm,
+        and the stress there) and per rotation (period, spins, the stress averaged over it)."""
+        import xarray as xr
+
+        crossing = {"t_cross": self.t_cross, "lambda_xz": self.lambda_xz, "c_apparent": self.c_apparent, "d_cm": self.d_cm}
+        rotation = {"period": self.periods_each, "spins": self.spins}
+        if isinstance(getattr(self, "stress_each", None), dict):
+            rotation.update({"stress_" + q: v for q, v in self.stress_each.items()})
+            crossing.update({"stress_" + q: v for q, v in self.stress_crossings.items()})
+        data = {k: ("crossing", v) for k, v in crossing.items()}
+        data.update({k: ("rotation", v) for k, v in rotation.items()})
+        attrs = {k: v for k, v in self.fields.items() if isinstance(v, (int, float, str)) and not isinstance(v, bool)}
+        return xr.Dataset(data, attrs=attrs)
+
+
+def one(samples=0, snapshots=0, last_rotation=False, **params):
+    """Run one fiber from the straight start: `params` are the keys of `fibersweep one` (and of a
+    sweep's [fixed]), e.g. one(k_bend=10, c0=0.2, flow="parabolic"). `samples` and `snapshots`:
+    keep a sample / every bead's centre every that many steps; `last_rotation`: the bead centres
+    through the last rotation. A failed run returns its partial result with `status` "failed" and
+    its `error`, as the command line does."""
+    return Result(json.loads(_engine.one(params, samples=samples, snapshots=snapshots, last_rotation=last_rotation)))
+
+
+class _Progress:
+    """A one-line progress display on stderr, redrawn in place (a terminal and Jupyter both honour
+    the carriage return)."""
+
+    def __init__(self):
+        self.last = 0.0
+
+    def __call__(self, written, total, failed, unconverged, running):
+        import time
+
+        now = time.monotonic()
+        if written < total and now - self.last < 0.2:
+            return
+        self.last = now
+        width = 30
+        filled = width * written // max(total, 1)
+        end = "\n" if written >= total else ""
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {written}/{total} jobs, {running} running, {failed} failed, {unconverged} unconverged{end}")
+        sys.stderr.flush()
+
+
+def run(sweep, out, threads=None, shard=None, force=False, progress=True, retry_failed=False, prune=False):
+    """Run (or resume) a sweep in-process, as `fibersweep run` does (the journal, resume, the lock,
+    growth; the provenance names this Python caller): `sweep` a sweep file's path or a dict of its
+    tables ({"fixed": {...}, "grid": {...}}), `out` the results file. `shard` "I/N" runs one shard.
+    `progress`: True for a progress line, False for none, or a callable(written, total, failed,
+    unconverged, running). Returns the jobs as `fibersweep.jobs(out)` reads them."""
+    from . import jobs
+
+    callback = _Progress() if progress is True else (progress or None)
+    sweep_arg = sweep if isinstance(sweep, dict) else os.fspath(sweep)
+    command = f"python ({sys.executable} {' '.join(sys.argv)}): fibersweep.run({sweep_arg if isinstance(sweep_arg, str) else 'dict'!r}, {os.fspath(out)!r})"
+    _engine.run(sweep_arg, os.fspath(out), command, threads=threads, shard=shard, force=force, retry_failed=retry_failed, prune=prune, progress=callback)
+    return jobs(out)
+
+
+def params():
+    """Every parameter: key, values, default (and whether it is a value or derived), unit and
+    meaning, as the README's table lists them, as a pandas DataFrame indexed by key."""
+    import pandas as pd
+
+    return pd.DataFrame(json.loads(_engine.params())).set_index("key")
