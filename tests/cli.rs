@@ -709,7 +709,12 @@ fn an_ensemble_s_members_are_reproducible_and_answer_per_cell() {
     assert_eq!(format!("{:?}", comparable(&plain)), format!("{:?}", comparable(&trivial)), "ensemble = 1, perturb = 0 is the plain job");
     let drifts: Vec<fiber_core::Drift> = rows
         .iter()
-        .map(|r| fiber_core::Drift { arrow: r.outcome.drift.arrow(), rate: r.outcome.drift_rate, rate_stderr: r.outcome.drift_rate_stderr })
+        .map(|r| fiber_core::Drift {
+            arrow: r.outcome.drift.arrow(),
+            rate: r.outcome.drift_rate,
+            rate_stderr: r.outcome.drift_rate_stderr,
+            reached: r.outcome.reached(),
+        })
         .collect();
     let rule = fiber_core::DriftRule::default();
     let all = rule.over_members(&drifts);

@@ -22,13 +22,13 @@ import pathlib
 import h5py
 import numpy as np
 
-__all__ = ["one", "run", "params", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
+__all__ = ["one", "run", "params", "points", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
 
 
 def __getattr__(name):
     """The engine's functions (fibersweep.engine), imported when first used: the readers work
     without the compiled extension."""
-    if name in ("one", "run", "params", "Result"):
+    if name in ("one", "run", "params", "points", "Result"):
         from . import engine
 
         return getattr(engine, name)

@@ -116,6 +116,18 @@ def run(sweep, out, threads=None, shard=None, force=False, progress=True, retry_
     return jobs(out)
 
 
+def points(sweep):
+    """The runs a sweep file's [fixed] and [grid] describe, as dicts of parameters for `one` (the
+    grid's product in the file's order, the last axis fastest; members and ids are `run`'s)."""
+    import itertools
+    import tomllib
+
+    with open(sweep, "rb") as f:
+        tables = tomllib.load(f)
+    fixed, grid = tables.get("fixed", {}), tables.get("grid", {})
+    return [dict(fixed, **dict(zip(grid, values))) for values in itertools.product(*grid.values())]
+
+
 def params():
     """Every parameter: key, values, default (and whether it is a value or derived), unit and
     meaning, as the README's table lists them, as a pandas DataFrame indexed by key."""

@@ -21,6 +21,8 @@ fn outcome(crossings: usize, rotations: usize) -> JobOutcome {
         drift: DriftCode::of(fiber_core::Arrow::Down),
         drift_rate: -0.5,
         drift_rate_stderr: 0.01,
+        drift_reached: 0,
+        drift_reached_t: f64::NAN,
         lambda_first: 60.0,
         lambda_last: 50.0,
         period_mean_last: 80.0,

@@ -19,11 +19,11 @@ pub mod sweep;
 
 /// Version of the results file's layout; bump on any change a reader could notice. Part of a
 /// sweep's identity (the journal's records are packed in the layout), so it sits below every layer.
-pub const SCHEMA_VERSION: &str = "1.10";
+pub const SCHEMA_VERSION: &str = "1.11";
 
 /// What the current layout changed from the one before, for the message that refuses an older file.
 pub const SCHEMA_CHANGE: &str =
-    "1.10 added the parameter `stress`, the rows' `eta_p_mean`, `eta_p_stderr`, `n1_mean`, `n1_stderr`, `n2_mean`, `n2_stderr`, `stress_evaluations` and the series `eta_p`, `n1`, `n2` per rotation";
+    "1.11 added the drift reading \"reached\": the rows' `drift_reached` and `drift_reached_t`, the ensembles' `drift_reached` and the attribute `drift_reach` (1.10: the stress)";
 
 /// FNV-1a, 64 bits: the journal records' checksum and the sweep identity's hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

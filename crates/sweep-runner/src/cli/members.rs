@@ -39,7 +39,13 @@ fn text(cell: &Cell) -> String {
         false => format!(" λ₁ {:.3}, late {:.3}±{:.3}", e.lyapunov_exponent, e.lyapunov_late, e.lyapunov_late_stderr),
     };
     let failed = if e.failed > 0 { format!(" ({} failed)", e.failed) } else { String::new() };
-    format!("{} {}/{} {:+.2}±{:.2}{chaos} {}{failed}", e.drift.symbol(), e.agreeing(), e.members, e.drift_rate, e.drift_rate_stderr, e.regime.letter())
+    // Every member reached the plane (or the axis) to stay: ↑⁹⁰ (↓⁰), as Table II marks one run.
+    let reached = match (e.members > 0 && e.drift_reached == e.members, e.drift.arrow()) {
+        (true, fiber_core::Arrow::Up) => "⁹⁰",
+        (true, fiber_core::Arrow::Down) => "⁰",
+        _ => "",
+    };
+    format!("{}{reached} {}/{} {:+.2}±{:.2}{chaos} {}{failed}", e.drift.symbol(), e.agreeing(), e.members, e.drift_rate, e.drift_rate_stderr, e.regime.letter())
 }
 
 /// Every group's table, then (with more than one group) whether each cell's answer is the same

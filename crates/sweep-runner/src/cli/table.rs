@@ -8,7 +8,7 @@ use crate::job::Status;
 use crate::results::reader::{Reader, Results};
 use crate::results::row::JobRow;
 use anyhow::{bail, Result};
-use fiber_core::{DriftRule, Flow};
+use fiber_core::{Arrow, DriftRule, Flow};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -81,12 +81,15 @@ fn paper_arrow(k_bend: f64, c0: f64, flow: Flow) -> Option<&'static str> {
 /// Fewer half rotations than this in the last class at the end of a run: not settled.
 const SETTLED: u32 = 4;
 
-/// Our Table II entry for one flow: the arrow if the job is a result, else why not.
+/// Our Table II entry for one flow: the arrow if the job is a result (↑⁹⁰ or ↓⁰ where λxz reached
+/// the plane or the axis to stay), else why not.
 fn our_arrow(row: &JobRow) -> &'static str {
-    match row.outcome.status {
-        Status::Ok => row.outcome.drift.symbol(),
-        Status::Unconverged => "?",
-        Status::Failed => "!",
+    match (row.outcome.status, row.outcome.reached(), row.outcome.drift.arrow()) {
+        (Status::Ok, Some(_), Arrow::Up) => "↑⁹⁰",
+        (Status::Ok, Some(_), Arrow::Down) => "↓⁰",
+        (Status::Ok, _, _) => row.outcome.drift.symbol(),
+        (Status::Unconverged, _, _) => "?",
+        (Status::Failed, _, _) => "!",
     }
 }
 
@@ -135,7 +138,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
     }
     if ensemble {
-        let rule = Reader::open(&args.results).and_then(|r| Ok(DriftRule { min_rate: r.number_attr("drift_min_rate")?, z: r.number_attr("drift_z")? }))?;
+        let rule = Reader::open(&args.results)
+            .and_then(|r| Ok(DriftRule { min_rate: r.number_attr("drift_min_rate")?, z: r.number_attr("drift_z")?, reach: r.number_attr("drift_reach")? }))?;
         crate::cli::members::print(&groups, &rule);
         return Ok(ExitCode::SUCCESS);
     }
@@ -215,7 +219,7 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
         }
     };
 
-    heading("Table II: drift of λxz (↑ toward larger C, ↓ smaller, × none), simple shear (parabolic)");
+    heading("Table II: drift of λxz (↑ toward larger C, ↓ smaller, × none; ↑⁹⁰, ↓⁰: reached 90° or 0° to stay), simple shear (parabolic)");
     let width = 14;
     let tally = print_cells(rows, &cells, comparable.then(|| paper(TABLE_II)), our_arrow, width);
     println!("drift rate of λxz, degrees per rotation (fitted slope; its standard error is in the file), simple shear / parabolic:");
@@ -320,7 +324,8 @@ fn print_cells(
                     Some(p) if row.outcome.status == Status::Ok && ours != "?" => {
                         tally[i].paper_cells += 1;
                         tally[i].compared += 1;
-                        if p == ours {
+                        // The arrow is compared; ↑⁹⁰'s mark says only that it got there.
+                        if ours.starts_with(p) {
                             tally[i].agree += 1;
                             "="
                         } else {

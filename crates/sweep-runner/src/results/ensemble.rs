@@ -70,6 +70,8 @@ pub struct EnsembleRow {
     pub drift_none: u32,
     /// Members drifting ↓.
     pub drift_down: u32,
+    /// Members whose λxz reached 90° or 0° to stay.
+    pub drift_reached: u32,
     /// Members whose last half rotation is of each class (rigid, 1, 2, 3A, 3B, 3C1, 3C2).
     pub class_rigid: u32,
     /// In class 1.
@@ -131,8 +133,15 @@ impl EnsembleRow {
     /// The answer of one cell's members (every one of them, failed ones included).
     pub fn of(members: &[&JobRow], rule: &DriftRule) -> EnsembleRow {
         let done: Vec<&JobRow> = members.iter().copied().filter(|r| r.outcome.status != Status::Failed).collect();
-        let drifts: Vec<Drift> =
-            done.iter().map(|r| Drift { arrow: r.outcome.drift.arrow(), rate: r.outcome.drift_rate, rate_stderr: r.outcome.drift_rate_stderr }).collect();
+        let drifts: Vec<Drift> = done
+            .iter()
+            .map(|r| Drift {
+                arrow: r.outcome.drift.arrow(),
+                rate: r.outcome.drift_rate,
+                rate_stderr: r.outcome.drift_rate_stderr,
+                reached: r.outcome.reached(),
+            })
+            .collect();
         let ensemble = rule.over_members(&drifts);
         let mean = |field: fn(&JobRow) -> f64| mean_and_stderr(done.iter().map(|r| field(r)));
         let (lambda_mean, lambda_mean_stderr) = mean(|r| r.outcome.lambda_mean);
@@ -162,6 +171,7 @@ impl EnsembleRow {
             drift_up: ensemble.up as u32,
             drift_none: ensemble.none as u32,
             drift_down: ensemble.down as u32,
+            drift_reached: ensemble.reached as u32,
             drift_rate: ensemble.mean.rate,
             drift_rate_stderr: ensemble.mean.rate_stderr,
             lambda_mean,
@@ -214,7 +224,7 @@ mod tests {
     use super::*;
     use fiber_core::params::Value;
 
-    const RULE: DriftRule = DriftRule { min_rate: 0.05, z: 3.0 };
+    const RULE: DriftRule = DriftRule { min_rate: 0.05, z: 3.0, reach: 0.01 };
 
     /// A member of the cell k(B)* = `k_bend`: its seed, arrow, rate and second-half exponent.
     fn member(k_bend: f64, seed: usize, arrow: Arrow, rate: f64, late: f64) -> JobRow {

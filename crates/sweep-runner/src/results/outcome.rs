@@ -91,6 +91,11 @@ pub struct JobOutcome {
     pub drift_rate: f64,
     /// Its standard error.
     pub drift_rate_stderr: f64,
+    /// The crossing where λxz reached 90° (↑) or 0° (↓) to stay; 0 if it did not (a run that
+    /// starts there has not reached it).
+    pub drift_reached: u32,
+    /// The time of that crossing, 1/γ̇ (NaN if none).
+    pub drift_reached_t: f64,
     /// λxz at the first crossing, degrees.
     pub lambda_first: f64,
     /// λxz at the last crossing, degrees.
@@ -203,6 +208,11 @@ pub struct JobOutcome {
 }
 
 impl JobOutcome {
+    /// The crossing where λxz reached the plane (or the axis) to stay, if it did.
+    pub fn reached(&self) -> Option<usize> {
+        (self.drift_reached > 0).then_some(self.drift_reached as usize)
+    }
+
     /// The half rotations counted in `class`.
     pub fn count_of(&self, class: Class) -> u32 {
         let mut o = *self;

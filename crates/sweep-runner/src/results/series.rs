@@ -136,6 +136,8 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
         drift: drift.map_or(DriftCode::NONE, |d| DriftCode::of(d.arrow)),
         drift_rate: drift.map_or(f64::NAN, |d| d.rate),
         drift_rate_stderr: drift.map_or(f64::NAN, |d| d.rate_stderr),
+        drift_reached: drift.and_then(|d| d.reached).map_or(0, |k| k as u32),
+        drift_reached_t: drift.and_then(|d| d.reached).and_then(|k| o?.crossings.get(k)).map_or(f64::NAN, |c| c.t),
         lambda_first: of(|o| o.lambda_first()),
         lambda_last: of(|o| o.lambda_last()),
         period_mean_last: of(|o| o.period_mean_last()),

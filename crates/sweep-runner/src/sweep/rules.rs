@@ -56,7 +56,7 @@ const fn threshold(
 use Bound::{NonNegative, Positive};
 
 /// Every threshold, in the order of the sweep's description (part of its identity: append).
-pub const THRESHOLDS: [Threshold; 9] = [
+pub const THRESHOLDS: [Threshold; 10] = [
     threshold("sweep", "lambda_tol", "lambda_tol", Positive, "degrees", |r| &mut r.convergence.lambda_tol),
     threshold("drift", "min_rate", "drift_min_rate", Positive, "", |r| &mut r.drift.min_rate),
     threshold("drift", "z", "drift_z", Positive, "", |r| &mut r.drift.z),
@@ -66,6 +66,7 @@ pub const THRESHOLDS: [Threshold; 9] = [
     threshold("classify", "turn_hook", "classify_turn_hook", NonNegative, "", |r| &mut r.classify.turn_hook),
     threshold("classify", "s_parity", "classify_s_parity", NonNegative, "", |r| &mut r.classify.s_parity),
     threshold("classify", "loop_size", "classify_loop_size", NonNegative, "", |r| &mut r.classify.loop_size),
+    threshold("drift", "reach", "drift_reach", Positive, "degrees", |r| &mut r.drift.reach),
 ];
 
 /// The sections of a sweep file that hold thresholds.
