@@ -1322,3 +1322,67 @@ fn the_fiber_s_stress_is_reported_and_stored_as_one_computes_it() {
     let text = String::from_utf8_lossy(&table.stdout);
     assert!(text.contains("η_p = S_xy/γ̇") && text.contains("N1/γ̇"), "{text}");
 }
+
+/// CPU seconds (user + system) a process has used so far, from /proc (clock ticks of 1/100 s).
+fn cpu_seconds(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The fields after the command's parenthesised name: utime and stime are the 12th and 13th.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    Some((fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?) / 100.0)
+}
+
+/// The busiest stretch of a command: the most cores it kept busy over any 0.5 s, sampled from
+/// /proc every 50 ms from start to end.
+fn busiest_cores(args: &[&str]) -> f64 {
+    let mut child =
+        Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(args).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let started = std::time::Instant::now();
+    let mut samples = Vec::new();
+    while child.try_wait().unwrap().is_none() {
+        if let Some(cpu) = cpu_seconds(child.id()) {
+            samples.push((started.elapsed().as_secs_f64(), cpu));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let window = |i: usize| samples[i..].iter().find(|s| s.0 >= samples[i].0 + 0.5).map(|s| (s.1 - samples[i].1) / (s.0 - samples[i].0));
+    (0..samples.len()).filter_map(window).fold(0.0, f64::max)
+}
+
+/// `--threads 1` keeps one core busy from start to end (the sweep's reading and its jobs alike);
+/// `--threads 2` takes two, so the measurement can tell.
+#[test]
+fn threads_bound_every_core_the_command_takes() {
+    let dir = scratch("threads");
+    let sweep = dir.join("busy.toml");
+    // 24 jobs of about 0.1 s each: the writer is idle between them.
+    let ks: Vec<String> = (0..12).map(|i| (10 + 10 * i).to_string()).collect();
+    std::fs::write(
+        &sweep,
+        format!(
+            "[fixed]\nn_beads = 15\nperiods = 24\nc0 = 0.2\nsolver = \"chain\"\n[grid]\nk_bend = [{}]\nflow = [\"simple\", \"parabolic\"]\n",
+            ks.join(", ")
+        ),
+    )
+    .unwrap();
+    let (sweep, out) = (sweep.display().to_string(), dir.join("busy.h5").display().to_string());
+    let one = busiest_cores(&["--threads", "1", "run", &sweep, "-o", &out, "--quiet", "--force"]);
+    let two = busiest_cores(&["run", &sweep, "-o", &out, "--quiet", "--force", "--threads", "2"]);
+    // Reading and checking a sweep of 10⁶ jobs (a second of work on one core).
+    let big = dir.join("big.toml");
+    let list = |n: usize, f: fn(usize) -> f64| (0..n).map(|i| f(i).to_string()).collect::<Vec<_>>().join(", ");
+    std::fs::write(
+        &big,
+        format!(
+            "[fixed]\nn_beads = 5\nperiods = 1\n[grid]\nk_bend = [{}]\nc0 = [{}]\n",
+            list(1000, |i| 10.0 + i as f64),
+            list(1000, |i| 0.01 * (i + 1) as f64)
+        ),
+    )
+    .unwrap();
+    let big = big.display().to_string();
+    let reading_one = busiest_cores(&["run", &big, "--dry-run", "--threads", "1"]);
+    let reading_two = busiest_cores(&["run", &big, "--dry-run", "--threads", "2"]);
+    eprintln!("busiest half second: {one:.2} cores with --threads 1, {two:.2} with 2; reading 10⁶ jobs {reading_one:.2} and {reading_two:.2}");
+    assert!(one < 1.15 && reading_one < 1.15, "--threads 1 kept {one:.2} cores busy running, {reading_one:.2} reading");
+    assert!(two > 1.5 && reading_two > 1.5, "--threads 2 kept only {two:.2} and {reading_two:.2} cores busy: the measurement cannot tell");
+}

@@ -149,28 +149,22 @@ fn run(
     prune: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<()> {
+    let threads = threads.unwrap_or_else(rayon_threads);
+    // Reading and checking the sweep on the threads asked for, not on every core.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
     let (sweep, sweep_file, inputs) = match sweep.cast::<PyDict>() {
         Ok(tables) => {
             let text = toml::to_string(&table_of(tables)?).map_err(value_error)?;
             let name = "(a sweep given as a Python dict)".to_string();
-            (Sweep::parse(&text, &name).map_err(|e| value_error(format!("{e:#}")))?, name, Vec::new())
+            (pool.install(|| Sweep::parse(&text, &name)).map_err(|e| value_error(format!("{e:#}")))?, name, Vec::new())
         }
         Err(_) => {
             let path: PathBuf = sweep.extract()?;
-            (Sweep::load(&path).map_err(|e| value_error(format!("{e:#}")))?, path.display().to_string(), vec![path])
+            (pool.install(|| Sweep::load(&path)).map_err(|e| value_error(format!("{e:#}")))?, path.display().to_string(), vec![path])
         }
     };
     let shard = shard.as_deref().map(|text| Shard::parse(text, |name| std::env::var(name).ok())).transpose().map_err(value_error)?;
-    let request = Request {
-        sweep,
-        sweep_file,
-        inputs,
-        output: out,
-        threads: threads.unwrap_or_else(rayon_threads),
-        shard,
-        options: output::Options { force, retry_failed, prune },
-        command,
-    };
+    let request = Request { sweep, sweep_file, inputs, output: out, threads, shard, options: output::Options { force, retry_failed, prune }, command };
     let interrupt: Mutex<Option<PyErr>> = Mutex::new(None);
     let ran = py.detach(|| {
         let stop = || {

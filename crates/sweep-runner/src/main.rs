@@ -10,6 +10,11 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Threads for everything the command computes (reading and checking a sweep, its jobs,
+    /// merging) [default: SLURM_CPUS_PER_TASK when set, else all cores]. The results file's one
+    /// writer is the command's own thread, besides them.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -35,9 +40,22 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    // One pool for the whole command, sized before anything runs in it (rayon's global pool
+    // would otherwise take every core while a sweep is read).
+    let threads = match run_sweep::threads(cli.threads) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(threads).build_global() {
+        eprintln!("error: cannot start {threads} threads: {e}");
+        return ExitCode::from(2);
+    }
     let result = match cli.command {
         Command::One(args) => one::run(args),
-        Command::Run(args) => run_sweep::run(args),
+        Command::Run(args) => run_sweep::run(args, threads),
         Command::Merge(args) => merge::run(args),
         Command::Table(args) => table::run(args),
         Command::Status(args) => status::run(args),

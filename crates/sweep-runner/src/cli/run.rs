@@ -28,9 +28,6 @@ pub struct Args {
     /// Results file [default: results/<sweep name>.h5].
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Worker threads [default: SLURM_CPUS_PER_TASK when set, else all cores].
-    #[arg(long)]
-    threads: Option<usize>,
     /// Run only shard I of N (0 ≤ I < N) of the jobs, into its own results file, for `fibersweep merge`; `slurm`
     /// takes I and N from the Slurm job array (SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT).
     #[arg(long, value_name = "I/N|slurm")]
@@ -54,14 +51,20 @@ pub struct Args {
     prune: bool,
 }
 
-/// Run (or resume) the sweep, or with `--dry-run` print its plan.
-pub fn run(args: Args) -> Result<ExitCode> {
+/// The threads a command computes on: `given` (`--threads`), else the Slurm allocation's CPUs,
+/// else every core.
+pub fn threads(given: Option<usize>) -> Result<usize> {
+    match given {
+        Some(0) => anyhow::bail!("--threads 0: expected at least 1"),
+        Some(n) => Ok(n),
+        None => Ok(slurm_cpus()?.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))),
+    }
+}
+
+/// Run (or resume) the sweep on `threads` workers, or with `--dry-run` print its plan.
+pub fn run(args: Args, threads: usize) -> Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
     let shard = args.shard.as_deref().map(|text| Shard::parse(text, |name| std::env::var(name).ok())).transpose()?;
-    let threads = match args.threads {
-        Some(n) => n,
-        None => slurm_cpus()?.unwrap_or_else(rayon::current_num_threads),
-    };
     if args.dry_run {
         let (sweep, shard_loads) = match shard {
             Some(shard) => sweep.restrict_to(shard)?,
