@@ -2,7 +2,7 @@
 # The main job: on a fresh machine, install what is missing, build, run the Table II sweep
 # (converged outcomes) into results/table2.h5, check the file against the schema, and print
 # Table II beside the paper's, then Table III (the class of each job's last half rotation). Arguments go to `fibersweep run` (e.g. --threads 8).
-# About 1.5 min on this 2-core machine once built; a killed run keeps every finished job in the file.
+# About 20 s on this 2-core machine once built (bdf at tol 1e-8); a killed run keeps every finished job in the file.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
