@@ -53,7 +53,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tiny", type=int, default=2000, help="number of tiny jobs")
     p.add_argument("--sized", type=int, default=8, help="number of Table II-sized jobs")
-    p.add_argument("--million", action="store_true", help="also the 10^6-job sweep (about 3 minutes)")
+    p.add_argument("--million", action="store_true", help="also the 10^6-job sweep, and the same killed at half way and resumed (about 3 minutes)")
     p.add_argument("--bin", type=pathlib.Path, help="the fibersweep to measure (default: build this checkout's)")
     a = p.parse_args()
     global BIN
@@ -97,7 +97,19 @@ def million(tmp, fixed):
     wall, mb = timed("run", big, "-o", out, "--quiet")
     print(f"  the sweep, all threads: {wall:.1f} s ({1e6 / wall:.0f} jobs/s), peak {mb:.0f} MB")
     wall, mb = timed("status", out)
-    print(f"  status of its journal ({(tmp / 'million.h5.journal').stat().st_size / 1e6:.0f} MB): {wall:.2f} s, peak {mb:.0f} MB")
+    journal = (tmp / "million.h5.journal").stat().st_size
+    print(f"  status of its journal ({journal / 1e6:.0f} MB): {wall:.2f} s, peak {mb:.0f} MB")
+    # Killed at about half way (SIGKILL once its journal is half the whole run's), then resumed:
+    # the resume's peak memory, and every job once.
+    killed = tmp / "killed.h5"
+    child = subprocess.Popen([BIN, "run", big, "-o", killed, "--quiet"], stdout=subprocess.DEVNULL)
+    while child.poll() is None and (not (tmp / "killed.h5.journal").exists() or (tmp / "killed.h5.journal").stat().st_size < journal / 2):
+        time.sleep(0.05)
+    child.kill()
+    child.wait()
+    wall, mb = timed("run", big, "-o", killed, "--quiet")
+    done = subprocess.run([BIN, "status", killed], capture_output=True, text=True, check=True).stdout.strip().splitlines()[1]
+    print(f"  killed at half way and resumed: the resume {wall:.1f} s, peak {mb:.0f} MB; status: {done}")
 
 
 if __name__ == "__main__":

@@ -1386,3 +1386,36 @@ fn threads_bound_every_core_the_command_takes() {
     assert!(one < 1.15 && reading_one < 1.15, "--threads 1 kept {one:.2} cores busy running, {reading_one:.2} reading");
     assert!(two > 1.5 && reading_two > 1.5, "--threads 2 kept only {two:.2} and {reading_two:.2} cores busy: the measurement cannot tell");
 }
+
+/// A sweep of 10⁴ tiny jobs killed (SIGKILL) once its journal is half the uninterrupted run's,
+/// then resumed: the resume rebuilds the results file from the journal a batch at a time, and the
+/// file equals the uninterrupted one, every job once (the 10⁶-job version with its peak memory:
+/// `python3 scripts/bench_runner.py --million`).
+#[test]
+fn ten_thousand_jobs_killed_half_way_resume_to_the_uninterrupted_file() {
+    let dir = scratch("kill-ten-thousand");
+    let sweep = dir.join("tiny.toml");
+    let c0s: Vec<String> = (0..10_000).map(|i| format!("{}", 0.1 + i as f64 / 10_000.0)).collect();
+    std::fs::write(&sweep, format!("[fixed]\nn_beads = 2\nk_bend = 10\nintegrator = \"euler\"\ndt = 0.01\nt_max = 0.3\n[grid]\nc0 = [{}]\n", c0s.join(", ")))
+        .unwrap();
+    let sweep = sweep.display().to_string();
+    let (reference, out) = (dir.join("reference.h5"), dir.join("killed.h5"));
+    assert!(run_sweep(&sweep, &reference, &["--threads", "2"]).status.success());
+    let whole = std::fs::metadata(dir.join("reference.h5.journal")).unwrap().len();
+    let journal = dir.join("killed.h5.journal");
+    let mut child =
+        Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(["run", &sweep, "-o", &out.display().to_string(), "--threads", "2", "--quiet"]).spawn().unwrap();
+    while child.try_wait().unwrap().is_none() && std::fs::metadata(&journal).map_or(0, |m| m.len()) < whole / 2 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(child.try_wait().unwrap().is_none(), "the sweep ended before it was half way: kill it sooner");
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let partial = sweep_runner::results::journal::index(&journal).unwrap().jobs.len();
+    assert!(partial > 1000 && partial < 10_000, "killed with {partial} jobs in the journal");
+    let done = run_sweep(&sweep, &out, &["--threads", "2"]);
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let (a, b) = (comparable(&reference), comparable(&out));
+    assert_eq!(b.len(), 10_000, "every job once");
+    assert_eq!(format!("{a:?}"), format!("{b:?}"), "the resumed file differs from the uninterrupted one");
+}

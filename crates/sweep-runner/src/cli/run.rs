@@ -212,7 +212,15 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
     if let Some(message) = takeover {
         eprintln!("{message}");
     }
-    let mut opened = output::open(output, sweep.clone(), *shard, sweep_file, *options, RunRecord::this(command.clone(), *threads))?;
+    let mut last_beat = Instant::now();
+    let mut beat = || {
+        if last_beat.elapsed() >= lock::HEARTBEAT {
+            last_beat = Instant::now();
+            // A heartbeat that cannot be written only hides this run from `status`.
+            let _ = lock.beat(Vec::new());
+        }
+    };
+    let mut opened = output::open(output, sweep.clone(), *shard, sweep_file, *options, RunRecord::this(command.clone(), *threads), &mut beat)?;
     let (sweep, done, run_index) = (opened.sweep.clone(), opened.done.clone(), opened.run_index());
     let pending: Vec<Slot> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).copied().collect();
     if let Some(note) = opened.note.as_ref().filter(|_| hooks.notes) {
@@ -224,7 +232,9 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
     let abort = AtomicBool::new(false);
     let (mut failed, mut unconverged, mut written, mut interrupted) = (0usize, 0usize, 0usize, false);
     let started = Instant::now();
-    let (tx, rx) = mpsc::channel::<JobResult>();
+    // Bounded: when the writer lags (tiny jobs, a slow disk) the workers wait rather than queue
+    // results without end (a 10⁶-job sweep of tiny jobs peaked at 1 GB with an unbounded queue).
+    let (tx, rx) = mpsc::sync_channel::<JobResult>(2 * MAX_BATCH);
     let write_error = std::thread::scope(|scope| {
         let (abort, running, sweep, pending) = (&abort, &running, &sweep, &pending);
         scope.spawn(move || {

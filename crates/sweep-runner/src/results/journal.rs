@@ -16,9 +16,10 @@ use super::provenance::{self, RunRecord};
 use super::row::JobRow;
 use super::series::{Record, SERIES};
 use crate::fnv1a64;
+use crate::job::Status;
 use anyhow::{bail, Context, Result};
-use std::fs::{File, OpenOptions};
-use std::io::{Read, Seek, SeekFrom, Write};
+use std::fs::File;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8] = b"fibersweep journal 3\n";
@@ -139,16 +140,6 @@ impl Journal {
         Ok(Journal { file, path: path.to_owned() })
     }
 
-    /// Read a journal: its header and every whole record. A torn or corrupt tail (the crash's
-    /// unfinished write) is cut off, and the journal is left open for appending after the last
-    /// whole record.
-    pub fn open(path: &Path) -> Result<(Journal, Contents)> {
-        let (contents, valid) = read(path)?;
-        let mut file = OpenOptions::new().read(true).write(true).open(path).with_context(|| format!("{}: cannot open the journal", path.display()))?;
-        file.set_len(valid as u64).and_then(|_| file.seek(SeekFrom::End(0))).with_context(|| format!("{}: cannot trim the journal", path.display()))?;
-        Ok((Journal { file, path: path.to_owned() }, contents))
-    }
-
     /// Append job records, then wait once until they are on disk.
     pub fn extend(&mut self, records: &[Record]) -> Result<()> {
         self.write(records.iter().map(encode))
@@ -187,6 +178,45 @@ pub fn read(path: &Path) -> Result<(Contents, usize)> {
         None => false,
     })?;
     Ok((Contents { header, records, runs }, valid))
+}
+
+/// A journal's job records by id and status, in order, without decoding them: what a resume decides
+/// by (16 bytes a job, where the records themselves take kilobytes), with the header and the runs.
+pub struct Index {
+    /// The header.
+    pub header: Header,
+    /// The runs, each in its last state.
+    pub runs: Vec<RunRecord>,
+    /// Each whole job record's id and status, in the journal's order.
+    pub jobs: Vec<(u64, Status)>,
+}
+
+/// Index a journal's job records (streaming, as [`summary`]).
+pub fn index(path: &Path) -> Result<Index> {
+    let mut jobs = Vec::new();
+    let (header, runs, _) = scan(path, |payload| match super::row::packed_status(payload.get(4..).unwrap_or_default()) {
+        Some(entry) => {
+            jobs.push(entry);
+            true
+        }
+        None => false,
+    })?;
+    Ok(Index { header, runs, jobs })
+}
+
+/// Decode a journal's whole job records one at a time, in order, handing each to `each` (which
+/// may stop the walk with an error): a resume's rebuild in bounded memory.
+pub fn for_each_record(path: &Path, mut each: impl FnMut(Record) -> Result<()>) -> Result<()> {
+    let mut failure = None;
+    scan(path, |payload| match decode_job(payload).map(&mut each) {
+        Some(Ok(())) => true,
+        Some(Err(e)) => {
+            failure = Some(e);
+            false
+        }
+        None => false,
+    })?;
+    failure.map_or(Ok(()), Err)
 }
 
 /// How many jobs a journal holds, by status, without decoding them (`fibersweep status`).

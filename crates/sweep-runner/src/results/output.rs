@@ -99,8 +99,8 @@ fn share(sweep: Sweep, shard: Option<Shard>) -> Result<Sweep> {
 
 /// Start afresh (replacing any results file and journal), or resume unless `force`: the same
 /// sweep, or one that grew (every finished job it still has is kept, under its id). `run` is
-/// this command's provenance.
-pub fn open(output: &Path, sweep: Sweep, shard: Option<Shard>, sweep_file: &str, options: Options, run: RunRecord) -> Result<Output> {
+/// this command's provenance; `beat` is called as a resume's rebuild goes.
+pub fn open(output: &Path, sweep: Sweep, shard: Option<Shard>, sweep_file: &str, options: Options, run: RunRecord, beat: &mut dyn FnMut()) -> Result<Output> {
     let journal_path = journal::path_for(output);
     if options.force || (!output.exists() && !journal_path.exists()) {
         return create(output, &journal_path, share(sweep, shard)?, sweep_file, &[], vec![run]);
@@ -112,12 +112,12 @@ pub fn open(output: &Path, sweep: Sweep, shard: Option<Shard>, sweep_file: &str,
             journal_path.display()
         );
     }
-    let (_, held) = Journal::open(&journal_path)?;
+    let held = journal::index(&journal_path)?;
     let Some((current, earlier)) = held.header.history.split_last() else { bail!("{}: the journal names no sweep", journal_path.display()) };
     // Keep the first record of each job; a failed one only if it is not to be retried.
     let mut seen = BTreeSet::new();
-    let finished: Vec<Record> =
-        held.records.into_iter().filter(|r| !(options.retry_failed && r.row.outcome.status == Status::Failed) && seen.insert(r.row.job_id)).collect();
+    let finished: Vec<u64> =
+        held.jobs.iter().filter(|(id, status)| !(options.retry_failed && *status == Status::Failed) && seen.insert(*id)).map(|(id, _)| *id).collect();
     let same = share(sweep.clone().grown_from(earlier)?, shard)?;
     let another = |now: &Sweep, why: &str| {
         anyhow!(
@@ -143,12 +143,12 @@ pub fn open(output: &Path, sweep: Sweep, shard: Option<Shard>, sweep_file: &str,
         }
         let grown = share(sweep.grown_from(&held.header.history)?, shard)?;
         let ids: BTreeSet<u64> = grown.jobs.iter().map(|j| j.id).collect();
-        let (kept, mut orphaned): (Vec<Record>, Vec<Record>) = finished.into_iter().partition(|r| ids.contains(&r.row.job_id));
-        orphaned.sort_by_key(|r| r.row.job_id);
+        let (kept, mut orphaned): (Vec<u64>, Vec<u64>) = finished.into_iter().partition(|id| ids.contains(id));
+        orphaned.sort_unstable();
         let what = changes(&before.description(), &grown.description(), None);
         if !orphaned.is_empty() && !options.prune {
             let label = |id: u64| before.job_of_id(id).map_or(String::new(), |j| format!(" ({})", j.label));
-            let named: Vec<String> = orphaned.iter().take(10).map(|r| format!("job {}{}", r.row.job_id, label(r.row.job_id))).collect();
+            let named: Vec<String> = orphaned.iter().take(10).map(|id| format!("job {id}{}", label(*id))).collect();
             bail!(
                 "{}: the changed sweep ({what}) no longer has {} of its finished jobs: {}{}; pass --prune to drop them and keep the other {}, or --force to start over",
                 output.display(),
@@ -169,13 +169,39 @@ pub fn open(output: &Path, sweep: Sweep, shard: Option<Shard>, sweep_file: &str,
     };
     // The journal is the record: rebuild the results file from it (the old one may be the one a
     // crash left half-written), and the journal itself without the records left out, into a new
-    // file renamed over the old one, so that a crash now loses nothing either.
+    // file renamed over the old one, so that a crash now loses nothing either. The records stream
+    // from the old journal to the new one and the file a batch at a time (memory bounded whatever
+    // the job count), `beat` called after each batch (the lock's heartbeat goes on).
     let runs = held.runs.into_iter().chain([run]).collect();
-    let mut opened = create(output, &journal_path.with_extension("journal.resume"), sweep, sweep_file, &kept, runs)?;
+    let mut opened = create(output, &journal_path.with_extension("journal.resume"), sweep, sweep_file, &[], runs)?;
+    let mut keep: BTreeSet<u64> = kept.into_iter().collect();
+    let mut batch = Vec::with_capacity(REBUILD_BATCH);
+    let mut flush = |batch: &mut Vec<Record>, opened: &mut Output| -> Result<()> {
+        opened.journal.extend(batch)?;
+        opened.writer.append_all(batch)?;
+        opened.done.extend(batch.iter().map(|r| r.row.job_id));
+        batch.clear();
+        beat();
+        Ok(())
+    };
+    journal::for_each_record(&journal_path, |record| {
+        // The first record of each kept job, as decided above.
+        if keep.remove(&record.row.job_id) {
+            batch.push(record);
+            if batch.len() == REBUILD_BATCH {
+                flush(&mut batch, &mut opened)?;
+            }
+        }
+        Ok(())
+    })?;
+    flush(&mut batch, &mut opened)?;
     opened.journal.move_to(&journal_path)?;
     opened.note = note;
     Ok(opened)
 }
+
+/// Records a resume's rebuild writes at a time (a few MB of them).
+const REBUILD_BATCH: usize = 1024;
 
 /// A new results file and journal of `sweep` holding `records` written by `runs` (this one
 /// last): the journal at `journal_at` first (fsynced), then the file, so that no record is ever
