@@ -1419,3 +1419,51 @@ fn ten_thousand_jobs_killed_half_way_resume_to_the_uninterrupted_file() {
     assert_eq!(b.len(), 10_000, "every job once");
     assert_eq!(format!("{a:?}"), format!("{b:?}"), "the resumed file differs from the uninterrupted one");
 }
+
+/// A sweep killed at half way and resumed: the ETA the resume gives once a tenth of its jobs are
+/// written is within 1.5× of the time it then took (jobs of very different cost, run longest
+/// first, where jobs per second would be far off).
+#[test]
+fn a_resumed_sweep_s_eta_after_a_tenth_of_its_jobs_holds() {
+    use std::io::BufRead;
+    let dir = scratch("eta");
+    let sweep = dir.join("mixed.toml");
+    let c0s: Vec<String> = (0..10).map(|i| format!("{}", 0.1 + 0.05 * i as f64)).collect();
+    // 40 jobs of 1 to 27 rotations (rpy, N = 10): from about 0.02 to 0.6 s each.
+    std::fs::write(
+        &sweep,
+        format!("[fixed]\nn_beads = 10\nk_bend = 30\nhydrodynamics = \"rpy\"\n[grid]\nperiods = [1, 3, 9, 27]\nc0 = [{}]\n", c0s.join(", ")),
+    )
+    .unwrap();
+    let (sweep, out) = (sweep.display().to_string(), dir.join("mixed.h5"));
+    let journal = dir.join("mixed.h5.journal");
+    let args = ["run", &sweep, "-o", &out.display().to_string(), "--threads", "2"];
+    // Half way in time: half what the whole sweep takes uninterrupted.
+    let whole = std::time::Instant::now();
+    assert!(run_sweep(&sweep, &dir.join("whole.h5"), &["--threads", "2"]).status.success());
+    let half = whole.elapsed() / 2;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(args).arg("--quiet").spawn().unwrap();
+    std::thread::sleep(half);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let left = 40 - sweep_runner::results::journal::index(&journal).unwrap().jobs.len();
+    assert!(left >= 10, "{left} jobs left to resume");
+    // The resume, its progress lines read as they come (stderr is not a terminal: one per batch).
+    let started = std::time::Instant::now();
+    let mut resume = Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(args).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let mut eta_at_a_tenth = None;
+    for line in std::io::BufReader::new(resume.stderr.take().unwrap()).lines() {
+        let line = line.unwrap();
+        let Some(rest) = line.strip_prefix("progress: ") else { continue };
+        let written: usize = rest.split('/').next().unwrap().parse().unwrap();
+        let eta: f64 = rest.rsplit_once('(').unwrap().1.trim_end_matches(" s)").parse().unwrap();
+        if eta_at_a_tenth.is_none() && written * 10 >= left {
+            eta_at_a_tenth = Some((started.elapsed().as_secs_f64(), eta, written));
+        }
+    }
+    assert!(resume.wait().unwrap().success());
+    let (at, eta, written) = eta_at_a_tenth.expect("a progress line after a tenth of the jobs");
+    let took = started.elapsed().as_secs_f64() - at;
+    eprintln!("after {written} of {left} jobs: ETA {eta:.2} s; it took {took:.2} s");
+    assert!(eta / took < 1.5 && took / eta < 1.5, "ETA {eta:.2} s against {took:.2} s");
+}

@@ -96,8 +96,13 @@ pub fn run(args: Args, threads: usize) -> Result<ExitCode> {
     let progress = |p: &Progress| {
         let mut bar = bar.borrow_mut();
         let bar = bar.get_or_insert_with(|| progress_bar(p.total as u64, args.quiet));
-        bar.set_message(format!("{} running, {} failed, {} unconverged", p.running, p.failed, p.unconverged));
+        let eta =
+            p.eta.map_or("ETA unknown yet".to_string(), |s| format!("ETA {}", humantime::format_duration(std::time::Duration::from_secs(s.round() as u64))));
+        bar.set_message(format!("{} running, {} failed, {} unconverged, {eta}", p.running, p.failed, p.unconverged));
         bar.set_position(p.written as u64);
+        if log_lines && p.written > 0 {
+            eprintln!("progress: {}/{} jobs written, {eta} ({} s)", p.written, p.total, p.eta.map_or(f64::NAN, |s| s));
+        }
     };
     let each = |result: &JobResult| {
         if log_lines {
@@ -159,6 +164,11 @@ pub struct Progress {
     pub unconverged: usize,
     /// Jobs in flight.
     pub running: usize,
+    /// Seconds to the end, learnt from the jobs written so far: the time they took (their own
+    /// and their checks' wall times) against their estimated cost, applied to the estimated cost
+    /// of the jobs not yet written, over the threads (jobs/second would mislead: the longest run
+    /// first). None before the first job is written.
+    pub eta: Option<f64>,
 }
 
 /// What the caller of [`run_sweep`] is asked and told as it goes.
@@ -231,6 +241,9 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
     let running = Mutex::new(BTreeSet::new());
     let abort = AtomicBool::new(false);
     let (mut failed, mut unconverged, mut written, mut interrupted) = (0usize, 0usize, 0usize, false);
+    // Each pending job's estimated cost, and how much of it is written: what the ETA learns from.
+    let estimated: std::collections::HashMap<u64, f64> = pending.iter().map(|s| (s.id, s.seconds)).collect();
+    let (total_cost, mut written_cost, mut written_seconds) = (estimated.values().sum::<f64>(), 0.0, 0.0);
     let started = Instant::now();
     // Bounded: when the writer lags (tiny jobs, a slow disk) the workers wait rather than queue
     // results without end (a 10⁶-job sweep of tiny jobs peaked at 1 GB with an unbounded queue).
@@ -259,7 +272,7 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
         // stop between results: then the pool stops taking jobs and cancels those in flight,
         // whose results are not written (the journal holds every one reported before).
         let mut last_beat = Instant::now();
-        (hooks.progress)(&Progress { written, total, failed, unconverged, running: 0 });
+        (hooks.progress)(&Progress { written, total, failed, unconverged, running: 0, eta: None });
         loop {
             if (hooks.stop)() {
                 abort.store(true, Ordering::Relaxed);
@@ -286,6 +299,8 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
                 return Some(e);
             }
             written += results.len();
+            written_cost += results.iter().map(|r| estimated.get(&r.job.id).copied().unwrap_or(0.0)).sum::<f64>();
+            written_seconds += results.iter().map(|r| r.wall_time + r.check.as_ref().map_or(0.0, |c| c.2)).sum::<f64>();
             for result in &results {
                 match result.status {
                     Status::Failed => failed += 1,
@@ -294,7 +309,8 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
                 }
                 (hooks.each)(result);
             }
-            (hooks.progress)(&Progress { written, total, failed, unconverged, running: in_flight(running).len() });
+            let eta = (written_cost > 0.0).then(|| written_seconds / written_cost * (total_cost - written_cost).max(0.0) / *threads as f64);
+            (hooks.progress)(&Progress { written, total, failed, unconverged, running: in_flight(running).len(), eta });
         }
         opened.finish().err()
     });
@@ -358,7 +374,8 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    let style = ProgressStyle::with_template("{bar:40} {pos}/{len} jobs, {msg}, ETA {eta}").unwrap_or_else(|_| ProgressStyle::default_bar());
+    // The ETA is ours, in the message: from the jobs' estimated costs, not indicatif's jobs/second.
+    let style = ProgressStyle::with_template("{bar:40} {pos}/{len} jobs, {msg}").unwrap_or_else(|_| ProgressStyle::default_bar());
     bar.set_style(style);
     bar
 }
