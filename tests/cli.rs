@@ -1448,6 +1448,10 @@ fn a_resumed_sweep_s_eta_after_a_tenth_of_its_jobs_holds() {
     child.wait().unwrap();
     let left = 40 - sweep_runner::results::journal::index(&journal).unwrap().jobs.len();
     assert!(left >= 10, "{left} jobs left to resume");
+    // The dry run of the killed sweep learns from its finished jobs too.
+    let plan = String::from_utf8(fibersweep(&["run", &sweep, "-o", &out.display().to_string(), "--dry-run"]).stdout).unwrap();
+    let learnt = plan.lines().find(|l| l.contains("finished jobs took")).unwrap_or_else(|| panic!("{plan}"));
+    let learnt_cpu: f64 = learnt.split("about ").nth(1).unwrap().split(" CPU-s").next().unwrap().parse().unwrap();
     // The resume, its progress lines read as they come (stderr is not a terminal: one per batch).
     let started = std::time::Instant::now();
     let mut resume = Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(args).stderr(std::process::Stdio::piped()).spawn().unwrap();
@@ -1464,6 +1468,12 @@ fn a_resumed_sweep_s_eta_after_a_tenth_of_its_jobs_holds() {
     assert!(resume.wait().unwrap().success());
     let (at, eta, written) = eta_at_a_tenth.expect("a progress line after a tenth of the jobs");
     let took = started.elapsed().as_secs_f64() - at;
-    eprintln!("after {written} of {left} jobs: ETA {eta:.2} s; it took {took:.2} s");
+    // What the resumed jobs took (run 1 of the file), their checks included.
+    let resumed_cpu: f64 =
+        Results::read(&out).unwrap().rows.iter().filter(|r| r.outcome.run_index == 1).map(|r| r.outcome.wall_time + r.outcome.check_wall_time.max(0.0)).sum();
+    eprintln!(
+        "after {written} of {left} jobs: ETA {eta:.2} s; it took {took:.2} s. The dry run said {learnt_cpu} CPU-s; the resumed jobs took {resumed_cpu:.2}"
+    );
     assert!(eta / took < 1.5 && took / eta < 1.5, "ETA {eta:.2} s against {took:.2} s");
+    assert!(learnt_cpu / resumed_cpu < 1.5 && resumed_cpu / learnt_cpu < 1.5, "{learnt}: against {resumed_cpu:.2} CPU-s");
 }

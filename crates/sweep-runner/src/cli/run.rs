@@ -65,14 +65,6 @@ pub fn threads(given: Option<usize>) -> Result<usize> {
 pub fn run(args: Args, threads: usize) -> Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
     let shard = args.shard.as_deref().map(|text| Shard::parse(text, |name| std::env::var(name).ok())).transpose()?;
-    if args.dry_run {
-        let (sweep, shard_loads) = match shard {
-            Some(shard) => sweep.restrict_to(shard)?,
-            None => (sweep, Vec::new()),
-        };
-        print_plan(&sweep, &shard_loads, threads);
-        return Ok(ExitCode::SUCCESS);
-    }
     let output = args.output.clone().unwrap_or_else(|| {
         let stem = args.sweep.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
         match shard {
@@ -80,6 +72,17 @@ pub fn run(args: Args, threads: usize) -> Result<ExitCode> {
             None => Path::new("results").join(format!("{stem}.h5")),
         }
     });
+    if args.dry_run {
+        let (sweep, shard_loads) = match shard {
+            Some(shard) => sweep.restrict_to(shard)?,
+            None => (sweep, Vec::new()),
+        };
+        print_plan(&sweep, &shard_loads, threads);
+        if !args.force {
+            print_learnt(&sweep, &output, threads);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let request = Request {
         sweep,
         sweep_file: args.sweep.display().to_string(),
@@ -437,6 +440,34 @@ fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize) {
         if sweep.converge { ", converged outcomes: each job also runs one refinement finer" } else { "" },
         figure(cpu, 0),
         figure(cpu / threads as f64 / 60.0, 1)
+    );
+}
+
+/// For an output that already holds some of the sweep's jobs (a resume, a sweep that grew): the
+/// estimate of the jobs still to run, corrected by what the finished ones took against their own
+/// estimates (their and their checks' wall times), as the ETA of a run learns it.
+fn print_learnt(sweep: &Sweep, output: &Path, threads: usize) {
+    let Ok(results) = crate::results::Results::read(output) else { return };
+    let estimated: std::collections::HashMap<u64, f64> = sweep.jobs.iter().map(|s| (s.id, s.seconds)).collect();
+    let (mut took, mut expected) = (0.0, 0.0);
+    for row in results.rows.iter().filter(|r| estimated.contains_key(&r.job_id)) {
+        let check = if row.outcome.check_wall_time.is_finite() { row.outcome.check_wall_time } else { 0.0 };
+        took += row.outcome.wall_time + check;
+        expected += estimated[&row.job_id];
+    }
+    if expected <= 0.0 {
+        return;
+    }
+    let done: std::collections::HashSet<u64> = results.rows.iter().map(|r| r.job_id).collect();
+    let left: f64 = sweep.jobs.iter().filter(|s| !done.contains(&s.id)).map(|s| s.seconds).sum();
+    let factor = took / expected;
+    println!(
+        "{}: {} finished jobs took {factor:.2}× their estimate: the {} left, about {} CPU-s, {} min on {threads} threads",
+        output.display(),
+        done.len(),
+        sweep.jobs.iter().filter(|s| !done.contains(&s.id)).count(),
+        figure(left * factor, 1),
+        figure(left * factor / threads as f64 / 60.0, 1)
     );
 }
 
