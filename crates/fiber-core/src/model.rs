@@ -300,22 +300,22 @@ impl Model {
         let spin = |b: usize| Vec3::new(omega[3 * b], omega[3 * b + 1], omega[3 * b + 2]);
         let config = &self.config;
         let (a, b) = (self.topology.half_ball, self.topology.half_socket);
-        // Bead velocities walked hinge to hinge from the base, then shifted to the centre's.
-        let mut velocity = Vec::with_capacity(n);
-        let (mut v, mut sum) = (Vec3::ZERO, Vec3::ZERO);
-        for k in 0..n {
-            if k > 0 {
-                v += a * spin(k - 1).cross(config.axis[k - 1]) + b * spin(k).cross(config.axis[k]);
-            }
-            velocity.push(v);
-            sum += v;
-        }
+        // Bead velocities walked hinge to hinge from the base (bead k's relative to bead 0's), then
+        // shifted to the centre's: walked once for their mean, again beside the forces (no buffer).
+        let hinge_rate = |k: usize| if k == 0 { Vec3::ZERO } else { a * spin(k - 1).cross(config.axis[k - 1]) + b * spin(k).cross(config.axis[k]) };
+        let mut v = Vec3::ZERO;
+        let sum = (0..n).fold(Vec3::ZERO, |sum, k| {
+            v += hinge_rate(k);
+            sum + v
+        });
         let shift = self.centre_velocity(self.instant.centre_velocity(), omega) - (1.0 / n as f64) * sum;
         let (flow, height, loads) = (self.scene.flow, self.scene.height, &self.loads);
         let hinges = self.instant.hinge_forces();
         let hinge = |j: usize| hinges.map_or(Vec3::ZERO, |f| Vec3::new(f[3 * j], f[3 * j + 1], f[3 * j + 2]));
         let mut stress = Stresslet::new(flow.shear_rate(config.centre_of_mass.y, height));
-        for (k, (&x, &v)) in config.position.iter().zip(&velocity).enumerate() {
+        let mut v = Vec3::ZERO;
+        for (k, &x) in config.position.iter().enumerate() {
+            v += hinge_rate(k);
             let slip = flow.velocity(x, height) - (v + shift);
             let spin_slip = flow.half_vorticity(x, height) - spin(k);
             let (force, torque) = match hinges {

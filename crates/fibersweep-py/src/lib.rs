@@ -149,7 +149,7 @@ fn run(
     prune: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<()> {
-    let threads = threads.unwrap_or_else(rayon_threads);
+    let threads = sweep_runner::cli::run::threads(threads).map_err(value_error)?;
     // Reading and checking the sweep on the threads asked for, not on every core.
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
     let (sweep, sweep_file, inputs) = match sweep.cast::<PyDict>() {
@@ -190,11 +190,6 @@ fn run(
         Ran::Completed { .. } => Ok(()),
         Ran::Interrupted { .. } => Err(interrupt.into_inner().unwrap_or_else(|p| p.into_inner()).expect("stopped by an interrupt")),
     }
-}
-
-/// The worker threads a sweep takes by default: SLURM_CPUS_PER_TASK when set, else every core.
-fn rayon_threads() -> usize {
-    std::env::var("SLURM_CPUS_PER_TASK").ok().and_then(|v| v.trim().parse().ok()).unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
 /// Every parameter (key, values, default, unit, meaning) as JSON records.

@@ -76,10 +76,9 @@ pub struct StressWatch {
     model: Model,
     /// ∫₀ᵗ of the reading to the last step's end.
     integral: Reading,
-    /// The state at the last step's end, and the reading there if it was taken (steps without an
-    /// interpolant take it).
-    last: Vec<f64>,
-    at_last: Option<Reading>,
+    /// The reading at the last step's end: the start's, then each step's for a stepper without an
+    /// interpolant (which one a stepper is does not change during a run).
+    at_last: Reading,
     /// Every crossing located so far (a located crossing may go unconfirmed).
     marks: Vec<Mark>,
     state: Vec<f64>,
@@ -98,14 +97,7 @@ impl StressWatch {
     /// A watch with its own `model` of the run's fiber, from state `y` at t = 0 (a crossing).
     pub fn start(mut model: Model, y: &[f64]) -> Self {
         let reading = model.stress_at(y).reading();
-        StressWatch {
-            model,
-            integral: [0.0; 9],
-            last: y.to_vec(),
-            at_last: Some(reading),
-            marks: vec![Mark { t: 0.0, integral: [0.0; 9], reading }],
-            state: y.to_vec(),
-        }
+        StressWatch { model, integral: [0.0; 9], at_last: reading, marks: vec![Mark { t: 0.0, integral: [0.0; 9], reading }], state: y.to_vec() }
     }
 
     /// The reading at fraction `s` of the step.
@@ -133,13 +125,7 @@ impl StressWatch {
         let h = t - t0;
         let through = match step {
             Some(step) => Through::Interpolant(step),
-            None => {
-                let r0 = match self.at_last {
-                    Some(r) => r,
-                    None => self.model.stress_at(&self.last).reading(),
-                };
-                Through::Linear(r0, self.model.stress_at(y).reading())
-            }
+            None => Through::Linear(self.at_last, self.model.stress_at(y).reading()),
         };
         let mut from = 0.0;
         if let Some(tc) = crossing.filter(|&tc| tc > t0 && tc <= t) {
@@ -153,11 +139,9 @@ impl StressWatch {
         }
         let rest = self.integrate(&through, from, 1.0, h);
         self.integral.iter_mut().zip(rest).for_each(|(a, r)| *a += r);
-        self.at_last = match through {
-            Through::Linear(_, r1) => Some(r1),
-            Through::Interpolant(_) => None,
-        };
-        self.last.copy_from_slice(y);
+        if let Through::Linear(_, r1) = through {
+            self.at_last = r1;
+        }
     }
 
     /// The readings at the confirmed `crossings` and over each complete rotation between them.

@@ -124,6 +124,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
 pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, wall: f64) -> serde_json::Value {
     let failure = outcome.failure();
     let drift = outcome.drift(&rules.drift);
+    let stress_mean = outcome.stress.as_ref().map(|s| s.mean());
     let classes = outcome.classes(&rules.classify);
     let half_rotations: Vec<serde_json::Value> = outcome
         .half_rotations
@@ -159,8 +160,8 @@ pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, 
             "reached": drift.reached, "reached_t": drift.reached.map(|k| outcome.crossings[k].t),
         },
         "stress_each": outcome.stress.as_ref().map(|s| &s.each),
-        "stress_mean": outcome.stress.as_ref().map(|s| s.mean().0),
-        "stress_stderr": outcome.stress.as_ref().map(|s| s.mean().1),
+        "stress_mean": stress_mean.map(|(mean, _)| mean),
+        "stress_stderr": stress_mean.map(|(_, error)| error),
         "stress_crossings": outcome.stress.as_ref().map(|s| &s.at_crossings),
         "stress_evaluations": outcome.stress.as_ref().map(|s| s.evaluations),
         "lyapunov_exponent": outcome.lyapunov.as_ref().map(|l| serde_json::json!({

@@ -447,25 +447,25 @@ fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize) {
 /// estimate of the jobs still to run, corrected by what the finished ones took against their own
 /// estimates (their and their checks' wall times), as the ETA of a run learns it.
 fn print_learnt(sweep: &Sweep, output: &Path, threads: usize) {
-    let Ok(results) = crate::results::Results::read(output) else { return };
-    let estimated: std::collections::HashMap<u64, f64> = sweep.jobs.iter().map(|s| (s.id, s.seconds)).collect();
-    let (mut took, mut expected) = (0.0, 0.0);
-    for row in results.rows.iter().filter(|r| estimated.contains_key(&r.job_id)) {
-        let check = if row.outcome.check_wall_time.is_finite() { row.outcome.check_wall_time } else { 0.0 };
-        took += row.outcome.wall_time + check;
-        expected += estimated[&row.job_id];
+    // The rows alone (not the series): what each finished job took.
+    let Ok(rows) = crate::results::reader::Reader::open(output).and_then(|r| r.rows()) else { return };
+    let took: std::collections::HashMap<u64, f64> =
+        rows.iter().map(|r| (r.job_id, r.outcome.wall_time + if r.outcome.check_wall_time.is_finite() { r.outcome.check_wall_time } else { 0.0 })).collect();
+    let (mut spent, mut expected, mut left, mut left_jobs) = (0.0, 0.0, 0.0, 0);
+    for slot in &sweep.jobs {
+        match took.get(&slot.id) {
+            Some(seconds) => (spent, expected) = (spent + seconds, expected + slot.seconds),
+            None => (left, left_jobs) = (left + slot.seconds, left_jobs + 1),
+        }
     }
     if expected <= 0.0 {
         return;
     }
-    let done: std::collections::HashSet<u64> = results.rows.iter().map(|r| r.job_id).collect();
-    let left: f64 = sweep.jobs.iter().filter(|s| !done.contains(&s.id)).map(|s| s.seconds).sum();
-    let factor = took / expected;
+    let factor = spent / expected;
     println!(
-        "{}: {} finished jobs took {factor:.2}× their estimate: the {} left, about {} CPU-s, {} min on {threads} threads",
+        "{}: {} finished jobs took {factor:.2}× their estimate: the {left_jobs} left, about {} CPU-s, {} min on {threads} threads",
         output.display(),
-        done.len(),
-        sweep.jobs.iter().filter(|s| !done.contains(&s.id)).count(),
+        took.len(),
         figure(left * factor, 1),
         figure(left * factor / threads as f64 / 60.0, 1)
     );
