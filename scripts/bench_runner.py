@@ -107,9 +107,18 @@ def million(tmp, fixed):
         time.sleep(0.05)
     child.kill()
     child.wait()
-    wall, mb = timed("run", big, "-o", killed, "--quiet")
+    # The resume's batch log (stderr, one line per job) says when its first job is written.
+    started = time.perf_counter()
+    child = subprocess.Popen([BIN, "run", big, "-o", killed], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    first = None
+    for line in child.stderr:
+        if first is None and line.startswith("job "):
+            first = time.perf_counter() - started
+    _, status, usage = os.wait4(child.pid, 0)
+    assert status == 0, "the resume failed"
+    wall, mb = time.perf_counter() - started, usage.ru_maxrss / 1024
     done = subprocess.run([BIN, "status", killed], capture_output=True, text=True, check=True).stdout.strip().splitlines()[1]
-    print(f"  killed at half way and resumed: the resume {wall:.1f} s, peak {mb:.0f} MB; status: {done}")
+    print(f"  killed at half way and resumed: the resume {wall:.1f} s, its first job written after {first:.1f} s, peak {mb:.0f} MB; status: {done}")
 
 
 if __name__ == "__main__":

@@ -1477,3 +1477,51 @@ fn a_resumed_sweep_s_eta_after_a_tenth_of_its_jobs_holds() {
     assert!(eta / took < 1.5 && took / eta < 1.5, "ETA {eta:.2} s against {took:.2} s");
     assert!(learnt_cpu / resumed_cpu < 1.5 && resumed_cpu / learnt_cpu < 1.5, "{learnt}: against {resumed_cpu:.2} CPU-s");
 }
+
+/// The CPU seconds (user and system) a finished child took, from `wait4`: its own, not the other
+/// tests' children.
+fn cpu_seconds_of(mut command: Command) -> f64 {
+    // Reaped by `wait4` below, not by `Child::wait` (which reports no resource usage).
+    let pid = command.spawn().expect("fibersweep starts").id() as libc::pid_t;
+    let (mut status, mut usage) = (0, unsafe { std::mem::zeroed::<libc::rusage>() });
+    // SAFETY: `status` and `usage` are valid to write; `pid` is our unwaited child.
+    assert_eq!(unsafe { libc::wait4(pid, &mut status, 0, &mut usage) }, pid);
+    assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "the child failed: {status}");
+    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    seconds(usage.ru_utime) + seconds(usage.ru_stime)
+}
+
+/// The dry run's estimate holds on the machine running the test: a small sweep of bdf on the
+/// dense LU, free-draining and with interactions, over N, k(B)* and the orbit, estimated after the
+/// dry run calibrated this machine's speed, within 1.5× of the CPU time the sweep then takes
+/// (here: 1.2–1.3× over). The calibration is cached: the next dry run reads it and says so.
+#[test]
+fn a_small_sweep_s_estimate_holds_on_the_machine_running_it() {
+    let dir = scratch("estimate");
+    let sweep = dir.join("small.toml");
+    std::fs::write(
+        &sweep,
+        "[fixed]\nperiods = 3\nsolver = \"lu\"\n[grid]\nn_beads = [15, 30]\nk_bend = [10, 100]\nc0 = [inf, 0.5, 0.1]\nhydrodynamics = [\"free-draining\", \"rpy\"]\n",
+    )
+    .unwrap();
+    let (sweep, out) = (sweep.display().to_string(), dir.join("small.h5").display().to_string());
+    let dry_run = || {
+        let plan = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
+            .args(["run", &sweep, "-o", &out, "--dry-run"])
+            .env("XDG_CACHE_HOME", dir.join("cache"))
+            .output()
+            .unwrap();
+        assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
+        String::from_utf8(plan.stdout).unwrap()
+    };
+    let plan = dry_run();
+    assert!(plan.contains("(measured now;") && dir.join("cache/fibersweep/speed").exists(), "{plan}");
+    let line = plan.lines().find(|l| l.starts_with("estimated cost")).unwrap_or_else(|| panic!("{plan}"));
+    let estimate: f64 = line.split("): ").nth(1).unwrap().split(" CPU-s").next().unwrap().parse().unwrap();
+    let again = dry_run();
+    assert!(again.contains("(measured 0 min ago;") && again.contains(line), "{again}");
+    let mut run = Command::new(env!("CARGO_BIN_EXE_fibersweep"));
+    run.args(["run", &sweep, "-o", &out, "--threads", "1", "--quiet"]);
+    let cpu = cpu_seconds_of(run);
+    assert!((1.0 / 1.5..1.5).contains(&(estimate / cpu)), "estimated {estimate} CPU-s, took {cpu:.2}");
+}

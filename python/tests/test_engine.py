@@ -136,14 +136,17 @@ def test_a_sweep_from_python_is_the_command_line_s_and_survives_ctrl_c(tmp_path)
     sweep = tmp_path / "slow.toml"
     sweep.write_text("[fixed]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in SLOW["fixed"].items()) + "[grid]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in SLOW["grid"].items()))
     cli = tmp_path / "cli.h5"
+    started = time.perf_counter()
     subprocess.run([str(BINARY), "run", sweep, "-o", cli, "--quiet", "--threads", "2"], check=True)
-    # Interrupted part way, then run again: it resumes and completes.
+    whole = time.perf_counter() - started
+    # Interrupted half way (in the time the command line took, whatever this machine's speed
+    # today), then run again: it resumes and completes.
     interrupted = tmp_path / "py.h5"
-    timer = interrupt_after(1.0)
+    timer = interrupt_after(whole / 2)
     started = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
         fibersweep.run(sweep, interrupted, threads=2, progress=False)
-    assert time.perf_counter() - started < 2.5
+    assert time.perf_counter() - started < whole / 2 + 1.5
     timer.cancel()
     partial = fibersweep.jobs(interrupted)
     assert 0 < len(partial) < 12, len(partial)
@@ -172,7 +175,17 @@ def test_params_is_the_vocabulary():
 def test_the_wheel_installs_and_runs_without_rust(tmp_path):
     """maturin's abi3 wheel in a fresh virtual environment whose PATH has no cargo."""
     wheels = tmp_path / "wheels"
-    subprocess.run([sys.executable, "-m", "maturin", "build", "--release", "--quiet", "-o", wheels], cwd=ROOT / "python", check=True)
+    # maturin 1.16 bundles libhdf5 by patching the extension in place, and its staged copy is a hard
+    # link to cargo's own output: removed after (and before, after a crash), cargo links it anew
+    # (3 s) instead of handing the next build, or `pip install -e`, a library naming the bundled copy.
+    patched = [ROOT / "target" / "maturin" / "lib_engine.so", ROOT / "target" / "release" / "deps" / "lib_engine.so"]
+    for path in patched:
+        path.unlink(missing_ok=True)
+    try:
+        subprocess.run([sys.executable, "-m", "maturin", "build", "--release", "--quiet", "-o", wheels], cwd=ROOT / "python", check=True)
+    finally:
+        for path in patched:
+            path.unlink(missing_ok=True)
     (wheel,) = wheels.glob("fibersweep-*-cp39-abi3-*.whl")
     venv = tmp_path / "venv"
     # The dependencies (numpy, h5py, pandas, xarray) from this interpreter; the package from the wheel.

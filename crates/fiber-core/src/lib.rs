@@ -55,6 +55,6 @@ pub use outcome::statistics::{batch_means, mean_and_stderr};
 pub use params::{ExcludedVolume, Fiber, FiberSpec, Flow, Hydrodynamics, Integrator, PerJoint, RunSpec, Solver, Switch, TwistReading, Wall};
 pub use physics::scene::Scene;
 pub use run::converge::{refined, ConvergenceRule, Verdict};
-pub use run::setup::{fastest_joint_rate, ros34pw2_step, Run};
+pub use run::setup::{fastest_joint_rate, Run};
 pub use run::simulate::{initial_state, period_ratio, simulate, simulate_from, unbounded_twin, Outcome, Recording, Snapshot, Snapshots, Stop};
 pub use solve::dense::AngularVelocitySystem;

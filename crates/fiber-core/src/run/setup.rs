@@ -240,13 +240,6 @@ pub fn fastest_joint_rate(fiber: &Fiber) -> f64 {
     3.9 * fiber.max_k_bend()
 }
 
-/// The mean step ROS34PW2 takes at `tol` on the Table II fibers: 0.066 at 10⁻⁶ (N = 15,
-/// k(B)* = 50–100, 24 rotations: 28 000–29 800 steps over t ≈ 1920), and as tol^(1/3) for the
-/// local error of its second-order estimate (measured: 0.032 at 10⁻⁷).
-pub fn ros34pw2_step(tol: f64) -> f64 {
-    0.066 * (tol / 1e-6).cbrt()
-}
-
 /// Fixed explicit steps: 1/ρ with ρ ≈ 3.9·k(B)*, half explicit Euler's stability limit, at most
 /// 0.01. Rosenbrock and adaptive runs: 0.01 (accuracy, not stability, bounds them; adaptive runs start there).
 fn default_dt(fiber: &Fiber, integrator: Integrator, tol: Option<f64>) -> f64 {

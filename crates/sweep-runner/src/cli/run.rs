@@ -1,5 +1,6 @@
 //! `fibersweep run`: jobs on a rayon pool, one writer (this thread) owning the HDF5 file.
 
+use crate::cli::speed::{self, unix_seconds, Speed};
 use crate::job::{execute, JobResult, Status};
 use crate::results::lock::{self, WriterLock};
 use crate::results::output;
@@ -35,6 +36,10 @@ pub struct Args {
     /// Print the grid, the number of jobs and an estimate of the cost; run nothing.
     #[arg(long)]
     dry_run: bool,
+    /// With --dry-run: measure this machine's speed again (about half a second) instead of reading the
+    /// factor a dry run of this build measured in the last 15 minutes.
+    #[arg(long)]
+    calibrate: bool,
     /// No progress bar and no per-job lines.
     #[arg(long)]
     quiet: bool,
@@ -77,9 +82,10 @@ pub fn run(args: Args, threads: usize) -> Result<ExitCode> {
             Some(shard) => sweep.restrict_to(shard)?,
             None => (sweep, Vec::new()),
         };
-        print_plan(&sweep, &shard_loads, threads);
+        let speed = speed::speed(args.calibrate)?;
+        print_plan(&sweep, &shard_loads, threads, &speed);
         if !args.force {
-            print_learnt(&sweep, &output, threads);
+            print_learnt(&sweep, &output, threads, &speed);
         }
         return Ok(ExitCode::SUCCESS);
     }
@@ -330,10 +336,6 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
 /// Most results written in one batch (one journal fsync, one HDF5 append).
 const MAX_BATCH: usize = 256;
 
-fn unix_seconds() -> f64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(f64::NAN, |d| d.as_secs_f64())
-}
-
 /// The jobs running now (a worker that panicked outside a job cannot poison the bookkeeping).
 fn in_flight(running: &Mutex<BTreeSet<u64>>) -> std::sync::MutexGuard<'_, BTreeSet<u64>> {
     running.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
@@ -400,8 +402,9 @@ fn job_line(result: &JobResult) -> String {
 /// Steps beyond which a job's estimate is flagged: 10¹² steps are months of one core at N = 5.
 const ABSURD_STEPS: f64 = 1e12;
 
-/// The plan of a sweep; `shard_loads`: every shard's estimate, when `sweep` is one shard of it.
-fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize) {
+/// The plan of a sweep; `shard_loads`: every shard's estimate, when `sweep` is one shard of it;
+/// the estimate in this machine's CPU seconds (`speed`).
+fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize, speed: &Speed) {
     println!("axes (job ids run over them in this order, the last fastest):");
     for axis in &sweep.axes {
         println!("  {} = [{}]", axis.key, axis.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
@@ -415,11 +418,11 @@ fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize) {
             sweep.jobs.len(),
             sweep.total_jobs,
             shard.count,
-            figure(largest, 0),
+            figure(largest * speed.factor, 0),
             largest / mean
         );
     }
-    let cpu: f64 = sweep.jobs.iter().map(|j| j.seconds).sum();
+    let cpu = speed.factor * sweep.jobs.iter().map(|j| j.seconds).sum::<f64>();
     // A step or a run length far off the scale of any study makes an estimate no sweep can meet.
     let absurd: Vec<&Slot> = sweep.jobs.iter().filter(|j| j.steps > ABSURD_STEPS).collect();
     for job in absurd.iter().take(5).map(|slot| sweep.job(slot)) {
@@ -435,18 +438,25 @@ fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize) {
     if absurd.len() > 5 {
         println!("... and {} more jobs like these", absurd.len() - 5);
     }
+    let how = match speed.fresh {
+        true => "measured now".to_string(),
+        false => format!("measured {} min ago", figure((unix_seconds() - speed.measured_at) / 60.0, 0)),
+    };
+    let cache = speed::cache_path().map_or("no cache".into(), |p| p.display().to_string());
+    println!("machine speed: {:.2} CPU-s per second of the cost model ({how}; {cache}; --calibrate measures again)", speed.factor);
     println!(
-        "estimated cost (rough, from the parameters{}): {} CPU-s, about {} min on {threads} threads",
+        "estimated cost (from the parameters and the machine's speed{}): {} CPU-s, about {} min on {threads} threads",
         if sweep.converge { ", converged outcomes: each job also runs one refinement finer" } else { "" },
-        figure(cpu, 0),
+        figure(cpu, if cpu < 100.0 { 1 } else { 0 }),
         figure(cpu / threads as f64 / 60.0, 1)
     );
 }
 
 /// For an output that already holds some of the sweep's jobs (a resume, a sweep that grew): the
 /// estimate of the jobs still to run, corrected by what the finished ones took against their own
-/// estimates (their and their checks' wall times), as the ETA of a run learns it.
-fn print_learnt(sweep: &Sweep, output: &Path, threads: usize) {
+/// estimates (their and their checks' wall times), as the ETA of a run learns it. The estimates
+/// are on this machine's `speed`, as the plan printed them.
+fn print_learnt(sweep: &Sweep, output: &Path, threads: usize, speed: &Speed) {
     // The rows alone (not the series): what each finished job took.
     let Ok(rows) = crate::results::reader::Reader::open(output).and_then(|r| r.rows()) else { return };
     let took: std::collections::HashMap<u64, f64> =
@@ -454,8 +464,8 @@ fn print_learnt(sweep: &Sweep, output: &Path, threads: usize) {
     let (mut spent, mut expected, mut left, mut left_jobs) = (0.0, 0.0, 0.0, 0);
     for slot in &sweep.jobs {
         match took.get(&slot.id) {
-            Some(seconds) => (spent, expected) = (spent + seconds, expected + slot.seconds),
-            None => (left, left_jobs) = (left + slot.seconds, left_jobs + 1),
+            Some(seconds) => (spent, expected) = (spent + seconds, expected + slot.seconds * speed.factor),
+            None => (left, left_jobs) = (left + slot.seconds * speed.factor, left_jobs + 1),
         }
     }
     if expected <= 0.0 {

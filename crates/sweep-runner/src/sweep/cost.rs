@@ -1,90 +1,164 @@
 //! What a job will cost, from its parameters alone: the dry run's estimate, the order in which a
 //! sweep's jobs start (longest first) and the balance of its shards. No timing enters, so every
-//! shard of a sweep computes the same estimate, on any machine.
+//! shard of a sweep computes the same estimate, on any machine; the dry run scales it by the
+//! machine's measured speed (`cli/speed.rs`).
+//!
+//! A job's seconds are its solves times the seconds of a solve. Both are fitted to measured runs
+//! by `scripts/calibrate_cost.py` (the sweeps of benches/cost-model/: N = 15–60, k(B)* = 10–100,
+//! C0 from the vorticity axis to the flow-gradient plane, each method over its tolerances), on
+//! this project's 2-core machine. Single jobs scatter about the fit (bdf's within 0.4–4.2×, an
+//! orbit that buckles or drifts costs what its parameters do not say); sums over a sweep's jobs
+//! are what it is fitted for (docs/sweeps.md, "What a sweep costs").
 
-use fiber_core::{fastest_joint_rate, ros34pw2_step, Hydrodynamics, Integrator, Run, Solver, Switch, Wall};
+use fiber_core::physics::rigid::RigidChain;
+use fiber_core::{fastest_joint_rate, refined, unbounded_twin, Flow, Hydrodynamics, Integrator, Run, Solver, Switch, TwistReading, Wall};
 
-/// Seconds per evaluation of the rates (one solve), calibrated on this project's 2-core machine
-/// (`examples/solver_cost.rs`, docs/solver_cost.csv; within 25 % there from N = 15 to 1000):
-/// the dense LU 1.3·10⁻⁷ N + 2·10⁻⁸ N² + 3.2·10⁻¹⁰ N³, the chain 1.5·10⁻⁷ N; the wall's
-/// resistance adds a fifth (docs/accuracy.md, "Scenes"). Interacting beads cost 2.5× the dense
-/// LU (rpy) and 3.5× (rpy-wall), and ROS2's stages with Z + γhK 2.2× that
-/// (`examples/hydrodynamics_cost.rs`, docs/hydrodynamics_cost.csv: 2.4–2.8× and 2.7–4.1× from
-/// N = 15 to 120, the stages 5.3–6.6× the free-draining ones).
+/// Solves per rotation of a method whose steps its tolerance sets:
+/// exp(a + b ln tol + c ln N + d ln k(B)* + e w) × smear, with w the orbit's weight
+/// ([`orbit_weight`]) and the smear (the mean of the fit's residual factors) making sums unbiased.
+struct SolvesFit {
+    a: f64,
+    b: f64,
+    c: f64,
+    d: f64,
+    e: f64,
+    smear: f64,
+}
+
+impl SolvesFit {
+    fn per_rotation(&self, tol: f64, n: f64, k_bend: f64, w: f64) -> f64 {
+        self.smear * (self.a + self.b * tol.ln() + self.c * n.ln() + self.d * k_bend.ln() + self.e * w).exp()
+    }
+}
+
+/// bdf (108 jobs, tol 10⁻⁶–10⁻¹⁰): solves grow as tol^−0.10, a tenth of the tolerance costs 1.27×.
+const BDF: SolvesFit = SolvesFit { a: 2.7118, b: -0.1035, c: 0.9023, d: -0.0984, e: 0.9074, smear: 1.099 };
+/// ROS34PW2 (108 jobs, tol 10⁻⁵–10⁻⁷): tol^−0.35, its third-order error estimate.
+const ROS34PW2: SolvesFit = SolvesFit { a: 1.2205, b: -0.3509, c: 1.0748, d: -0.0960, e: 0.1608, smear: 1.037 };
+/// Adaptive ROS2 (72 jobs, N = 15 and 30, tol 10⁻³–10⁻⁵): tol^−0.56.
+const ROS2: SolvesFit = SolvesFit { a: 1.1115, b: -0.5618, c: 1.1212, d: -0.2654, e: 0.0759, smear: 1.026 };
+
+/// How far a straight start's orbit leaves the vorticity axis: x²/(x² + 20) with x = C0·N (an
+/// orbit's widest excursion is C0 times the aspect ratio), 0 on the axis, 1 in the flow-gradient
+/// plane. Wide orbits flip end over end and bend; narrow ones kayak gently.
+fn orbit_weight(c0: f64, n: f64) -> f64 {
+    let x2 = (c0 * n).min(1e150).powi(2);
+    x2 / (x2 + 20.0)
+}
+
+/// Near a wall the fiber can touch (its centre of mass within half its length and a diameter of
+/// the wall), the repulsion's contacts double the solves; the per-bead wall resistance's
+/// lubrication multiplies them again by 1 + 0.114 ε_min^−0.41 (measured on the pole-vault,
+/// sweeps/polevault.toml, ROS2 at tol 10⁻⁵: 1.1× at ε_min = 0.1 to 33× at 10⁻⁶, where most steps
+/// are rejected).
+fn wall_factor(run: &Run) -> f64 {
+    if run.wall == Wall::None || run.d_cm0 > 0.5 * run.fiber.aspect_ratio() + 1.0 {
+        return 1.0;
+    }
+    let lubrication = if run.wall == Wall::Hydro { 1.0 + 0.114 * run.eps_min.powf(-0.407) } else { 1.0 };
+    2.0 * lubrication
+}
+
+/// The printed readings of the twisting torque (unsigned: they drive one sense of twist) make a
+/// run take 1.8× the steps of the gradient's and its finer run 2.9× (sweeps/table2-readings.toml,
+/// bs32 at tol 10⁻⁶): 2× both, roughly.
+const PRINTED_TWIST: f64 = 2.0;
+
+/// bs32's steps against its stability bound over the rigid span (ρ/2.5 a unit time, ρ ≈ 3.9·k(B)*):
+/// 1.00–1.02 over 10–24 rotations at k(B)* ≥ 20 and tol 10⁻⁶ (sweeps/figs13-17.toml,
+/// table2-quick.toml), 1.04–1.24 at k(B)* = 10 where accuracy binds too; 0.77–0.81 over the
+/// calibration's 4 rotations, whose flexible fibers end sooner than rigid ones would.
+const BS32_OF_BOUND: f64 = 1.0;
+
+/// Seconds per solve of bdf, p0 + p1 N + p2 N² + p3 N³, on the chain, the dense LU free-draining
+/// and the dense LU with interacting beads (rpy), and the factor on each of the Rosenbrock methods'
+/// (ROS2, ROS34PW2: their stages' shifted solves) and the explicit ones'.
+struct SolveCost {
+    bdf: [f64; 4],
+    rosenbrock: f64,
+    explicit: f64,
+}
+
+const CHAIN: SolveCost = SolveCost { bdf: [3.840e-7, 2.408e-7, 0.0, 6.918e-12], rosenbrock: 1.038, explicit: 0.608 };
+const LU: SolveCost = SolveCost { bdf: [2.658e-6, 1.123e-7, 2.561e-8, 8.885e-11], rosenbrock: 0.926, explicit: 0.854 };
+const RPY: SolveCost = SolveCost { bdf: [8.577e-6, 0.0, 5.868e-8, 4.034e-10], rosenbrock: 1.710, explicit: 0.842 };
+
+/// The wall in the mobility (rpy-wall) against rpy: 1.16× (polevault-rpy, ROS2, N = 15); the
+/// per-bead wall resistance (wall = "hydro"): 1.2× (docs/accuracy.md, "Scenes").
+const RPY_WALL: f64 = 1.16;
+const HYDRO_WALL: f64 = 1.2;
+
+/// Seconds per solve on the reference machine.
 pub fn seconds_per_solve(run: &Run) -> f64 {
     let n = run.fiber.n_beads as f64;
-    let dense = 1.3e-7 * n + 2e-8 * n * n + 3.2e-10 * n * n * n;
-    let interactions = match run.hydrodynamics {
-        Hydrodynamics::FreeDraining => None,
-        Hydrodynamics::Rpy => Some(2.5),
-        Hydrodynamics::RpyWall => Some(3.5),
+    let kind = match (run.hydrodynamics, run.solver) {
+        (Hydrodynamics::FreeDraining, Solver::Chain) => &CHAIN,
+        (Hydrodynamics::FreeDraining, Solver::Lu) => &LU,
+        _ => &RPY,
     };
-    if let Some(factor) = interactions {
-        return dense * factor * if run.integrator.is_stiffness_aware() { 2.2 } else { 1.0 };
-    }
-    let solve = match run.solver {
-        Solver::Lu => dense,
-        Solver::Chain => 1.5e-7 * n,
+    let [p0, p1, p2, p3] = kind.bdf;
+    let family = match run.integrator {
+        Integrator::Bdf => 1.0,
+        Integrator::Ros2 | Integrator::Ros34pw2 => kind.rosenbrock,
+        _ => kind.explicit,
     };
-    // ROS34PW2's stages add a correction with Z + γhK to each solve: 1.5× (N = 15, the chain);
-    // bdf's Newton iterations likewise, with its history's arithmetic: 2.2× (Table II, the chain:
-    // 7.0 µs a solve against bs32's 3.2 back to back).
-    let stages = match run.integrator {
-        Integrator::Ros34pw2 => 1.5,
-        Integrator::Bdf => 2.2,
+    let scene = match (run.hydrodynamics, run.wall) {
+        (Hydrodynamics::RpyWall, _) => RPY_WALL,
+        (_, Wall::Hydro) => HYDRO_WALL,
         _ => 1.0,
     };
-    solve * stages * if run.wall == Wall::Hydro { 1.2 } else { 1.0 }
+    (p0 + n * (p1 + n * (p2 + n * p3))) * family * scene
 }
 
-/// bdf's solves per step (Newton iterations and the factorisations amortised over the steps),
-/// its mean step at `tol`, and the cost of its refinement to a tenth of the tolerance, measured on
-/// the Table II main job at tol 10⁻⁸ (84 jobs, N = 15: 1.86 solves a step, a mean step of 0.127,
-/// 0.10 at k(B)* = 10 to 0.15 at 100; the check at 10⁻⁹ took 1.38× the time) and as tol^0.17
-/// between 10⁻⁶ and 10⁻⁸ (the stiff fiber's 0.29 and 0.14).
-const BDF_SOLVES_PER_STEP: f64 = 1.86;
-const BDF_REFINEMENT: f64 = 1.38;
-fn bdf_step(tol: f64) -> f64 {
-    0.127 * (tol / 1e-8).powf(0.17)
-}
-
-/// Solves per step of each integrator (ROS2: its two stage solves).
+/// Solves per step of each integrator (ROS2: its two stage solves; bdf: its Newton iterations and
+/// factorisations, 2.14 on the calibration, 1.5 at tol 10⁻¹⁰ to 2.7 at 10⁻⁶).
 pub fn solves_per_step(integrator: Integrator) -> f64 {
     match integrator {
         Integrator::Euler => 1.0,
         Integrator::Heun | Integrator::Ros2 => 2.0,
         Integrator::Bs32 => 3.0,
         Integrator::Rk4 | Integrator::Ros34pw2 => 4.0,
-        Integrator::Bdf => BDF_SOLVES_PER_STEP,
+        Integrator::Bdf => 2.14,
         Integrator::Auto => unreachable!("`auto` is resolved when the run is validated"),
     }
 }
 
-/// Steps a job will take, roughly: fixed steps exactly over the expected run time (`periods`
-/// rigid periods); adaptive explicit steps at their stability bound (ρ ≈ 3.9·k(B)*, BS32 stable to
-/// about 2.5/ρ), which is what bs32 takes at tol ≤ 1e-6 for k(B)* ≥ 10 (measured: 156 steps per
-/// unit time at k(B)* = 100, 17 at 10); adaptive ROS34PW2 at its accuracy-bound step
-/// ([`ros34pw2_step`]); adaptive ROS2 as if at its first step.
-pub fn estimated_steps(run: &Run) -> f64 {
-    let span = run.t_max / 2.0;
-    match (run.integrator, run.tol) {
-        (Integrator::Bs32, Some(_)) => span * fastest_joint_rate(&run.fiber) / 2.5,
-        (Integrator::Ros34pw2, Some(tol)) => span / ros34pw2_step(tol),
-        (Integrator::Bdf, Some(tol)) => span / bdf_step(tol),
-        _ => span / run.dt,
-    }
+/// Rotations a run will make: `periods`, fewer if `t_max` ends it first (at the rigid period; a
+/// quiescent fluid's runs as many rigid periods as fit in `t_max`).
+fn rotations(run: &Run) -> f64 {
+    let period = RigidChain::of(&run.fiber).period();
+    let rate = match run.flow {
+        Flow::Quiescent => 1.0,
+        flow => flow.shear_rate(run.d_cm0 - 0.5 * run.height, run.height),
+    };
+    run.periods.min(run.t_max * rate / period)
 }
 
-/// Cost of a converged outcome's finer run relative to the run: half the step doubles it; a tenth
-/// of the tolerance leaves a stability-bound explicit run where it was (measured: the Table II
-/// checks cost 0.99× their runs) and costs a third-order method 10^(1/3) ≈ 2.2× when accuracy binds.
-fn refinement_cost(run: &Run) -> f64 {
-    match (run.integrator, run.tol) {
-        (_, None) => 2.0,
-        (Integrator::Ros34pw2, Some(_)) => 10f64.cbrt(),
-        (Integrator::Bdf, Some(_)) => BDF_REFINEMENT,
-        (_, Some(_)) => 1.0,
-    }
+/// Solves a job's run will take, roughly: fixed steps over the rigid span; bs32 at its stability
+/// bound; the other adaptive methods by their fits; more where it touches a wall or twists by a
+/// printed reading.
+pub fn estimated_solves(run: &Run) -> f64 {
+    let n = run.fiber.n_beads as f64;
+    let k_bend = (run.fiber.k_bend.iter().sum::<f64>() / run.fiber.k_bend.len().max(1) as f64).max(1.0);
+    let fit = |fit: &SolvesFit, tol: f64| rotations(run) * fit.per_rotation(tol, n, k_bend, orbit_weight(run.c0, n));
+    let span = run.t_max / 2.0;
+    let solves = match (run.integrator, run.tol) {
+        (Integrator::Bdf, Some(tol)) => fit(&BDF, tol),
+        (Integrator::Ros34pw2, Some(tol)) => fit(&ROS34PW2, tol),
+        (Integrator::Ros2, Some(tol)) => fit(&ROS2, tol),
+        (Integrator::Bs32, Some(_)) => BS32_OF_BOUND * span * fastest_joint_rate(&run.fiber) / 2.5 * solves_per_step(run.integrator),
+        (integrator, _) => span / run.dt * solves_per_step(integrator),
+    };
+    let twist = match run.fiber.twist_reading {
+        TwistReading::PrintedA | TwistReading::PrintedB => PRINTED_TWIST,
+        TwistReading::Gradient | TwistReading::Axial => 1.0,
+    };
+    solves * wall_factor(run) * twist
+}
+
+/// Steps a job's run will take, roughly (its solves over [`solves_per_step`]).
+pub fn estimated_steps(run: &Run) -> f64 {
+    estimated_solves(run) / solves_per_step(run.integrator)
 }
 
 /// Positions of jobs estimated to take `cost` each, the most expensive first (ties in job order):
@@ -99,12 +173,20 @@ pub fn longest_first(cost: &[f64]) -> Vec<usize> {
 /// run): the two Gauss points on the step's interpolant.
 const STRESS_SOLVES_PER_STEP: f64 = 2.0;
 
-/// A job's estimated CPU seconds (with its finer run when `converge`; twice that with a Lyapunov
-/// twin; the stress readings on the run itself).
-pub fn job_seconds(run: &Run, converge: bool) -> f64 {
-    let per_step = solves_per_step(run.integrator);
-    let stress = if run.stress == Switch::On { STRESS_SOLVES_PER_STEP / per_step } else { 0.0 };
-    let runs = 1.0 + stress + if converge { refinement_cost(run) } else { 0.0 };
+/// The seconds of one run on the reference machine: twice with a Lyapunov twin, and the stress
+/// readings on it.
+fn run_seconds(run: &Run) -> f64 {
+    let stress = if run.stress == Switch::On { STRESS_SOLVES_PER_STEP / solves_per_step(run.integrator) } else { 0.0 };
     let twin = if run.lyapunov > 0.0 { 2.0 } else { 1.0 };
-    twin * runs * estimated_steps(run) * per_step * seconds_per_solve(run)
+    (twin + stress) * estimated_solves(run) * seconds_per_solve(run)
+}
+
+/// A job's estimated CPU seconds on the reference machine: its run, near a wall the same fiber's
+/// unbounded run its period is compared with, and when `converge` its finer run ([`refined`]:
+/// a tenth of the tolerance, which leaves bs32 at its stability bound where it was, or half the
+/// step), which reads no stress.
+pub fn job_seconds(run: &Run, converge: bool) -> f64 {
+    let unbounded = if run.wall == Wall::None { 0.0 } else { run_seconds(&unbounded_twin(run)) };
+    let check = if converge { run_seconds(&Run { stress: Switch::Off, ..refined(run) }) } else { 0.0 };
+    run_seconds(run) + unbounded + check
 }
