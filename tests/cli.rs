@@ -1494,7 +1494,9 @@ fn cpu_seconds_of(mut command: Command) -> f64 {
 /// The dry run's estimate holds on the machine running the test: a small sweep of bdf on the
 /// dense LU, free-draining and with interactions, over N, k(B)* and the orbit, estimated after the
 /// dry run calibrated this machine's speed, within 1.5× of the CPU time the sweep then takes
-/// (here: 1.2–1.3× over). The calibration is cached: the next dry run reads it and says so.
+/// (here 1.0–1.1×). A shared machine's speed moves within seconds (consecutive calibrations here
+/// read 1.09 or 1.45), so the estimate is the mean of the dry runs just before and just after the
+/// sweep. The calibration is cached: a dry run right after another reads it and says so.
 #[test]
 fn a_small_sweep_s_estimate_holds_on_the_machine_running_it() {
     let dir = scratch("estimate");
@@ -1505,23 +1507,33 @@ fn a_small_sweep_s_estimate_holds_on_the_machine_running_it() {
     )
     .unwrap();
     let (sweep, out) = (sweep.display().to_string(), dir.join("small.h5").display().to_string());
-    let dry_run = || {
+    let dry_run = |extra: &[&str]| {
         let plan = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
             .args(["run", &sweep, "-o", &out, "--dry-run"])
+            .args(extra)
             .env("XDG_CACHE_HOME", dir.join("cache"))
             .output()
             .unwrap();
         assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
         String::from_utf8(plan.stdout).unwrap()
     };
-    let plan = dry_run();
-    assert!(plan.contains("(measured now;") && dir.join("cache/fibersweep/speed").exists(), "{plan}");
-    let line = plan.lines().find(|l| l.starts_with("estimated cost")).unwrap_or_else(|| panic!("{plan}"));
-    let estimate: f64 = line.split("): ").nth(1).unwrap().split(" CPU-s").next().unwrap().parse().unwrap();
-    let again = dry_run();
-    assert!(again.contains("(measured 0 min ago;") && again.contains(line), "{again}");
+    let estimate_in = |plan: &str| -> f64 {
+        let line = plan.lines().find(|l| l.starts_with("estimated cost")).unwrap_or_else(|| panic!("{plan}"));
+        line.split("): ").nth(1).unwrap().split(" CPU-s").next().unwrap().parse().unwrap()
+    };
+    let before = dry_run(&[]);
+    assert!(before.contains("(measured now;") && dir.join("cache/fibersweep/speed").exists(), "{before}");
+    let cached = dry_run(&[]);
+    assert!(cached.contains("(measured 0 min ago;") && estimate_in(&cached) == estimate_in(&before), "{cached}");
     let mut run = Command::new(env!("CARGO_BIN_EXE_fibersweep"));
     run.args(["run", &sweep, "-o", &out, "--threads", "1", "--quiet"]);
     let cpu = cpu_seconds_of(run);
-    assert!((1.0 / 1.5..1.5).contains(&(estimate / cpu)), "estimated {estimate} CPU-s, took {cpu:.2}");
+    let after = dry_run(&["--calibrate"]);
+    let estimate = 0.5 * (estimate_in(&before) + estimate_in(&after));
+    assert!(
+        (1.0 / 1.5..1.5).contains(&(estimate / cpu)),
+        "estimated {estimate} CPU-s ({} before, {} after), took {cpu:.2}",
+        estimate_in(&before),
+        estimate_in(&after)
+    );
 }
