@@ -38,7 +38,7 @@ pub struct Args {
     dry_run: bool,
     /// With --dry-run: measure this machine's speed again (about half a second) instead of reading the
     /// factor a dry run of this build measured in the last 15 minutes.
-    #[arg(long)]
+    #[arg(long, requires = "dry_run")]
     calibrate: bool,
     /// No progress bar and no per-job lines.
     #[arg(long)]

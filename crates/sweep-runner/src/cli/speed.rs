@@ -1,8 +1,8 @@
 //! The machine's speed against the cost model's reference machine: one factor, the CPU time of a
 //! few short calibration runs over what their solves cost there ([`cost::seconds_per_solve`]),
-//! that turns a sweep's estimate into this machine's CPU seconds. The dry run measures it (about half a second) or
-//! reads it from a cache written in the last 15 minutes by the same build; the shards' balance and the
-//! order of jobs never see it.
+//! that turns a sweep's estimate into this machine's CPU seconds. The dry run measures it (0.3 s)
+//! or reads it from a cache written in the last 15 minutes by the same build; the shards' balance
+//! and the order of jobs never see it.
 
 use crate::sweep::{cost, Sweep};
 use anyhow::Result;
