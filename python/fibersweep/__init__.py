@@ -2,6 +2,7 @@
 
     import fibersweep
     r = fibersweep.one(k_bend=10, c0=0.2, periods=10)   # one fiber, in-process (fibersweep.engine)
+    fibersweep.estimate("sweeps/table2-quick.toml").attrs["cpu_seconds"]   # the dry run's estimate
     fibersweep.run("sweeps/table2-quick.toml", "results/quick.h5")   # a sweep, in-process
     df = fibersweep.jobs("results/table2.h5")     # pandas DataFrame by job_id, enums as categories
     ds = fibersweep.open("results/table2.h5")     # xarray Dataset whose dimensions are the sweep's axes
@@ -22,13 +23,13 @@ import pathlib
 import h5py
 import numpy as np
 
-__all__ = ["one", "run", "params", "points", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
+__all__ = ["one", "run", "estimate", "params", "points", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
 
 
 def __getattr__(name):
     """The engine's functions (fibersweep.engine), imported when first used: the readers work
     without the compiled extension."""
-    if name in ("one", "run", "params", "points", "Result"):
+    if name in ("one", "run", "estimate", "params", "points", "Result"):
         from . import engine
 
         return getattr(engine, name)

@@ -116,6 +116,22 @@ def run(sweep, out, threads=None, shard=None, force=False, progress=True, retry_
     return jobs(out)
 
 
+def estimate(sweep, threads=None, calibrate=False):
+    """What `fibersweep run --dry-run` says a sweep (a file's path or a dict of its tables) will
+    cost on this machine: a DataFrame of its jobs (label, CPU seconds) by job_id, with `attrs`
+    cpu_seconds (the sum), minutes (over `threads`, default all cores), speed (this machine's CPU
+    seconds per second of the cost model) and speed_measured_now (else read from the dry run's
+    15-minute cache; `calibrate=True` measures again). docs/sweeps.md, "What a sweep costs"."""
+    import pandas as pd
+
+    sweep_arg = sweep if isinstance(sweep, dict) else os.fspath(sweep)
+    plan = json.loads(_engine.estimate(sweep_arg, threads=threads, calibrate=calibrate))
+    df = pd.DataFrame(plan["jobs"], columns=["job_id", "label", "cpu_seconds"]).set_index("job_id")
+    total = float(df["cpu_seconds"].sum())
+    df.attrs.update(cpu_seconds=total, minutes=total / plan["threads"] / 60, speed=plan["speed"], speed_measured_now=plan["speed_measured_now"])
+    return df
+
+
 def points(sweep):
     """The runs a sweep file's [fixed] and [grid] describe, as dicts of parameters for `one` (the
     grid's product in the file's order, the last axis fastest; members and ids are `run`'s)."""

@@ -198,3 +198,24 @@ def test_the_wheel_installs_and_runs_without_rust(tmp_path):
     out = subprocess.run([python, "-c", code], env=env, cwd=tmp_path, capture_output=True, text=True, check=True).stdout
     where, status, crossings = json.loads(out)
     assert where.startswith(str(venv)) and status == "ok" and crossings == 3
+
+
+def test_estimate_is_the_dry_run_s(tmp_path, monkeypatch):
+    """`estimate` says what `fibersweep run --dry-run` says, on the machine speed the dry run
+    measured (its cache, shared by both), job for job; a dict gives the same; bad input the CLI's error."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    sweep = ROOT / "sweeps" / "table2-quick.toml"
+    plan = fibersweep.estimate(sweep)
+    assert plan.attrs["speed_measured_now"] and (tmp_path / "cache" / "fibersweep" / "speed").exists()
+    dry = subprocess.run([str(BINARY), "run", sweep, "--dry-run", "-o", tmp_path / "x.h5"], capture_output=True, text=True, check=True).stdout
+    assert "(measured 0 min ago;" in dry, dry
+    line = next(l for l in dry.splitlines() if l.startswith("estimated cost"))
+    assert f"{plan.attrs['cpu_seconds']:.1f} CPU-s" in line, (line, plan.attrs)
+    assert f"jobs: {len(plan)}" in dry and list(plan.index) == [0, 1, 2, 3]
+    assert plan.loc[0, "label"] == "c0=0.5 k_bend=10" and (plan["cpu_seconds"] > 0).all(), plan
+    import tomllib
+
+    again = fibersweep.estimate(tomllib.loads(sweep.read_text()))
+    assert not again.attrs["speed_measured_now"] and again["cpu_seconds"].equals(plan["cpu_seconds"])
+    with pytest.raises(ValueError, match="`fixed.k_bnd`: unknown key: did you mean `k_bend`"):
+        fibersweep.estimate({"fixed": {"k_bnd": 10, "c0": 0.5}})

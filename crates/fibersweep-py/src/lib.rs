@@ -1,5 +1,5 @@
 //! fibersweep in Python, in-process: the `fibersweep._engine` module behind `fibersweep.one`,
-//! `fibersweep.run` and `fibersweep.params` (python/fibersweep/engine.py wraps it).
+//! `fibersweep.run`, `fibersweep.estimate` and `fibersweep.params` (python/fibersweep/engine.py wraps it).
 //!
 //! Each function takes what a sweep file or the command line would (a dict of `key = value`, read
 //! through the same vocabulary, with the same checks and messages), computes with the GIL
@@ -150,19 +150,7 @@ fn run(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<()> {
     let threads = sweep_runner::cli::run::threads(threads).map_err(value_error)?;
-    // Reading and checking the sweep on the threads asked for, not on every core.
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
-    let (sweep, sweep_file, inputs) = match sweep.cast::<PyDict>() {
-        Ok(tables) => {
-            let text = toml::to_string(&table_of(tables)?).map_err(value_error)?;
-            let name = "(a sweep given as a Python dict)".to_string();
-            (pool.install(|| Sweep::parse(&text, &name)).map_err(|e| value_error(format!("{e:#}")))?, name, Vec::new())
-        }
-        Err(_) => {
-            let path: PathBuf = sweep.extract()?;
-            (pool.install(|| Sweep::load(&path)).map_err(|e| value_error(format!("{e:#}")))?, path.display().to_string(), vec![path])
-        }
-    };
+    let (sweep, sweep_file, inputs) = read_sweep(sweep, threads)?;
     let shard = shard.as_deref().map(|text| Shard::parse(text, |name| std::env::var(name).ok())).transpose().map_err(value_error)?;
     let request = Request { sweep, sweep_file, inputs, output: out, threads, shard, options: output::Options { force, retry_failed, prune }, command };
     let interrupt: Mutex<Option<PyErr>> = Mutex::new(None);
@@ -192,6 +180,40 @@ fn run(
     }
 }
 
+/// A sweep given as a file's path or a dict of its tables, read and checked on `threads` (not on
+/// every core): the sweep, its name, and the files it came from.
+fn read_sweep(sweep: &Bound<'_, PyAny>, threads: usize) -> PyResult<(Sweep, String, Vec<PathBuf>)> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(value_error)?;
+    match sweep.cast::<PyDict>() {
+        Ok(tables) => {
+            let text = toml::to_string(&table_of(tables)?).map_err(value_error)?;
+            let name = "(a sweep given as a Python dict)".to_string();
+            Ok((pool.install(|| Sweep::parse(&text, &name)).map_err(|e| value_error(format!("{e:#}")))?, name, Vec::new()))
+        }
+        Err(_) => {
+            let path: PathBuf = sweep.extract()?;
+            Ok((pool.install(|| Sweep::load(&path)).map_err(|e| value_error(format!("{e:#}")))?, path.display().to_string(), vec![path]))
+        }
+    }
+}
+
+/// The dry run's estimate as JSON: each job's id, label and CPU seconds on this machine, and the
+/// machine's speed (measured now or read from the dry run's cache, as `--dry-run` does).
+#[pyfunction]
+#[pyo3(signature = (sweep, threads = None, calibrate = false))]
+fn estimate(py: Python<'_>, sweep: &Bound<'_, PyAny>, threads: Option<usize>, calibrate: bool) -> PyResult<String> {
+    let threads = sweep_runner::cli::run::threads(threads).map_err(value_error)?;
+    let (sweep, _, _) = read_sweep(sweep, threads)?;
+    let speed = py.detach(|| sweep_runner::cli::speed::speed(calibrate)).map_err(value_error)?;
+    let jobs: Vec<_> = sweep
+        .jobs
+        .iter()
+        .map(|slot| serde_json::json!({ "job_id": slot.id, "label": sweep.job(slot).label, "cpu_seconds": slot.seconds * speed.factor }))
+        .collect();
+    let json = serde_json::json!({ "jobs": jobs, "threads": threads, "speed": speed.factor, "speed_measured_now": speed.fresh, "speed_measured_at": speed.measured_at });
+    Ok(json.to_string())
+}
+
 /// Every parameter (key, values, default, unit, meaning) as JSON records.
 #[pyfunction]
 fn params() -> String {
@@ -208,6 +230,7 @@ fn schema_version() -> &'static str {
 fn _engine(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(one, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(schema_version, m)?)?;
     Ok(())
