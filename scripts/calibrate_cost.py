@@ -4,7 +4,7 @@
     python3 scripts/calibrate_cost.py [RESULTS_DIR]      (default results/cost-model)
 
 runs the calibration sweeps of benches/cost-model/ (one thread, so that each job's wall time is
-its CPU time; about 8 min here) into RESULTS_DIR unless their results are there already, then
+its CPU time; 4 min here on a fast hour) into RESULTS_DIR unless their results are there already, then
 fits and prints the constants cost.rs holds:
 
 - solves per rotation of each adaptive method whose steps the tolerance sets (bdf, ros34pw2,
