@@ -67,7 +67,8 @@ pub struct Slot {
     pub id: u64,
     /// Its position in the grid (row-major over the axes sorted by key, the last fastest).
     pub position: u64,
-    /// Its estimated CPU seconds ([`cost::job_seconds`], with the finer run when the sweep converges).
+    /// Its estimated CPU seconds on the reference machine ([`cost::job_seconds`], with the finer run
+    /// when the sweep converges; the dry run multiplies them by this machine's speed).
     pub seconds: f64,
     /// Its estimated steps ([`cost::estimated_steps`]).
     pub steps: f64,
@@ -75,7 +76,7 @@ pub struct Slot {
     pub key: u128,
 }
 
-/// Each job's estimated CPU seconds (with its finer run when the sweep converges).
+/// Each job's estimated CPU seconds on the reference machine (with its finer run when the sweep converges).
 pub fn costs(jobs: &[Slot]) -> Vec<f64> {
     jobs.iter().map(|j| j.seconds).collect()
 }
