@@ -109,9 +109,10 @@ proptest! {
             bytes[at] ^= flip.1;
         }
         std::fs::write(&path, &bytes).unwrap();
-        let read = sweep_runner::results::journal::read(&path);
+        // Both ways a resume reads it: the index it decides by, and the records it copies.
+        let reads = [sweep_runner::results::journal::index(&path).map(|_| ()), sweep_runner::results::journal::for_each_record(&path, |_| Ok(()))];
         let _ = std::fs::remove_file(&path);
-        if let Err(e) = read {
+        for e in reads.into_iter().filter_map(Result::err) {
             let message = format!("{e:#}");
             prop_assert!(message.contains("journal"), "{message}");
         }

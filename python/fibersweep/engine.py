@@ -124,8 +124,7 @@ def estimate(sweep, threads=None, calibrate=False):
     15-minute cache; `calibrate=True` measures again). docs/sweeps.md, "What a sweep costs"."""
     import pandas as pd
 
-    sweep_arg = sweep if isinstance(sweep, dict) else os.fspath(sweep)
-    plan = json.loads(_engine.estimate(sweep_arg, threads=threads, calibrate=calibrate))
+    plan = json.loads(_engine.estimate(sweep, threads=threads, calibrate=calibrate))
     df = pd.DataFrame(plan["jobs"], columns=["job_id", "label", "cpu_seconds"]).set_index("job_id")
     total = float(df["cpu_seconds"].sum())
     df.attrs.update(cpu_seconds=total, minutes=total / plan["threads"] / 60, speed=plan["speed"], speed_measured_now=plan["speed_measured_now"])

@@ -8,7 +8,7 @@
 //! cancels the work after its step in progress and raises `KeyboardInterrupt` (a sweep's results
 //! file and journal are left as the command line's SIGINT leaves them: resumable).
 
-use fiber_core::{simulate, Recording, Snapshots};
+use fiber_core::{simulate, Recording};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyTuple};
@@ -111,11 +111,7 @@ fn one(py: Python<'_>, params: &Bound<'_, PyDict>, samples: u64, snapshots: u64,
     }
     let run = point::spec_of(&point).map_err(value_error)?.validate().map_err(value_error)?;
     sweep_runner::cli::resources::check_memory(&run, "").map_err(value_error)?;
-    let snapshots = match (last_rotation, snapshots) {
-        (true, _) => Snapshots::LastRotation,
-        (false, 0) => Snapshots::None,
-        (false, n) => Snapshots::EverySteps(n),
-    };
+    let snapshots = sweep_runner::cli::one::snapshots(last_rotation, snapshots);
     let inline = cost::job_seconds(&run, false) < INLINE_SECONDS;
     let work = move |cancel: &AtomicBool| {
         let started = Instant::now();

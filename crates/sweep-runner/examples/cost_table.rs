@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
 use sweep_runner::results::reader::Reader;
-use sweep_runner::sweep::{cost, Sweep};
+use sweep_runner::sweep::Sweep;
 
 #[derive(Default)]
 struct Sums {
@@ -43,7 +43,7 @@ fn main() -> Result<()> {
         let Some(slot) = slots.get(&row.job_id) else { continue };
         let run = sweep.job(slot).run;
         let o = &row.outcome;
-        let seconds = o.wall_time + if o.check_wall_time.is_finite() { o.check_wall_time } else { 0.0 };
+        let seconds = o.seconds();
         let kind = format!(
             "{:?} {:?} {:?} N={}{}{}",
             run.integrator,
@@ -54,13 +54,13 @@ fn main() -> Result<()> {
             if sweep.converge { " +check" } else { "" }
         );
         if let Some(csv) = csv.as_mut() {
-            let estimated_steps = cost::estimated_steps(&run);
             writeln!(
                 csv,
-                "{},{kind},{},{},{estimated_steps},{},{},{seconds},{}",
+                "{},{kind},{},{},{},{},{},{seconds},{}",
                 row.job_id,
                 row.number("k_bend"),
                 row.number("c0"),
+                slot.steps,
                 o.steps,
                 slot.seconds,
                 o.solves

@@ -98,17 +98,21 @@ fn json_of(value: &Value) -> serde_json::Value {
     }
 }
 
+/// Which instants keep every bead's centre, from `--last-rotation` and `--snapshots K` (0: none).
+pub fn snapshots(last_rotation: bool, every_steps: u64) -> Snapshots {
+    match (last_rotation, every_steps) {
+        (true, _) => Snapshots::LastRotation,
+        (false, 0) => Snapshots::None,
+        (false, n) => Snapshots::EverySteps(n),
+    }
+}
+
 /// Run the fiber and print its crossings and summary (or JSON).
 pub fn run(args: Args) -> Result<ExitCode> {
     let (run, rules, job_id) = setup(&args)?;
     crate::cli::resources::check_memory(&run, "")?;
     let started = std::time::Instant::now();
-    let snapshots = match (args.last_rotation, args.snapshots) {
-        (true, _) => Snapshots::LastRotation,
-        (false, 0) => Snapshots::None,
-        (false, n) => Snapshots::EverySteps(n),
-    };
-    let outcome = simulate(&run, Recording { sample_every: args.samples, snapshots, cancel: None });
+    let outcome = simulate(&run, Recording { sample_every: args.samples, snapshots: snapshots(args.last_rotation, args.snapshots), cancel: None });
     let wall = started.elapsed().as_secs_f64();
     let failure = outcome.failure();
     if args.json {

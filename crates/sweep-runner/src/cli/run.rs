@@ -2,7 +2,7 @@
 
 use crate::cli::speed::{self, unix_seconds, Speed};
 use crate::job::{execute, JobResult, Status};
-use crate::results::lock::{self, WriterLock};
+use crate::results::lock::WriterLock;
 use crate::results::output;
 use crate::results::provenance::RunRecord;
 use crate::results::series::Record;
@@ -231,14 +231,7 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
     if let Some(message) = takeover {
         eprintln!("{message}");
     }
-    let mut last_beat = Instant::now();
-    let mut beat = || {
-        if last_beat.elapsed() >= lock::HEARTBEAT {
-            last_beat = Instant::now();
-            // A heartbeat that cannot be written only hides this run from `status`.
-            let _ = lock.beat(Vec::new());
-        }
-    };
+    let mut beat = || lock.beat_when_due(Vec::new);
     let mut opened = output::open(output, sweep.clone(), *shard, sweep_file, *options, RunRecord::this(command.clone(), *threads), &mut beat)?;
     let (sweep, done, run_index) = (opened.sweep.clone(), opened.done.clone(), opened.run_index());
     let pending: Vec<Slot> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).copied().collect();
@@ -280,7 +273,6 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
         // The writer: every result is on disk before the next one is taken. It asks whether to
         // stop between results: then the pool stops taking jobs and cancels those in flight,
         // whose results are not written (the journal holds every one reported before).
-        let mut last_beat = Instant::now();
         (hooks.progress)(&Progress { written, total, failed, unconverged, running: 0, eta: None });
         loop {
             if (hooks.stop)() {
@@ -288,11 +280,7 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
                 interrupted = true;
                 return None;
             }
-            if last_beat.elapsed() >= lock::HEARTBEAT {
-                last_beat = Instant::now();
-                // A heartbeat that cannot be written only hides this run from `status`.
-                let _ = lock.beat(in_flight(running).iter().copied().collect());
-            }
+            lock.beat_when_due(|| in_flight(running).iter().copied().collect());
             let first = match rx.recv_timeout(std::time::Duration::from_millis(100)) {
                 Ok(result) => result,
                 Err(mpsc::RecvTimeoutError::Timeout) => continue,
@@ -459,8 +447,7 @@ fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize, speed: &Speed)
 fn print_learnt(sweep: &Sweep, output: &Path, threads: usize, speed: &Speed) {
     // The rows alone (not the series): what each finished job took.
     let Ok(rows) = crate::results::reader::Reader::open(output).and_then(|r| r.rows()) else { return };
-    let took: std::collections::HashMap<u64, f64> =
-        rows.iter().map(|r| (r.job_id, r.outcome.wall_time + if r.outcome.check_wall_time.is_finite() { r.outcome.check_wall_time } else { 0.0 })).collect();
+    let took: std::collections::HashMap<u64, f64> = rows.iter().map(|r| (r.job_id, r.outcome.seconds())).collect();
     let (mut spent, mut expected, mut left, mut left_jobs) = (0.0, 0.0, 0.0, 0);
     for slot in &sweep.jobs {
         match took.get(&slot.id) {

@@ -43,16 +43,6 @@ pub struct Header {
     pub history: Vec<String>,
 }
 
-/// What a journal holds: its header, the jobs' records and the runs that wrote them.
-pub struct Contents {
-    /// The header.
-    pub header: Header,
-    /// Every whole job record, in the order written.
-    pub records: Vec<Record>,
-    /// The runs, each in its last state.
-    pub runs: Vec<RunRecord>,
-}
-
 /// An open journal, appended to as jobs finish.
 pub struct Journal {
     file: File,
@@ -166,20 +156,6 @@ impl Journal {
     }
 }
 
-/// Read a journal without changing it (while a sweep appends to it, say): what it holds, and the
-/// length its whole records take.
-pub fn read(path: &Path) -> Result<(Contents, usize)> {
-    let mut records = Vec::new();
-    let (header, runs, valid) = scan(path, |payload| match decode_job(payload) {
-        Some(record) => {
-            records.push(record);
-            true
-        }
-        None => false,
-    })?;
-    Ok((Contents { header, records, runs }, valid))
-}
-
 /// A journal's job records by id and status, in order, without decoding them: what a resume decides
 /// by (16 bytes a job, where the records themselves take kilobytes), with the header and the runs.
 pub struct Index {
@@ -194,14 +170,13 @@ pub struct Index {
 /// Index a journal's job records (streaming, as [`summary`]).
 pub fn index(path: &Path) -> Result<Index> {
     let mut jobs = Vec::new();
-    let (header, runs, _) = scan(path, |payload| match super::row::packed_status(payload.get(4..).unwrap_or_default()) {
-        Some(entry) => {
-            jobs.push(entry);
-            true
-        }
-        None => false,
-    })?;
+    let (header, runs) = scan_statuses(path, |entry| jobs.push(entry))?;
     Ok(Index { header, runs, jobs })
+}
+
+/// Walk a journal's job records as (id, status), read off the packed rows without decoding them.
+fn scan_statuses(path: &Path, mut each: impl FnMut((u64, Status))) -> Result<(Header, Vec<RunRecord>)> {
+    scan(path, |payload| super::row::packed_status(payload.get(4..).unwrap_or_default()).map(&mut each).is_some())
 }
 
 /// Decode a journal's whole job records one at a time, in order, handing each to `each` (which
@@ -232,28 +207,19 @@ pub struct Summary {
 /// Count a journal's job records by status, streaming: a journal of 10⁶ jobs in about a second.
 pub fn summary(path: &Path) -> Result<Summary> {
     let mut counts = [0; 3];
-    let (header, runs, _) = scan(path, |payload| match super::row::packed_status(payload.get(4..).unwrap_or_default()) {
-        Some((_, status)) => {
-            counts[status as usize] += 1;
-            true
-        }
-        None => false,
-    })?;
+    let (header, runs) = scan_statuses(path, |(_, status)| counts[status as usize] += 1)?;
     Ok(Summary { header, runs, counts })
 }
 
 /// Reads a journal from the start, a buffer at a time.
 struct Stream {
     reader: std::io::BufReader<File>,
-    at: usize,
 }
 
 impl Stream {
     fn fill(&mut self, buf: &mut Vec<u8>, n: usize) -> Option<()> {
         buf.resize(n, 0);
-        self.reader.read_exact(buf).ok()?;
-        self.at += n;
-        Some(())
+        self.reader.read_exact(buf).ok()
     }
     fn u32(&mut self) -> Option<u32> {
         let mut b = Vec::new();
@@ -270,10 +236,10 @@ impl Stream {
 
 /// Walk a journal: its header, then each whole, checksummed entry in order, runs folded and a job
 /// record's payload (after its kind byte) given to `job`, until the end, a torn or corrupt entry,
-/// or `job` returning false. Returns the header, the runs and the length of the entries accepted.
-fn scan(path: &Path, mut job: impl FnMut(&[u8]) -> bool) -> Result<(Header, Vec<RunRecord>, usize)> {
+/// or `job` returning false. Returns the header and the runs.
+fn scan(path: &Path, mut job: impl FnMut(&[u8]) -> bool) -> Result<(Header, Vec<RunRecord>)> {
     let file = File::open(path).with_context(|| format!("{}: cannot read the journal", path.display()))?;
-    let mut s = Stream { reader: std::io::BufReader::with_capacity(1 << 20, file), at: 0 };
+    let mut s = Stream { reader: std::io::BufReader::with_capacity(1 << 20, file) };
     let mut magic = Vec::new();
     if s.fill(&mut magic, MAGIC.len()).is_none() || magic != MAGIC {
         if magic.starts_with(&MAGIC[..MAGIC.len() - 2]) {
@@ -286,7 +252,7 @@ fn scan(path: &Path, mut job: impl FnMut(&[u8]) -> bool) -> Result<(Header, Vec<
         bail!("{}: the journal's header is cut short", path.display())
     };
     let header = Header { identity, description: description.lines().map(str::to_string).collect(), history };
-    let (mut runs, mut valid, mut frame, mut payload) = (Vec::new(), s.at, Vec::new(), Vec::new());
+    let (mut runs, mut frame, mut payload) = (Vec::new(), Vec::new(), Vec::new());
     while s.fill(&mut frame, 12).is_some() {
         let n = u32::from_le_bytes(frame[..4].try_into().expect("4 bytes")) as usize;
         let sum = u64::from_le_bytes(frame[4..].try_into().expect("8 bytes"));
@@ -307,9 +273,8 @@ fn scan(path: &Path, mut job: impl FnMut(&[u8]) -> bool) -> Result<(Header, Vec<
         if !accepted {
             break;
         }
-        valid = s.at;
     }
-    Ok((header, provenance::fold(runs), valid))
+    Ok((header, provenance::fold(runs)))
 }
 
 #[cfg(test)]
@@ -323,9 +288,9 @@ mod tests {
         let (old, junk) = (dir.join("old.journal"), dir.join("junk.journal"));
         std::fs::write(&old, b"fibersweep journal 1\n\x04\0\0\0abcd").unwrap();
         std::fs::write(&junk, b"not a journal at all").unwrap();
-        let old_err = read(&old).err().expect("refused").to_string();
+        let old_err = index(&old).err().expect("refused").to_string();
         assert!(old_err.contains("another fibersweep version") && old_err.contains("--force"), "{old_err}");
-        assert!(read(&junk).err().expect("refused").to_string().contains("not a fibersweep journal"));
+        assert!(index(&junk).err().expect("refused").to_string().contains("not a fibersweep journal"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

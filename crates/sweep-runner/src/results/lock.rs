@@ -14,7 +14,7 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::os::unix::fs::MetadataExt;
 use std::os::unix::io::AsRawFd;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 /// How often the holder rewrites its heartbeat.
 pub const HEARTBEAT: Duration = Duration::from_secs(5);
@@ -120,6 +120,7 @@ pub struct WriterLock {
     file: File,
     path: PathBuf,
     holder: Holder,
+    last_beat: Instant,
 }
 
 fn flock_exclusive(file: &File) -> std::io::Result<bool> {
@@ -184,7 +185,7 @@ impl WriterLock {
                 Some(old) if old.host != me.host => Some(format!("{}: took over the lock of {}: its heartbeat stopped", results.display(), old.describe())),
                 Some(old) => Some(format!("{}: took over the lock of {}: that process is gone", results.display(), old.describe())),
             };
-            let mut lock = WriterLock { file, path, holder: me };
+            let mut lock = WriterLock { file, path, holder: me, last_beat: Instant::now() };
             lock.write().with_context(|| format!("{}: cannot write the lock", lock.path.display()))?;
             return Ok((lock, takeover));
         }
@@ -198,10 +199,14 @@ impl WriterLock {
         self.file.flush()
     }
 
-    /// Rewrite the heartbeat with the jobs now in flight.
-    pub fn beat(&mut self, in_flight: Vec<u64>) -> Result<()> {
-        (self.holder.heartbeat, self.holder.in_flight) = (unix_now(), in_flight);
-        self.write().with_context(|| format!("{}: cannot write the heartbeat", self.path.display()))
+    /// Rewrite the heartbeat with the jobs then in flight, once [`HEARTBEAT`] has passed since the
+    /// last. One that cannot be written only hides this run from `status`: its error is dropped.
+    pub fn beat_when_due(&mut self, in_flight: impl FnOnce() -> Vec<u64>) {
+        if self.last_beat.elapsed() >= HEARTBEAT {
+            self.last_beat = Instant::now();
+            (self.holder.heartbeat, self.holder.in_flight) = (unix_now(), in_flight());
+            let _ = self.write();
+        }
     }
 
     /// Remove the lock file, for a process about to exit without unwinding (the flock goes with

@@ -208,6 +208,11 @@ pub struct JobOutcome {
 }
 
 impl JobOutcome {
+    /// Seconds the job took: its run's and its finer run's (when checked) wall times.
+    pub fn seconds(&self) -> f64 {
+        self.wall_time + if self.check_wall_time.is_finite() { self.check_wall_time } else { 0.0 }
+    }
+
     /// The crossing where λxz reached the plane (or the axis) to stay, if it did.
     pub fn reached(&self) -> Option<usize> {
         (self.drift_reached > 0).then_some(self.drift_reached as usize)
