@@ -1,10 +1,8 @@
 //! End-to-end tests of the `fibersweep` binary: what a person running one fiber sees.
 
+mod common;
+use common::*;
 use std::process::Command;
-
-fn fibersweep(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(args).output().expect("fibersweep runs")
-}
 
 #[test]
 fn one_fiber_json_has_the_documented_fields() {
@@ -96,29 +94,6 @@ use sweep_runner::job::Status as StatusCode;
 use sweep_runner::results::ensemble::EnsembleRow;
 use sweep_runner::results::JobRow;
 use sweep_runner::results::{series_index, ClassCode, Contents, DriftCode, Record, Results};
-
-fn workspace() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().parent().unwrap()
-}
-
-fn fixture(name: &str) -> String {
-    workspace().join("tests/sweeps").join(name).display().to_string()
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fibersweep-test-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn run_sweep(sweep: &str, out: &Path, extra: &[&str]) -> std::process::Output {
-    let out = out.display().to_string();
-    let mut args = vec!["run", sweep, "-o", &out, "--quiet"];
-    args.extend_from_slice(extra);
-    fibersweep(&args)
-}
 
 /// Write sweep `text` as NAME.toml in `dir`, run it into NAME.h5 (it must succeed), return the file.
 fn run_sweep_text(dir: &Path, name: &str, text: &str) -> PathBuf {
@@ -464,23 +439,6 @@ fn a_dry_run_flags_absurd_estimates() {
 
 const SLOW_SWEEP: &str = "[fixed]\nn_beads = 15\nk1 = 0.1\nk2 = 0.1\nc0 = 0.5\nperiods = 2\nintegrator = \"bs32\"\n[grid]\nk_bend = [10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]\n";
 
-/// Rows and series of a results file, by job id, with what legitimately differs between runs
-/// (wall times, where a job's series sit in the file) taken out.
-fn comparable(path: &Path) -> Vec<(JobRow, Vec<u64>)> {
-    let results = Results::read(path).unwrap();
-    let mut rows: Vec<(JobRow, Vec<u64>)> = results
-        .rows
-        .iter()
-        .map(|r| {
-            let series = results.lambda_xz_of(r).iter().map(|x| x.to_bits()).collect();
-            let outcome = r.outcome.placed_nowhere();
-            (JobRow { outcome, ..r.clone() }, series)
-        })
-        .collect();
-    rows.sort_by_key(|(r, _)| r.job_id);
-    rows
-}
-
 /// A sweep killed outright (SIGKILL) at ten seeded random moments, resumed after each, ends with
 /// the file an uninterrupted run writes: no job lost, none twice, the same values bit for bit.
 #[test]
@@ -793,7 +751,7 @@ fn a_sweep_that_grows_keeps_its_finished_jobs_and_runs_only_the_new_ones() {
         "{stderr}"
     );
     let (_, again) = resume(&out, &[]);
-    assert!(again.contains("resuming: 6 of 6 jobs already done, 0 to run"), "{again}");
+    assert!(again.contains("complete: all 6 jobs are done and the file agrees with its journal"), "{again}");
     let after = rows_by_id(&out);
     assert_eq!(after.keys().copied().collect::<Vec<_>>(), (0..6).collect::<Vec<_>>());
     for (id, row) in &before {
@@ -912,12 +870,13 @@ fn failed_jobs_are_kept_on_resume_unless_retried() {
         assert_eq!(failed_steps(&out).len(), 1, "{name}: one job fails, the others finish");
         let message = Results::read(&out).unwrap().messages.into_iter().find(|m| !m.is_empty()).unwrap();
         assert!(message.contains("step ") && message.contains("t = "), "{name}: the reason names step and time: {message}");
-        for (extra, to_run) in [(&[][..], 0), (&["--retry-failed"][..], 1)] {
+        let complete = format!("complete: all {jobs} jobs are done");
+        for (extra, says) in [(&[][..], complete.as_str()), (&["--retry-failed"][..], "already done, 1 to run")] {
             let out_arg = out.display().to_string();
             let again = fibersweep(&[&["run", sweep.as_str(), "-o", out_arg.as_str()][..], extra].concat());
             let stderr = String::from_utf8_lossy(&again.stderr);
             assert!(again.status.success(), "{stderr}");
-            assert!(stderr.contains(&format!("already done, {to_run} to run")), "{name} {extra:?}: {stderr}");
+            assert!(stderr.contains(says), "{name} {extra:?}: {stderr}");
             assert_eq!(sorted_rows(&out).len(), jobs, "{name} {extra:?}: no job twice");
             assert_eq!(failed_steps(&out).len(), 1);
         }
@@ -967,31 +926,35 @@ fn fiber_journal(results: &Path) -> PathBuf {
     sweep_runner::results::journal::path_for(results)
 }
 
+/// SIGINT (Ctrl-C), and SIGHUP (the terminal of an ssh session that dropped) alike.
 #[test]
-fn sigint_stops_after_the_write_in_progress_and_says_how_to_resume() {
-    let dir = scratch("sigint");
-    let sweep = dir.join("slow.toml");
-    std::fs::write(&sweep, SLOW_SWEEP).unwrap();
-    let out = dir.join("slow.h5");
-    let child = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
-        .args(["run", &sweep.display().to_string(), "-o", &out.display().to_string(), "--threads", "1", "--quiet"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(600));
-    // `status` reads the journal while the sweep appends to it.
-    let status = String::from_utf8_lossy(&fibersweep(&["status", &out.display().to_string()]).stdout).to_string();
-    assert!(status.contains("jobs: 12; done ") && status.contains("incomplete"), "{status}");
-    // SAFETY: signalling a child process of ours.
-    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
-    let done = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&done.stderr);
-    assert_eq!(done.status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("interrupted: ") && stderr.contains("of 12 jobs are done") && stderr.contains("resumes"), "{stderr}");
-    let kept = Results::read(&out).unwrap().rows.len();
-    assert!(kept < 12, "interrupted before the end");
-    assert!(run_sweep(&sweep.display().to_string(), &out, &[]).status.success());
-    assert_eq!(sorted_rows(&out).len(), 12);
+fn sigint_and_sighup_stop_after_the_write_in_progress_and_say_how_to_resume() {
+    for (name, signal) in [("sigint", libc::SIGINT), ("sighup", libc::SIGHUP)] {
+        let dir = scratch(name);
+        let sweep = dir.join("slow.toml");
+        std::fs::write(&sweep, SLOW_SWEEP).unwrap();
+        let out = dir.join("slow.h5");
+        let child = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
+            .args(["run", &sweep.display().to_string(), "-o", &out.display().to_string(), "--threads", "1", "--quiet"])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(600));
+        // `status` reads the journal while the sweep appends to it.
+        let status = String::from_utf8_lossy(&fibersweep(&["status", &out.display().to_string()]).stdout).to_string();
+        assert!(status.contains("jobs: 12; done ") && status.contains("incomplete"), "{status}");
+        // SAFETY: signalling a child process of ours.
+        unsafe { libc::kill(child.id() as libc::pid_t, signal) };
+        let done = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(130), "{name}: {stderr}");
+        assert!(stderr.contains("interrupted: ") && stderr.contains("of 12 jobs are done") && stderr.contains("resumes"), "{name}: {stderr}");
+        assert!(!dir.join("slow.h5.lock").exists(), "{name}: the lock is released");
+        let kept = Results::read(&out).unwrap().rows.len();
+        assert!(kept < 12, "interrupted before the end");
+        assert!(run_sweep(&sweep.display().to_string(), &out, &[]).status.success());
+        assert_eq!(sorted_rows(&out).len(), 12);
+    }
 }
 
 /// A disk that fills up mid-sweep (a 192 KiB tmpfs mounted by the test) stops the sweep with a
@@ -1065,10 +1028,6 @@ fn records(path: &Path) -> Vec<String> {
             format!("{r:?}")
         })
         .collect()
-}
-
-fn stderr_of(out: &std::process::Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 #[test]

@@ -110,7 +110,7 @@ proptest! {
         }
         std::fs::write(&path, &bytes).unwrap();
         // Both ways a resume reads it: the index it decides by, and the records it copies.
-        let reads = [sweep_runner::results::journal::index(&path).map(|_| ()), sweep_runner::results::journal::for_each_record(&path, |_| Ok(()))];
+        let reads = [sweep_runner::results::journal::index(&path).map(|_| ()), sweep_runner::results::journal::for_each_record(&path, |_| Ok(())).map(|_| ())];
         let _ = std::fs::remove_file(&path);
         for e in reads.into_iter().filter_map(Result::err) {
             let message = format!("{e:#}");

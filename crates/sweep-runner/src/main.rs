@@ -1,6 +1,6 @@
 //! `fibersweep`: the command-line front end. The physics lives in `fiber-core`; this is glue.
 
-use sweep_runner::cli::{merge, one, params as vocabulary, run as run_sweep, status, table};
+use sweep_runner::cli::{merge, one, params as vocabulary, run as run_sweep, status, table, verify};
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +29,8 @@ enum Command {
     Table(table::Args),
     /// Say how far a sweep has got: jobs done, failed, unconverged, missing (readable while it runs).
     Status(status::Args),
+    /// Check a results file against its journal row by row, naming every row that differs.
+    Verify(verify::Args),
     /// List every run parameter: its key, values, default, unit and meaning.
     Params(vocabulary::Args),
 }
@@ -59,6 +61,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => merge::run(args),
         Command::Table(args) => table::run(args),
         Command::Status(args) => status::run(args),
+        Command::Verify(args) => verify::run(args),
         Command::Params(args) => vocabulary::run(args),
     };
     match result {

@@ -20,8 +20,9 @@ impl std::fmt::Display for Value {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Value::Count(n) => write!(f, "{n}"),
-            // Tolerances and small steps read better as 1e-7 than as 0.0000001.
-            Value::Number(x) if *x != 0.0 && x.is_finite() && x.abs() < 1e-3 => write!(f, "{x:e}"),
+            // Tolerances and small steps read better as 1e-7 than as 0.0000001, and huge values
+            // as 1e308 than as 309 digits.
+            Value::Number(x) if *x != 0.0 && x.is_finite() && !(1e-3..1e16).contains(&x.abs()) => write!(f, "{x:e}"),
             Value::Number(x) => write!(f, "{x}"),
             Value::Choice(s) => f.write_str(s),
         }

@@ -79,7 +79,8 @@ impl FiberSpec {
         let k_bend = self.k_bend.expand("k_bend", joints)?;
         let k_twist = match &self.k_twist {
             Some(k) => k.expand("k_twist", joints)?,
-            None => k_bend.iter().map(|k| k * 2.0 / 3.0).collect(),
+            // (k·2)/3, as every stored sweep has it; k·(2/3) only where k·2 overflows.
+            None => k_bend.iter().map(|k| if (k * 2.0).is_finite() { k * 2.0 / 3.0 } else { k * (2.0 / 3.0) }).collect(),
         };
         Ok(Fiber {
             n_beads: n,

@@ -164,14 +164,37 @@ impl RunSpec {
                 "0 with `integrator` = \"bdf\" (a Lyapunov twin steps exactly as its reference, and a multistep method's steps depend on its own history: take ros34pw2, which `auto` chooses for such runs)",
             ));
         }
-        let dt = check("dt", self.dt.unwrap_or_else(|| default_dt(&fiber, integrator, tol)))?;
-        let t_max = match self.t_max {
-            Some(t) => t,
-            None => 2.0 * periods * RigidChain::of(&fiber).period() / self.flow.shear_rate(d_cm0 - 0.5 * height, height),
+        let dt = match self.dt {
+            Some(dt) => check("dt", dt)?,
+            None => match default_dt(&fiber, integrator, tol) {
+                dt if dt.is_finite() && dt > 0.0 => dt,
+                _ => {
+                    return Err(invalid(
+                        "k_bend",
+                        Value::Number(fiber.max_k_bend()),
+                        "a stiffness whose default step 1/(3.9·k_bend) is a number > 0: give `dt`, or a smaller `k_bend`",
+                    ))
+                }
+            },
         };
-        if !(t_max.is_finite() && t_max > 0.0) {
-            return Err(invalid("t_max", t_max, "a finite number > 0 (required in a quiescent fluid)"));
-        }
+        let t_max = match self.t_max {
+            Some(t) => check("t_max", t)?,
+            None => {
+                let rate = self.flow.shear_rate(d_cm0 - 0.5 * height, height);
+                let t_max = 2.0 * periods * RigidChain::of(&fiber).period() / rate;
+                if rate == 0.0 {
+                    return Err(invalid("t_max", t_max, "a finite number > 0 (required where the fluid at the start is at rest: a quiescent fluid)"));
+                }
+                if !t_max.is_finite() {
+                    return Err(invalid(
+                        "periods",
+                        Value::Number(periods),
+                        "a number of rotations whose run length, 2 × periods × the rigid-chain period, is finite",
+                    ));
+                }
+                t_max
+            }
+        };
         Ok(Run {
             fiber,
             c0,

@@ -58,6 +58,7 @@ pub struct Merged {
 
 /// Merge the results files `shards` into `output` (see the module notes).
 pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> Result<Merged> {
+    let output = &output::resolve(output)?;
     output::refuse_inputs(output, &shards.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     let (_lock, takeover) = WriterLock::acquire(output, &crate::cli::run::command_line())?;
     if let Some(message) = takeover {
@@ -125,7 +126,7 @@ pub fn merge(output: &Path, shards: &[PathBuf], partial: bool, force: bool) -> R
     let records: Vec<Record> = by_id.into_values().map(|(record, _)| record).collect();
     let total = sweep.total_jobs;
     runs.push(RunRecord::this(crate::cli::run::command_line(), 1));
-    output::create(output, &journal::path_for(output), sweep, &first.sweep_file, &records, runs)?.finish()?;
+    output::create(output, sweep, &first.sweep_file, &records, runs)?.finish()?;
     Ok(Merged { jobs: records.len(), total, missing, sweep_file: first.sweep_file })
 }
 

@@ -84,7 +84,7 @@ fn held_sweep(file: &Path) -> Result<Sweep> {
 
 fn read_point(file: &Path) -> Result<Point> {
     let text = std::fs::read_to_string(file).with_context(|| format!("{}: cannot read the sweep point", file.display()))?;
-    let table: toml::Table = text.parse().map_err(|e| anyhow!("{}: not valid TOML: {e}", file.display()))?;
+    let table: toml::Table = text.parse().map_err(|e| anyhow!(crate::sweep::point::not_toml(&file.display().to_string(), &text, &e)))?;
     point::point_of_table(&table, "").map_err(|(key, e)| anyhow!("{}: `{key}`: {e}", file.display()))
 }
 

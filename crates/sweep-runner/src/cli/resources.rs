@@ -1,20 +1,9 @@
 //! What a run needs from the machine, checked before any work: a job whose dense system would not
 //! fit in memory is refused with the size it needs.
 
+use crate::{available_memory, gigabytes};
 use anyhow::{bail, Result};
 use fiber_core::Run;
-
-/// Memory available to new work, bytes (Linux: MemAvailable of /proc/meminfo; elsewhere unknown).
-pub fn available_memory() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024.0)
-}
-
-fn gigabytes(bytes: f64) -> String {
-    format!("{:.1} GB", bytes / 1e9)
-}
 
 /// Refuse a run that needs more memory than the machine has available; `what` names it.
 pub fn check_memory(run: &Run, what: &str) -> Result<()> {

@@ -223,6 +223,7 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
         let label = if job.label.is_empty() { String::new() } else { format!(" ({})", job.label) };
         crate::cli::resources::check_memory(&job.run, &format!("{sweep_file}: job {}{label}: ", job.id))?;
     }
+    let output = &output::resolve(output)?;
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
     }
@@ -232,7 +233,15 @@ pub fn run_sweep(request: &Request, hooks: &Hooks) -> Result<Ran> {
         eprintln!("{message}");
     }
     let mut beat = || lock.beat_when_due(Vec::new);
-    let mut opened = output::open(output, sweep.clone(), *shard, sweep_file, *options, RunRecord::this(command.clone(), *threads), &mut beat)?;
+    let mut opened = match output::open(output, sweep.clone(), *shard, sweep_file, *options, RunRecord::this(command.clone(), *threads), &mut beat)? {
+        output::Opened::Writing(opened) => *opened,
+        output::Opened::Complete(note) => {
+            if hooks.notes {
+                eprintln!("{note}");
+            }
+            return Ok(Ran::Completed { total: 0, failed: 0, unconverged: 0, seconds: 0.0 });
+        }
+    };
     let (sweep, done, run_index) = (opened.sweep.clone(), opened.done.clone(), opened.run_index());
     let pending: Vec<Slot> = sweep.jobs.iter().filter(|j| !done.contains(&j.id)).copied().collect();
     if let Some(note) = opened.note.as_ref().filter(|_| hooks.notes) {
@@ -342,14 +351,14 @@ fn slurm_cpus() -> Result<Option<usize>> {
     }
 }
 
-/// Set by SIGINT and SIGTERM (see [`watch_signals`]).
+/// Set by SIGINT, SIGTERM and SIGHUP (see [`watch_signals`]).
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::Relaxed)
 }
 
-/// From now on, SIGINT and SIGTERM ask the sweep to stop after the write in progress.
+/// From now on, SIGINT, SIGTERM and SIGHUP ask the sweep to stop after the write in progress.
 fn watch_signals() {
     extern "C" fn note(_: libc::c_int) {
         INTERRUPTED.store(true, Ordering::Relaxed);
@@ -359,6 +368,8 @@ fn watch_signals() {
     unsafe {
         libc::signal(libc::SIGINT, note as *const () as libc::sighandler_t);
         libc::signal(libc::SIGTERM, note as *const () as libc::sighandler_t);
+        // A closed terminal (an ssh session that dropped) stops the sweep as cleanly.
+        libc::signal(libc::SIGHUP, note as *const () as libc::sighandler_t);
     }
 }
 

@@ -18,7 +18,7 @@ pub struct Args {
 
 /// Print how far the sweep has got.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let journal::Summary { header, runs, counts } = journal::summary(&journal::path_for(&args.results))?;
+    let journal::Summary { header, runs, counts, tail } = journal::summary(&journal::path_for(&args.results))?;
     let [ok, failed, unconverged] = [Status::Ok, Status::Failed, Status::Unconverged].map(|s| counts[s as usize]);
     let done = ok + failed + unconverged;
     let job_count = header.description.iter().find_map(|l| l.strip_prefix("jobs = ")).and_then(|n| n.parse::<usize>().ok());
@@ -31,6 +31,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     );
     if header.history.len() > 1 {
         println!("grown: version {} of the sweep (the results file's sweep_history keeps the earlier ones)", header.history.len());
+    }
+    if let Some(note) = tail.describe() {
+        println!("{note}");
     }
     for (i, run) in runs.iter().enumerate() {
         println!("run {i}: {}", run.describe());

@@ -165,25 +165,28 @@ pub struct Index {
     pub runs: Vec<RunRecord>,
     /// Each whole job record's id and status, in the journal's order.
     pub jobs: Vec<(u64, Status)>,
+    /// Where the records ended.
+    pub tail: Tail,
 }
 
 /// Index a journal's job records (streaming, as [`summary`]).
 pub fn index(path: &Path) -> Result<Index> {
     let mut jobs = Vec::new();
-    let (header, runs) = scan_statuses(path, |entry| jobs.push(entry))?;
-    Ok(Index { header, runs, jobs })
+    let (header, runs, tail) = scan_statuses(path, |entry| jobs.push(entry))?;
+    Ok(Index { header, runs, jobs, tail })
 }
 
 /// Walk a journal's job records as (id, status), read off the packed rows without decoding them.
-fn scan_statuses(path: &Path, mut each: impl FnMut((u64, Status))) -> Result<(Header, Vec<RunRecord>)> {
+fn scan_statuses(path: &Path, mut each: impl FnMut((u64, Status))) -> Result<(Header, Vec<RunRecord>, Tail)> {
     scan(path, |payload| super::row::packed_status(payload.get(4..).unwrap_or_default()).map(&mut each).is_some())
 }
 
 /// Decode a journal's whole job records one at a time, in order, handing each to `each` (which
-/// may stop the walk with an error): a resume's rebuild in bounded memory.
-pub fn for_each_record(path: &Path, mut each: impl FnMut(Record) -> Result<()>) -> Result<()> {
+/// may stop the walk with an error): a resume's rebuild in bounded memory. Returns where the
+/// records ended.
+pub fn for_each_record(path: &Path, mut each: impl FnMut(Record) -> Result<()>) -> Result<Tail> {
     let mut failure = None;
-    scan(path, |payload| match decode_job(payload).map(&mut each) {
+    let (_, _, tail) = scan(path, |payload| match decode_job(payload).map(&mut each) {
         Some(Ok(())) => true,
         Some(Err(e)) => {
             failure = Some(e);
@@ -191,7 +194,7 @@ pub fn for_each_record(path: &Path, mut each: impl FnMut(Record) -> Result<()>) 
         }
         None => false,
     })?;
-    failure.map_or(Ok(()), Err)
+    failure.map_or(Ok(tail), Err)
 }
 
 /// How many jobs a journal holds, by status, without decoding them (`fibersweep status`).
@@ -202,24 +205,34 @@ pub struct Summary {
     pub runs: Vec<RunRecord>,
     /// Job records: ok, failed, unconverged.
     pub counts: [usize; 3],
+    /// Where the records ended.
+    pub tail: Tail,
 }
 
 /// Count a journal's job records by status, streaming: a journal of 10⁶ jobs in about a second.
 pub fn summary(path: &Path) -> Result<Summary> {
     let mut counts = [0; 3];
-    let (header, runs) = scan_statuses(path, |(_, status)| counts[status as usize] += 1)?;
-    Ok(Summary { header, runs, counts })
+    let (header, runs, tail) = scan_statuses(path, |(_, status)| counts[status as usize] += 1)?;
+    Ok(Summary { header, runs, counts, tail })
 }
 
-/// Reads a journal from the start, a buffer at a time.
+/// Reads a journal from the start, a buffer at a time, never asking for more than the file has
+/// left: a damaged length field costs at most the file's size, not the 4 GB it claims.
 struct Stream {
     reader: std::io::BufReader<File>,
+    /// Bytes not yet read.
+    left: u64,
 }
 
 impl Stream {
     fn fill(&mut self, buf: &mut Vec<u8>, n: usize) -> Option<()> {
+        if n as u64 > self.left {
+            return None;
+        }
         buf.resize(n, 0);
-        self.reader.read_exact(buf).ok()
+        self.reader.read_exact(buf).ok()?;
+        self.left -= n as u64;
+        Some(())
     }
     fn u32(&mut self) -> Option<u32> {
         let mut b = Vec::new();
@@ -234,14 +247,64 @@ impl Stream {
     }
 }
 
+impl Tail {
+    /// What the journal's end says, if it is not a clean end.
+    pub fn describe(&self) -> Option<String> {
+        match self {
+            Tail::Clean => None,
+            Tail::Torn(bytes) => Some(format!("the journal ends in a record cut short ({bytes} bytes: a write a crash interrupted; the next run drops it)")),
+            Tail::Corrupt { at, left } => Some(format!(
+                "the journal is damaged at byte {at}: its last {left} bytes cannot be read (the jobs recorded there are lost, and run again on the next run)"
+            )),
+        }
+    }
+}
+
+/// A journal whose header was cut short (a write that failed as it was created: a full disk, a
+/// kill). It holds no record, since records follow the header; [`super::output::open`] starts
+/// afresh when the results file holds nothing either.
+#[derive(Debug)]
+pub struct CutHeader(pub PathBuf);
+
+impl std::fmt::Display for CutHeader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: the journal's header is cut short (its creation was interrupted: a full disk, a kill); it records no job", self.0.display())
+    }
+}
+
+impl std::error::Error for CutHeader {}
+
+/// Where a walk of the journal stopped, when not at its clean end.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Tail {
+    /// At the end of the file, after the last whole record.
+    Clean,
+    /// At a record cut short by the end of the file (the write a crash interrupted), of these bytes.
+    Torn(u64),
+    /// At a record whose checksum or content is wrong, `at` bytes into the file, with these
+    /// bytes after it unread (damage, not a crash: a crash only cuts the end).
+    Corrupt {
+        /// Where the record starts.
+        at: u64,
+        /// Bytes from there to the end of the file.
+        left: u64,
+    },
+}
 /// Walk a journal: its header, then each whole, checksummed entry in order, runs folded and a job
 /// record's payload (after its kind byte) given to `job`, until the end, a torn or corrupt entry,
-/// or `job` returning false. Returns the header and the runs.
-fn scan(path: &Path, mut job: impl FnMut(&[u8]) -> bool) -> Result<(Header, Vec<RunRecord>)> {
+/// or `job` returning false. Returns the header, the runs and where the walk stopped.
+fn scan(path: &Path, mut job: impl FnMut(&[u8]) -> bool) -> Result<(Header, Vec<RunRecord>, Tail)> {
     let file = File::open(path).with_context(|| format!("{}: cannot read the journal", path.display()))?;
-    let mut s = Stream { reader: std::io::BufReader::with_capacity(1 << 20, file) };
+    let size = file.metadata().with_context(|| format!("{}: cannot read the journal", path.display()))?.len();
+    let mut s = Stream { reader: std::io::BufReader::with_capacity(1 << 20, file), left: size };
     let mut magic = Vec::new();
-    if s.fill(&mut magic, MAGIC.len()).is_none() || magic != MAGIC {
+    if s.fill(&mut magic, MAGIC.len().min(size as usize)).is_none() {
+        bail!("{}: cannot read the journal", path.display())
+    }
+    if magic != MAGIC {
+        if MAGIC.starts_with(&magic) {
+            return Err(CutHeader(path.to_owned()).into());
+        }
         if magic.starts_with(&MAGIC[..MAGIC.len() - 2]) {
             bail!("{}: a journal of another fibersweep version (its records are laid out otherwise): start the sweep over with --force", path.display())
         }
@@ -249,32 +312,40 @@ fn scan(path: &Path, mut job: impl FnMut(&[u8]) -> bool) -> Result<(Header, Vec<
     }
     let history = |s: &mut Stream| (0..s.u32()?).map(|_| s.text()).collect::<Option<Vec<_>>>();
     let (Some(identity), Some(description), Some(history)) = (s.text(), s.text(), history(&mut s)) else {
-        bail!("{}: the journal's header is cut short", path.display())
+        return Err(CutHeader(path.to_owned()).into());
     };
     let header = Header { identity, description: description.lines().map(str::to_string).collect(), history };
     let (mut runs, mut frame, mut payload) = (Vec::new(), Vec::new(), Vec::new());
-    while s.fill(&mut frame, 12).is_some() {
+    let tail = loop {
+        let (at, left) = (size - s.left, s.left);
+        if left == 0 {
+            break Tail::Clean;
+        }
+        if s.fill(&mut frame, 12).is_none() {
+            break Tail::Torn(left);
+        }
         let n = u32::from_le_bytes(frame[..4].try_into().expect("4 bytes")) as usize;
         let sum = u64::from_le_bytes(frame[4..].try_into().expect("8 bytes"));
-        if s.fill(&mut payload, n).is_none() || fnv1a64(&payload) != sum {
-            break;
+        if s.fill(&mut payload, n).is_none() {
+            break Tail::Torn(left);
         }
-        let accepted = match payload.split_first() {
-            Some((&JOB, rest)) => job(rest),
-            Some((&RUN, rest)) => match Cursor(rest).text().and_then(|t| RunRecord::from_json(&t).ok()) {
-                Some(run) => {
-                    runs.push(run);
-                    true
-                }
-                None => false,
-            },
-            _ => false,
-        };
+        let accepted = fnv1a64(&payload) == sum
+            && match payload.split_first() {
+                Some((&JOB, rest)) => job(rest),
+                Some((&RUN, rest)) => match Cursor(rest).text().and_then(|t| RunRecord::from_json(&t).ok()) {
+                    Some(run) => {
+                        runs.push(run);
+                        true
+                    }
+                    None => false,
+                },
+                _ => false,
+            };
         if !accepted {
-            break;
+            break Tail::Corrupt { at, left };
         }
-    }
-    Ok((header, provenance::fold(runs)))
+    };
+    Ok((header, provenance::fold(runs), tail))
 }
 
 #[cfg(test)]

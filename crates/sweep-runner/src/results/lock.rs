@@ -1,6 +1,6 @@
 //! One writer per output: `OUT.h5.lock`, held (flock) for the whole of a `run` or `merge`, and
 //! taken before any job. Its text names the holder (host, pid, since when, the command) and its
-//! heartbeat (rewritten every [`HEARTBEAT`] with the jobs in flight), which `fibersweep status`
+//! heartbeat (rewritten every [`HEARTBEAT`], and when the jobs in flight change, with them), which `fibersweep status`
 //! reads without the lock.
 //!
 //! On one host the flock decides: the kernel releases it when the holder dies, however it dies, so
@@ -8,7 +8,7 @@
 //! system flock may not be shared, so a lock naming another host is also respected while its
 //! heartbeat is younger than [`STALE`], and taken over once it is older.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::os::unix::fs::MetadataExt;
@@ -18,6 +18,8 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 /// How often the holder rewrites its heartbeat.
 pub const HEARTBEAT: Duration = Duration::from_secs(5);
+/// How soon the holder rewrites its heartbeat when the jobs in flight change.
+pub const CHANGED: Duration = Duration::from_secs(1);
 /// A heartbeat older than this, from another host, is a dead holder's.
 pub const STALE: Duration = Duration::from_secs(120);
 
@@ -112,8 +114,19 @@ pub fn host_name() -> String {
 
 /// The holder's lock file as it stands, if there is one to read (for `fibersweep status`).
 pub fn read(results: &Path) -> Option<Holder> {
-    std::fs::read_to_string(path_for(results)).ok().and_then(|t| Holder::parse(&t))
+    File::open(path_for(results)).and_then(|mut f| read_text(&mut f)).ok().and_then(|t| Holder::parse(&t))
 }
+
+/// A lock file's text, at most [`MAX_TEXT`] bytes of it (a lock is a few lines; bytes that are not
+/// UTF-8 are damage, read as U+FFFD so that they cannot be parsed as a holder).
+fn read_text(file: &mut File) -> std::io::Result<String> {
+    let mut bytes = Vec::new();
+    file.take(MAX_TEXT).read_to_end(&mut bytes)?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
+/// The most of a lock file that is read.
+const MAX_TEXT: u64 = 64 * 1024;
 
 /// A held lock; dropping it (or [`WriterLock::release`]) removes the file and releases the lock.
 pub struct WriterLock {
@@ -157,9 +170,7 @@ impl WriterLock {
                 .open(&path)
                 .with_context(|| format!("{}: cannot open the lock", path.display()))?;
             if !flock_exclusive(&file).with_context(|| format!("{}: cannot lock", path.display()))? {
-                let mut text = String::new();
-                let _ = file.read_to_string(&mut text);
-                return Err(refused(Holder::parse(&text), ""));
+                return Err(refused(read_text(&mut file).ok().and_then(|t| Holder::parse(&t)), ""));
             }
             // The file may have been removed (its holder finishing) between our open and our
             // flock: then the lock we hold is on a file no one else will open. Start again.
@@ -167,8 +178,7 @@ impl WriterLock {
             if !named.is_ok_and(|m| m.ino() == held.ino() && m.dev() == held.dev()) {
                 continue;
             }
-            let mut text = String::new();
-            file.read_to_string(&mut text).with_context(|| format!("{}: cannot read the lock", path.display()))?;
+            let text = read_text(&mut file).with_context(|| format!("{}: cannot read the lock", path.display()))?;
             let me = Holder {
                 host: host_name(),
                 pid: std::process::id(),
@@ -178,7 +188,21 @@ impl WriterLock {
                 in_flight: Vec::new(),
             };
             let takeover = match Holder::parse(&text) {
-                None => None,
+                None if text.is_empty() => None,
+                // Not a lock's text (damage, another program's file): it cannot say who holds it, so
+                // its last change stands for a heartbeat.
+                None => {
+                    let age = file.metadata().ok().and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok()).map_or(0, |d| d.as_secs());
+                    if age < STALE.as_secs() {
+                        bail!(
+                            "{}: the lock cannot be read (it is not a fibersweep lock's text) and changed {age} s ago: taken over as stale once it is {} s old; remove it if no fibersweep writes {}",
+                            path.display(),
+                            STALE.as_secs(),
+                            results.display()
+                        );
+                    }
+                    Some(format!("{}: took over a lock that could not be read (unchanged for {age} s: stale)", results.display()))
+                }
                 Some(old) if old.host != me.host && old.heartbeat_age() < STALE.as_secs() => {
                     return Err(refused(Some(old), &format!(" from another host (its lock is taken over once its heartbeat is {} s old)", STALE.as_secs())))
                 }
@@ -200,11 +224,18 @@ impl WriterLock {
     }
 
     /// Rewrite the heartbeat with the jobs then in flight, once [`HEARTBEAT`] has passed since the
-    /// last. One that cannot be written only hides this run from `status`: its error is dropped.
+    /// last, or sooner (after [`CHANGED`]) when the jobs in flight are not those the lock names, so
+    /// that `status` names the jobs of a run that just started. One that cannot be written only
+    /// hides this run from `status`: its error is dropped.
     pub fn beat_when_due(&mut self, in_flight: impl FnOnce() -> Vec<u64>) {
-        if self.last_beat.elapsed() >= HEARTBEAT {
+        let since = self.last_beat.elapsed();
+        if since < CHANGED {
+            return;
+        }
+        let jobs = in_flight();
+        if since >= HEARTBEAT || jobs != self.holder.in_flight {
             self.last_beat = Instant::now();
-            (self.holder.heartbeat, self.holder.in_flight) = (unix_now(), in_flight());
+            (self.holder.heartbeat, self.holder.in_flight) = (unix_now(), jobs);
             let _ = self.write();
         }
     }

@@ -2,7 +2,7 @@
 //! ([`row`], its outcome fields and their codes in [`outcome`]), the series and the record of a
 //! finished job ([`series`]), the answer of each ensemble's members ([`ensemble`]), the fsynced journal beside the file ([`journal`]), the lock that keeps
 //! it to one writer ([`lock`]), the writer ([`writer`]) and the one reader ([`reader`]), and opening an output for writing, fresh or
-//! resumed ([`output`]). Text stays out of the compound rows (h5py returns strings inside
+//! resumed ([`output`]), and checking a file against its journal ([`verify`]). Text stays out of the compound rows (h5py returns strings inside
 //! compounds as bytes): codes are HDF5 enums, failure messages live in their own string dataset,
 //! aligned row for row.
 //!
@@ -18,6 +18,7 @@ pub mod provenance;
 pub mod reader;
 pub mod row;
 pub mod series;
+pub mod verify;
 pub mod writer;
 
 pub use outcome::{ClassCode, DriftCode, JobOutcome, Per};

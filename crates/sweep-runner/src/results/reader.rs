@@ -4,7 +4,7 @@
 
 use super::outcome::{ClassCode, Per};
 use super::provenance::RunRecord;
-use super::row::{read_rows, JobRow};
+use super::row::{read_rows, JobRow, RowBytes};
 use super::series::{series_index, Element, Record, SERIES};
 use crate::{SCHEMA_CHANGE, SCHEMA_VERSION};
 use anyhow::{Context, Result};
@@ -52,6 +52,31 @@ impl Reader {
     /// The `/jobs` rows, in the order written.
     pub fn rows(&self) -> hdf5::Result<Vec<JobRow>> {
         read_rows(&self.file.dataset("jobs")?)
+    }
+
+    /// The `/jobs` rows `range` (clamped to those there are).
+    pub fn rows_in(&self, range: std::ops::Range<usize>) -> hdf5::Result<Vec<JobRow>> {
+        let ds = self.file.dataset("jobs")?;
+        let range = range.start.min(ds.size())..range.end.min(ds.size());
+        ds.read_slice_1d::<RowBytes, _>(range)?.iter().map(JobRow::decode).collect::<Result<_, _>>().map_err(hdf5::Error::from)
+    }
+
+    /// The failure messages of rows `range` (clamped to those there are).
+    pub fn messages_in(&self, range: std::ops::Range<usize>) -> hdf5::Result<Vec<String>> {
+        let ds = self.file.dataset("messages")?;
+        let range = range.start.min(ds.size())..range.end.min(ds.size());
+        Ok(ds.read_slice_1d::<VarLenUnicode, _>(range)?.iter().map(|m| m.as_str().to_string()).collect())
+    }
+
+    /// Entries `range` of the series `SERIES[k]` (clamped to those there are), as a record keeps them.
+    pub fn series_in(&self, k: usize, range: std::ops::Range<usize>) -> hdf5::Result<Vec<f64>> {
+        let decl = &SERIES[k];
+        let ds = self.file.dataset(decl.name)?;
+        let range = range.start.min(ds.size())..range.end.min(ds.size());
+        Ok(match decl.element {
+            Element::F64 => ds.read_slice_1d::<f64, _>(range)?.to_vec(),
+            Element::Class => ds.read_slice_1d::<ClassCode, _>(range)?.iter().map(|c| c.0 as f64).collect(),
+        })
     }
 
     /// The failure messages, row for row.

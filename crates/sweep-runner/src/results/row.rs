@@ -215,6 +215,21 @@ impl JobRow {
     }
 }
 
+/// The columns in which two rows differ, bit for bit (a NaN equals the same NaN).
+pub fn differing_columns(a: &JobRow, b: &JobRow) -> Vec<&'static str> {
+    let (a, b) = (a.pack(), b.pack());
+    let mut at = 0;
+    let mut out = Vec::new();
+    for f in &layout().fields {
+        let n = f.ty.size();
+        if a[at..at + n] != b[at..at + n] {
+            out.push(f.name.as_str());
+        }
+        at += n;
+    }
+    out
+}
+
 /// The job id and status of a packed row ([`JobRow::pack`]), without decoding the rest: what
 /// `fibersweep status` counts over a journal of 10⁶ jobs.
 pub fn packed_status(bytes: &[u8]) -> Option<(u64, Status)> {

@@ -4,7 +4,7 @@
 use super::ensemble::summarise;
 use super::outcome::{ClassCode, Per};
 use super::provenance::RunRecord;
-use super::row::{read_rows, RowBytes};
+use super::row::{read_rows, JobRow, RowBytes};
 use super::series::{Element, Record, SERIES};
 use crate::sweep::rules::THRESHOLDS;
 use crate::sweep::Sweep;
@@ -13,11 +13,13 @@ use anyhow::{Context, Result};
 use fiber_core::DriftRule;
 use hdf5::types::VarLenUnicode;
 use hdf5::{Dataset, Extent, File, H5Type};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The open results file of a sweep.
 pub struct Writer {
     file: File,
+    /// Where the file is (it moves once, from beside the output into its place).
+    path: PathBuf,
     jobs: Dataset,
     messages: Dataset,
     runs: Dataset,
@@ -85,9 +87,16 @@ impl Writer {
                 })
                 .collect::<hdf5::Result<Vec<_>>>()?;
             file.flush()?;
-            Ok(Writer { file, jobs, messages, runs: records, series, rows: 0, written: [0; 4] })
+            Ok(Writer { file, path: path.to_owned(), jobs, messages, runs: records, series, rows: 0, written: [0; 4] })
         };
         open().with_context(|| format!("{}: cannot create the results file", path.display()))
+    }
+
+    /// Rename the file (atomically, over any file at `path`); it stays open for appending.
+    pub fn move_to(&mut self, path: &Path) -> Result<()> {
+        std::fs::rename(&self.path, path).with_context(|| format!("{}: cannot replace the results file", path.display()))?;
+        self.path = path.to_owned();
+        Ok(())
     }
 
     /// Replace the record of run `index` (when it ends) and flush.
@@ -96,7 +105,7 @@ impl Writer {
             self.runs.write_slice(&[text(&run.to_json())], index..index + 1)?;
             self.file.flush()
         };
-        write().with_context(|| format!("{}: cannot record the end of the run", self.file.filename()))
+        write().with_context(|| format!("{}: cannot record the end of the run", self.path.display()))
     }
 
     /// Replace `/ensembles` by the answers of the cells of every row written (a sweep with
@@ -110,7 +119,7 @@ impl Writer {
             self.file.new_dataset_builder().with_data(&cells).create("ensembles")?;
             self.file.flush()
         };
-        write().with_context(|| format!("{}: cannot write the ensembles' answers", self.file.filename()))
+        write().with_context(|| format!("{}: cannot write the ensembles' answers", self.path.display()))
     }
 
     /// Append finished jobs in one write per dataset, then flush.
@@ -119,10 +128,7 @@ impl Writer {
         let mut rows = Vec::with_capacity(records.len());
         for record in records {
             let mut row = record.row.clone();
-            for (g, per) in Per::ALL.into_iter().enumerate() {
-                *row.outcome.group_mut(per).0 = written[g] as u64;
-                written[g] += row.outcome.span(per).1 as usize;
-            }
+            place(&mut row, &mut written);
             rows.push(row.encode());
         }
         let messages: Vec<VarLenUnicode> = records.iter().map(|r| text(&r.message)).collect();
@@ -143,9 +149,18 @@ impl Writer {
             [one] => format!("job {}", one.row.job_id),
             many => format!("{} jobs", many.len()),
         };
-        write().with_context(|| format!("{}: cannot append {what}", self.file.filename()))?;
+        write().with_context(|| format!("{}: cannot append {what}", self.path.display()))?;
         self.rows += records.len();
         self.written = written;
         Ok(())
+    }
+}
+
+/// Point a row's series at the end of what each [`Per`] group holds (`written` entries), and count
+/// its own entries in: where the writer puts a job's series, and where `verify` expects them.
+pub fn place(row: &mut JobRow, written: &mut [usize; 4]) {
+    for (g, per) in Per::ALL.into_iter().enumerate() {
+        *row.outcome.group_mut(per).0 = written[g] as u64;
+        written[g] += row.outcome.span(per).1 as usize;
     }
 }

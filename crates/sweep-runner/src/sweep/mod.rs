@@ -114,6 +114,25 @@ pub struct Sweep {
     pub total_jobs: usize,
 }
 
+/// Refuse a grid whose jobs would not fit in memory while they are read and checked (a job's
+/// check result and its slot each), before any is allocated: the axes and their product named.
+fn refuse_a_grid_too_large(axes: &[Axis], total: u64, file: &str) -> Result<()> {
+    let per_job = (std::mem::size_of::<Result<(Slot, f64), String>>() + std::mem::size_of::<Slot>()) as f64;
+    let needed = total as f64 * per_job;
+    let Some(available) = crate::available_memory() else { return Ok(()) };
+    if needed > available {
+        let product: Vec<String> = axes.iter().map(|a| format!("{} ({})", a.key, a.values.len())).collect();
+        bail!(
+            "{file}: [grid]: {} = {total} jobs: reading and checking them needs {}, this machine has {} available: expected a grid of at most about {:.0} jobs (split it into several sweeps)",
+            product.join(" × "),
+            crate::gigabytes(needed),
+            crate::gigabytes(available),
+            available / per_job
+        );
+    }
+    Ok(())
+}
+
 impl Sweep {
     /// Read and check a sweep file.
     pub fn load(path: &Path) -> Result<Sweep> {
@@ -123,7 +142,7 @@ impl Sweep {
 
     /// Parse sweep text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Sweep> {
-        let doc: toml::Table = text.parse().map_err(|e| anyhow!("{file}: not valid TOML: {e}"))?;
+        let doc: toml::Table = text.parse().map_err(|e| anyhow!(point::not_toml(file, text, &e)))?;
         let bad = |key: &str, msg: String| anyhow!("{file}: `{key}`: {msg}");
         for (name, item) in &doc {
             match (name.as_str(), item) {
@@ -131,7 +150,7 @@ impl Sweep {
                 ("sweep" | "drift" | "classify" | "fixed" | "grid", other) => {
                     return Err(bad(name, format!("expected a table [{name}], found {}", other.type_str())))
                 }
-                _ => return Err(bad(name, "unknown section: expected [sweep], [drift], [classify], [fixed] or [grid]".into())),
+                _ => return Err(bad(&point::excerpt(name), "unknown section: expected [sweep], [drift], [classify], [fixed] or [grid]".into())),
             }
         }
         let section = |name: &str| doc.get(name).and_then(|v| v.as_table()).cloned().unwrap_or_default();
@@ -139,18 +158,20 @@ impl Sweep {
         let (mut converge, mut record, mut rules, mut ensemble) = (false, Snapshots::None, Rules::default(), 1);
         for name in rules::SECTIONS {
             for (key, v) in &section(name) {
-                let at = format!("{name}.{key}");
+                let at = format!("{name}.{}", point::excerpt(key));
                 match (name, key.as_str()) {
                     ("sweep", "converge") => converge = v.as_bool().ok_or_else(|| bad(&at, format!("expected true or false, found {}", v.type_str())))?,
                     ("sweep", "ensemble") => {
-                        ensemble =
-                            v.as_integer().filter(|k| *k >= 1).ok_or_else(|| bad(&at, format!("expected a number of members, an integer ≥ 1, found {v}")))?
+                        ensemble = v
+                            .as_integer()
+                            .filter(|k| *k >= 1)
+                            .ok_or_else(|| bad(&at, format!("expected a number of members, an integer ≥ 1, found {}", point::excerpt(v))))?
                     }
                     ("sweep", "record") => {
                         record = match v.as_str() {
                             Some("outcomes") => Snapshots::None,
                             Some("last_rotation") => Snapshots::LastRotation,
-                            _ => return Err(bad(&at, format!("expected \"outcomes\" or \"last_rotation\", found {v}"))),
+                            _ => return Err(bad(&at, format!("expected \"outcomes\" or \"last_rotation\", found {}", point::excerpt(v)))),
                         }
                     }
                     _ => {
@@ -166,17 +187,18 @@ impl Sweep {
         let fixed = point::point_of_table(&section("fixed"), "fixed").map_err(|(key, e)| bad(&key, e))?;
         let mut axes = Vec::new();
         for (key, v) in &section("grid") {
-            let p = param_of(key).ok_or_else(|| bad(&format!("grid.{key}"), point::unknown_key(key)))?;
+            let at = format!("grid.{}", point::excerpt(key));
+            let p = param_of(key).ok_or_else(|| bad(&at, point::unknown_key(key)))?;
             if point::get(&fixed, p.key).is_some() {
-                return Err(bad(&format!("grid.{key}"), "set in both [fixed] and [grid]: expected one of them".into()));
+                return Err(bad(&at, "set in both [fixed] and [grid]: expected one of them".into()));
             }
-            let list = v.as_array().ok_or_else(|| bad(&format!("grid.{key}"), format!("expected a list of values, found {}", v.type_str())))?;
+            let list = v.as_array().ok_or_else(|| bad(&at, format!("expected a list of values, found {}", v.type_str())))?;
             if list.is_empty() {
-                return Err(bad(&format!("grid.{key}"), "empty axis: expected at least one value".into()));
+                return Err(bad(&at, "empty axis: expected at least one value".into()));
             }
-            let values = list.iter().map(|v| point::value_of(p, v)).collect::<std::result::Result<Vec<_>, _>>().map_err(|e| bad(&format!("grid.{key}"), e))?;
+            let values = list.iter().map(|v| point::value_of(p, v)).collect::<std::result::Result<Vec<_>, _>>().map_err(|e| bad(&at, e))?;
             if let Some(repeated) = values.iter().enumerate().find_map(|(i, v)| values[..i].contains(v).then_some(v)) {
-                return Err(bad(&format!("grid.{key}"), format!("{repeated} twice: expected each value once (a repeated value runs the same job twice)")));
+                return Err(bad(&at, format!("{} twice: expected each value once (a repeated value runs the same job twice)", point::excerpt(repeated))));
             }
             axes.push(Axis { key: p.key, values });
         }
@@ -190,6 +212,7 @@ impl Sweep {
         }
 
         let total = axes.iter().try_fold(1u64, |n, a| n.checked_mul(a.values.len() as u64)).ok_or_else(|| anyhow!("{file}: [grid]: more jobs than 2⁶⁴"))?;
+        refuse_a_grid_too_large(&axes, total, file)?;
         let base = point::spec_of(&every_job).map_err(|e| anyhow!("{file}: {e}"))?;
         // Every job checked, in parallel: its run made from the base, estimated, keyed, dropped.
         let checked: Vec<Result<(Slot, f64), String>> = (0..total)

@@ -55,24 +55,51 @@ pub fn value_of(p: &Param, v: &toml::Value) -> Result<Value, String> {
         Kind::Count => match v {
             toml::Value::Integer(i) if *i >= 0 => Ok(Value::Count(*i as usize)),
             toml::Value::Integer(i) => Err(format!("expected {}, found {i}", p.range.expected(false))),
-            other => Err(format!("expected an integer, found {} {other}", other.type_str())),
+            other => Err(format!("expected an integer, found {} {}", other.type_str(), excerpt(other))),
         },
         Kind::Number | Kind::PerJoint => match v {
             toml::Value::Float(x) => Ok(Value::Number(*x)),
             toml::Value::Integer(i) => Ok(Value::Number(*i as f64)),
-            other => Err(format!("expected a number, found {} {other}", other.type_str())),
+            other => Err(format!("expected a number, found {} {}", other.type_str(), excerpt(other))),
         },
         Kind::Choice(names) => match v.as_str() {
-            Some(s) => names.iter().find(|n| **n == s).map(|n| Value::Choice(n)).ok_or_else(|| format!("expected one of {}, found \"{s}\"", names.join(", "))),
-            None => Err(format!("expected one of the strings {}, found {} {v}", names.join(", "), v.type_str())),
+            Some(s) => {
+                names.iter().find(|n| **n == s).map(|n| Value::Choice(n)).ok_or_else(|| format!("expected one of {}, found {}", names.join(", "), excerpt(v)))
+            }
+            None => Err(format!("expected one of the strings {}, found {} {}", names.join(", "), v.type_str(), excerpt(v))),
         },
     }
+}
+
+/// Characters of an offending value or key a message quotes.
+const EXCERPT: usize = 60;
+
+/// At most [`EXCERPT`] characters of `text`, an offending value or key as a message quotes it: a
+/// 20 MB string in a sweep file makes an error of a line, not of 20 MB.
+pub fn excerpt(text: impl std::fmt::Display) -> String {
+    let text = text.to_string();
+    match text.char_indices().nth(EXCERPT) {
+        None => text,
+        Some((at, _)) => format!("{}… ({} characters)", &text[..at], text.chars().count()),
+    }
+}
+
+/// A TOML file's parse error, `file` naming it: where (line and column) and what, without the
+/// quoted source line toml's own message carries (which may be megabytes long).
+pub fn not_toml(file: &str, text: &str, e: &toml::de::Error) -> String {
+    let at = e.span().map_or(String::new(), |span| {
+        let before = &text[..span.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        format!(" at line {line}, column {column}")
+    });
+    format!("{file}: not valid TOML{at}: {}", excerpt(e.message().trim()))
 }
 
 /// A table of `key = value` lines (a sweep's `[fixed]`, or a sweep point) as a point; `section`
 /// prefixes keys in errors (`fixed.k1`).
 pub fn point_of_table(table: &toml::Table, section: &str) -> Result<Point, (String, String)> {
-    let name = |key: &str| if section.is_empty() { key.to_string() } else { format!("{section}.{key}") };
+    let name = |key: &str| if section.is_empty() { excerpt(key) } else { format!("{section}.{}", excerpt(key)) };
     let mut point = Point::new();
     for (key, v) in table {
         let p = param_of(key).ok_or_else(|| (name(key), unknown_key(key)))?;

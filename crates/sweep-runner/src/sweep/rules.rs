@@ -124,7 +124,7 @@ impl Rules {
 
     /// Set a threshold from a sweep file's value; the error says what was expected.
     pub fn set(&mut self, t: &Threshold, v: &toml::Value) -> Result<(), String> {
-        let x = t.accept(v).ok_or_else(|| format!("expected {}, found {v}", t.expected()))?;
+        let x = t.accept(v).ok_or_else(|| format!("expected {}, found {}", t.expected(), super::point::excerpt(v)))?;
         *(t.slot)(self) = x;
         Ok(())
     }
