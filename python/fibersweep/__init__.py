@@ -19,6 +19,7 @@ scripts/setup.sh installs it editable.
 """
 import json
 import pathlib
+import time
 
 import h5py
 import numpy as np
@@ -40,10 +41,37 @@ SCHEMA = pathlib.Path(__file__).resolve().parent / "schema.json"
 GROUP = {path.split("/", 1)[1]: d["index"] for path, d in json.loads(SCHEMA.read_text())["datasets"].items() if "index" in d}
 
 
+def _read(path, read):
+    """read(f) of the file opened. While a sweep writes it (its lock, PATH.lock, beside it), a read
+    that met the writer mid-append (outside SWMR, HDF5 does not isolate a reader from a writer: an
+    address past the end the reader saw) is tried again on a fresh open, up to a second; with no
+    writer, an error is the file's and raised at once."""
+    lock = pathlib.Path(f"{path}.lock")
+    for attempt in range(50):
+        try:
+            with h5py.File(path, "r") as f:
+                return read(f)
+        except OSError:
+            if attempt == 49 or not lock.exists():
+                raise
+            time.sleep(0.02)
+
+
+def _rows(f):
+    """The /jobs rows up to the last complete one, and their messages, of the same length: a file
+    being written may be read at any moment (the writer appends the series, then the messages,
+    then the rows; a row it has made room for but not yet written reads as zeros, finished_at 0)."""
+    rows = f["jobs"][:]
+    written = rows["finished_at"] > 0
+    n = len(rows) if written.all() else int(np.argmin(written))
+    msgs = f["messages"].asstr()[:n]
+    n = min(n, len(msgs))
+    return rows[:n], msgs[:n]
+
+
 def load(path):
     """All finished jobs, sorted by job_id, as a numpy structured array (enums as their codes)."""
-    with h5py.File(path, "r") as f:
-        rows = f["jobs"][:]
+    rows, _ = _read(path, _rows)
     return np.sort(rows, order="job_id")
 
 
@@ -63,8 +91,7 @@ def jobs(path):
     the failure message in `message`."""
     import pandas as pd
 
-    with h5py.File(path, "r") as f:
-        rows, msgs, enums = f["jobs"][:], f["messages"].asstr()[:], _enums(f)
+    (rows, msgs), enums = _read(path, lambda f: (_rows(f), _enums(f)))
     df = pd.DataFrame({name: rows[name] for name in rows.dtype.names})
     for name, names in enums.items():
         df[name] = _categorical(rows[name], {member: code for code, member in names.items()})
@@ -86,10 +113,9 @@ def ensembles(path):
     parameters (its first member's, `seed` left out), then the members' counts, means and errors,
     the statistical arrow `drift` and the `regime` (Regular, Chaotic, Undecided) as categoricals;
     `job_id` is the first member's."""
-    with h5py.File(path, "r") as f:
-        if "ensembles" not in f:
-            raise KeyError(f"{path}: no /ensembles: not a sweep with members ([sweep] ensemble = K), or no run of it has ended")
-        cells = f["ensembles"][:]
+    cells = _read(path, lambda f: f["ensembles"][:] if "ensembles" in f else None)
+    if cells is None:
+        raise KeyError(f"{path}: no /ensembles: not a sweep with members ([sweep] ensemble = K), or no run of it has ended")
     members = jobs(path)
     params = [c for c in members.columns[: members.columns.get_loc("status")] if c != "seed"]
     df = members.loc[cells["job_id"], params].reset_index()
@@ -101,27 +127,28 @@ def ensembles(path):
 
 def messages(path):
     """job_id -> failure or unconverged message, for rows that have one."""
-    with h5py.File(path, "r") as f:
-        ids, msgs = f["jobs"]["job_id"], f["messages"].asstr()[:]
-    return {int(i): m for i, m in zip(ids, msgs) if m}
+    rows, msgs = _read(path, _rows)
+    return {int(i): m for i, m in zip(rows["job_id"], msgs) if m}
 
 
 def runs(path):
     """The commands that wrote the file, in order: dicts of command, host, pid, threads, version,
     commit, tree, started, finished, source (a row's `run_index` names its own)."""
-    with h5py.File(path, "r") as f:
-        return [json.loads(r) for r in f["runs"].asstr()[:]]
+    return [json.loads(r) for r in _read(path, lambda f: f["runs"].asstr()[:])]
 
 
 def series(path, row, *names):
     """One job's series by name (per crossing, per rotation, per snapshot: GROUP says which); `row`
     is a row of `load` or of `jobs`."""
-    out = []
-    with h5py.File(path, "r") as f:
+    def read(f):
+        out = []
         for name in names:
             key = GROUP[name]
             off, cnt = int(row[f"{key}_offset"]), int(row[f"{key}_count"])
             out.append(f["series/" + name][off:off + cnt])
+        return out
+
+    out = _read(path, read)
     return out[0] if len(out) == 1 else out
 
 
@@ -133,8 +160,7 @@ def snapshots(path, row):
 
 def axes(path):
     """The sweep's grid axes, in job-id order (the last fastest)."""
-    with h5py.File(path, "r") as f:
-        return [a for a in f.attrs["axes"].split(",") if a]
+    return [a for a in _read(path, lambda f: f.attrs["axes"]).split(",") if a]
 
 
 def open(path):
@@ -145,8 +171,7 @@ def open(path):
 
     rows = load(path)
     dims = axes(path)
-    with h5py.File(path, "r") as f:
-        enums = _enums(f)
+    enums = _read(path, _enums)
     coords = {d: np.unique(rows[d]) for d in dims}
     shape = tuple(len(coords[d]) for d in dims)
     index = tuple(np.searchsorted(coords[d], rows[d]) for d in dims)

@@ -147,3 +147,34 @@ def test_the_stress_columns_are_their_series_means(stress):
     assert abs(stiff.n1_mean) < 1e-3 * stiff.eta_p_mean
     assert flexible.eta_p_mean < stiff.eta_p_mean
     assert (df.stress_evaluations > 2 * df.steps).all()
+
+
+def test_readers_poll_a_file_being_written_without_error(tmp_path):
+    """fibersweep.load, messages and jobs read a file while a sweep appends to it: rows up to the
+    last complete one, every column of the same length, each row's message its own (before, 9 of
+    23 calls of jobs raised: /messages had grown past /jobs)."""
+    binary = pathlib.Path(os.environ.get("FIBERSWEEP_BIN", ROOT / "target" / "release" / "fibersweep"))
+    sweep = tmp_path / "many.toml"
+    c0 = ", ".join(str(0.1 + i / 8000) for i in range(8000))
+    sweep.write_text(f'[fixed]\nn_beads = 3\nk_bend = 10\nperiods = 0.5\nintegrator = "rk4"\ndt = 0.05\n[grid]\nc0 = [{c0}]\n')
+    out = tmp_path / "many.h5"
+    writer = subprocess.Popen([binary, "run", sweep, "-o", out, "--quiet", "--threads", "1"])
+    polls, seen = 0, set()
+    try:
+        while polls < 200 and writer.poll() is None:
+            if not out.exists():
+                continue
+            rows = fibersweep.load(out)
+            assert (rows["finished_at"] > 0).all() and len(np.unique(rows["job_id"])) == len(rows)
+            assert set(fibersweep.messages(out)) <= set(rows["job_id"].tolist())
+            if polls % 10 == 0:
+                df = fibersweep.jobs(out)
+                assert (df["finished_at"] > 0).all() and df.index.is_unique and (df["message"] == "").all()
+            polls += 1
+            seen.add(len(rows))
+    finally:
+        writer.wait()
+    assert writer.returncode == 0
+    assert polls == 200 or polls >= 50, (polls, sorted(seen))
+    assert len(seen) > 5, sorted(seen)
+    assert len(fibersweep.jobs(out)) == 8000
