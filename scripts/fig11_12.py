@@ -9,23 +9,20 @@ sweep, for example twist_reading), one row of panels per value of KEY.
 import argparse
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fibersweep import load, series
+from fibersweep import labels, load, series
 
 FLOWS = {"simple": 0, "parabolic": 1}
 
 
 def values_of(path, rows, key):
     """(code, name) of each value of `key` among `rows` (an enum's member names, or the numbers)."""
-    with h5py.File(path, "r") as f:
-        mapping = h5py.check_enum_dtype(f["jobs"].dtype[key])
-    names = {v: k.lower() for k, v in mapping.items()} if mapping else {}
+    names = labels(path, key)
     return [(v, names.get(int(v), f"{v:g}") if names else f"{v:g}") for v in np.unique(rows[key])]
 
 

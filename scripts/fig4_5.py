@@ -10,14 +10,13 @@ rpy) squares; a table of ar_e/ar for both is printed.
 import argparse
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fibersweep import load
+from fibersweep import labels, load
 
 ZETA_T, ZETA_R = 3.0, 1.0  # bead translational and rotational resistance, units of πσ²η·σ^k
 
@@ -45,8 +44,7 @@ def main():
     a = p.parse_args()
     rows = load(a.results)
     rows = rows[rows["status"] == 0]
-    with h5py.File(a.results, "r") as f:
-        models = {v: k.lower() for k, v in h5py.check_enum_dtype(f["jobs"].dtype["hydrodynamics"]).items()}
+    models = labels(a.results, "hydrodynamics")
     table = {}
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
     grid = np.linspace(2, 30, 200)

@@ -56,27 +56,26 @@ def ar_e_from_period(t):
 
 def table(path):
     sys.path.insert(0, str(ROOT / "scripts"))
-    from fibersweep import load
+    from fibersweep import labels, load
 
     import h5py
 
     jobs = load(path)
     with h5py.File(path, "r") as f:
         d_cm = f["series/d_cm"][:]
-        wall_names = {v: k for k, v in h5py.check_enum_dtype(f["jobs"].dtype["wall"]).items()}
-        fluid_names = {v: k for k, v in h5py.check_enum_dtype(f["jobs"].dtype["hydrodynamics"]).items()}
+    wall_names, fluid_names = labels(path, "wall"), labels(path, "hydrodynamics")
     print("wall       hydrodynamics  d_shift  eps_min  d_cm at the crossings (σ)                     pole-vault  T/T_unbounded")
     seen = set()
     for j in jobs:
         wall, fluid = wall_names[int(j["wall"])], fluid_names[int(j["hydrodynamics"])]
-        key = (wall, fluid, float(j["d_shift"]), float(j["eps_min"]) if wall == "Hydro" else None)
+        key = (wall, fluid, float(j["d_shift"]), float(j["eps_min"]) if wall == "hydro" else None)
         if key in seen:
             continue
         seen.add(key)
         series = d_cm[j["crossing_offset"]:][: j["crossing_count"]]
-        eps = f"{j['eps_min']:g}" if wall == "Hydro" else "-"
+        eps = f"{j['eps_min']:g}" if wall == "hydro" else "-"
         path_ = " ".join(f"{x:.2f}" for x in series)
-        print(f"{wall:<10} {fluid.lower():<14} {j['d_shift']:<8g} {eps:<8} {path_:<46} {'yes' if j['pole_vault'] == 1 else 'no':<11} {j['period_ratio']:.4f}")
+        print(f"{wall:<10} {fluid:<14} {j['d_shift']:<8g} {eps:<8} {path_:<46} {'yes' if j['pole_vault'] == 1 else 'no':<11} {j['period_ratio']:.4f}")
     print("paper: (a) pole-vault, no slow-down; (b) no irreversible pole-vault; (c) pole-vault and slow-down")
 
 

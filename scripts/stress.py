@@ -37,25 +37,25 @@ def main():
     ap.add_argument("png")
     a = ap.parse_args()
     df = fibersweep.jobs(a.results)
-    df = df[(df["status"] == "Ok") & (df["stress"] == "On")]
+    df = df[(df["status"] == "ok") & (df["stress"] == "on")]
     data = curves(df)
-    hydros = [h for h in ["Free-draining", "Rpy"] if h in set(df["hydrodynamics"])]
+    hydros = [h for h in ["free-draining", "rpy"] if h in set(df["hydrodynamics"])]
     fig, axes = plt.subplots(len(QUANTITIES), len(hydros), figsize=(5.5 * len(hydros), 8), squeeze=False, sharex=True)
     colours = dict(zip(C0S, ["C0", "C1", "C2", "C3"]))
     for col, hydro in enumerate(hydros):
         for row, (q, label) in enumerate(QUANTITIES):
             ax = axes[row][col]
             for c0 in C0S:
-                for flow, style in [("Simple", "-"), ("Parabolic", "--")]:
+                for flow, style in [("simple", "-"), ("parabolic", "--")]:
                     if (hydro, q, flow, c0) not in data:
                         continue
                     k, mean, err = data[(hydro, q, flow, c0)]
-                    ax.errorbar(k, mean, yerr=err, fmt="o" + style, ms=3, color=colours[c0], label=f"C0 = {c0:g}" if flow == "Simple" else None)
+                    ax.errorbar(k, mean, yerr=err, fmt="o" + style, ms=3, color=colours[c0], label=f"C0 = {c0:g}" if flow == "simple" else None)
             ax.set_xscale("log")
             ax.set_ylabel(label)
             ax.axhline(0.0, color="grey", lw=0.5)
             if row == 0:
-                ax.set_title(f"{hydro.lower()} (solid: simple shear, dashed: parabolic)")
+                ax.set_title(f"{hydro} (solid: simple shear, dashed: parabolic)")
             if row == len(QUANTITIES) - 1:
                 ax.set_xlabel("k(B)*")
             ax.legend(fontsize=8)
@@ -72,7 +72,7 @@ def main():
                 cells = []
                 for k in ks:
                     pair = []
-                    for flow in ["Simple", "Parabolic"]:
+                    for flow in ["simple", "parabolic"]:
                         sel = df[(df["hydrodynamics"] == hydro) & (df["flow"] == flow) & (df["c0"] == c0) & (df["k_bend"] == k)]
                         pair.append(f"{sel[q + '_mean'].iloc[0]:.3f}" if len(sel) else "-")
                     cells.append("/".join(pair))

@@ -20,7 +20,7 @@ import tomllib
 import h5py
 import numpy as np
 
-from fibersweep import axes, ensembles, load
+from fibersweep import axes, ensembles, labels, load
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 ARROW = {1: "↑", 0: "×", -1: "↓"}
@@ -83,9 +83,7 @@ def show(path, paper_file="paper-table2.toml", ours=ours, width=16):
     others = [x for x in axes(path) if x not in ("k_bend", "c0", "flow")]
     print("cells: ours=/≠ against the paper's, then the paper's; ? unconverged, ! failed")
     groups = sorted(set(tuple(r[x].item() for x in others) for r in rows)) if others else [()]
-    with h5py.File(path, "r") as f:  # enum axes by name (twist_reading=axial, not =1)
-        mappings = {x: h5py.check_enum_dtype(f["jobs"].dtype[x]) or {} for x in others}
-    names = {x: {code: name.lower() for name, code in m.items()} for x, m in mappings.items()}
+    names = {x: labels(path, x) for x in others}  # enum axes by name (twist_reading=axial, not =1)
     for g in groups:
         sel = np.ones(len(rows), bool)
         for x, v in zip(others, g):
@@ -103,8 +101,8 @@ def print_cells(group, entry, width):
     """The cells of an ensembles group, one table per flow, k(B)* across and C0 down: entry(cell,
     k, c0, flow) for each cell the group holds, - for the others."""
     ks, c0s = sorted(group["k_bend"].unique()), sorted(group["c0"].unique(), reverse=True)
-    for flow in [f for f in ("Simple", "Parabolic") if (group["flow"] == f).any()]:
-        print(f"{flow.lower()} shear")
+    for flow in [f for f in ("simple", "parabolic") if (group["flow"] == f).any()]:
+        print(f"{flow} shear")
         print(f"{'C0':<8}" + "".join(f"{k:<{width}g}" for k in ks))
         for c in c0s:
             line = f"{c0_text(c):<8}"
@@ -121,7 +119,7 @@ def show_ensembles(path, width=22):
     if not all((cells[key] == value).all() for key, value in fiber.items()):
         print("not the paper's fiber (" + ", ".join(f"{k} = {v}" for k, v in fiber.items()) + "): nothing to compare with")
         paper = {}
-    flow_code = {"Simple": SIMPLE, "Parabolic": PARABOLIC}
+    flow_code = {"simple": SIMPLE, "parabolic": PARABOLIC}
     others = [x for x in axes(path) if x not in ("k_bend", "c0", "flow", "seed")]
     groups = cells.groupby(others, observed=True) if others else [((), cells)]
     for key, group in groups:
@@ -130,7 +128,7 @@ def show_ensembles(path, width=22):
         tally = {}  # regime -> [agree, compared]
 
         def answer(e, k, c, flow):
-            mine, theirs = ARROW[{"Up": 1, "None": 0, "Down": -1}[e["drift"]]], paper.get((k, c, flow_code[flow]))
+            mine, theirs = ARROW[{"up": 1, "no-drift": 0, "down": -1}[e["drift"]]], paper.get((k, c, flow_code[flow]))
             behind = {"↑": e["drift_up"], "×": e["drift_none"], "↓": e["drift_down"]}[mine]
             regime = str(e["regime"])[0]
             mark = ""

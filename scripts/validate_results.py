@@ -126,9 +126,9 @@ def validate(path, complete=False):
         need(bool(np.all((lam >= 0) & (lam <= 90))), "lambda_xz outside [0, 90] degrees")
         need(set(rows["pole_vault"].tolist()) <= {-1, 0, 1}, "pole_vault code outside -1, 0, 1")
         need(set(rows["converged"].tolist()) <= {-1, 0, 1}, "converged code outside -1, 0, 1")
-        ok = rows["status"] == schema["enums"]["status"]["Ok"]
+        ok = rows["status"] == schema["enums"]["status"]["ok"]
         need(bool(np.all(np.isfinite(rows["lambda_first"][ok]))), "an ok row without lambda_first")
-        failed = rows["status"] == schema["enums"]["status"]["Failed"]
+        failed = rows["status"] == schema["enums"]["status"]["failed"]
         need(all(messages[i] for i in np.flatnonzero(failed)), "a failed row without a message")
         need(not any(messages[i] for i in np.flatnonzero(ok)), "an ok row with a message")
 

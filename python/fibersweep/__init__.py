@@ -24,7 +24,12 @@ import time
 import h5py
 import numpy as np
 
-__all__ = ["one", "run", "estimate", "params", "points", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "GROUP", "SCHEMA"]
+__all__ = ["one", "run", "estimate", "params", "points", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "labels", "ARROWS", "GROUP", "SCHEMA"]
+
+
+def __dir__():
+    """Every public name, the engine's (imported when first used) among them."""
+    return sorted(set(globals()) | set(__all__))
 
 
 def __getattr__(name):
@@ -35,6 +40,9 @@ def __getattr__(name):
 
         return getattr(engine, name)
     raise AttributeError(f"module 'fibersweep' has no attribute {name!r}")
+
+# Table II's symbol of each drift label.
+ARROWS = {"up": "↑", "no-drift": "×", "down": "↓"}
 
 # Which row offset and count (`<group>_offset`, `<group>_count`) select each series, from the schema.
 SCHEMA = pathlib.Path(__file__).resolve().parent / "schema.json"
@@ -75,14 +83,32 @@ def load(path):
     return np.sort(rows, order="job_id")
 
 
+def _members(f, dtype):
+    """{label: code} of an HDF5 enum dtype (None if not an enum), labels spelled as sweep files
+    spell them (`simple`, `bs32`, `free-draining`; status `ok`; drift `up`, `no-drift`, `down`). A
+    file before schema 1.12 capitalised them (`Simple`, `Bs32`, drift `None`): read as today's."""
+    mapping = h5py.check_enum_dtype(dtype)
+    if not mapping or tuple(int(x) for x in str(f.attrs["schema_version"]).split(".")) >= (1, 12):
+        return mapping
+    if "3A" in mapping:  # the classes were always spelled as the paper labels them
+        return mapping
+    return {("no-drift" if "Up" in mapping and member == "None" else member.lower()): code for member, code in mapping.items()}
+
+
 def _enums(f):
-    """field -> {code: name} of every enum column of /jobs."""
+    """field -> {code: label} of every enum column of /jobs."""
     out = {}
     for name in f["jobs"].dtype.names:
-        mapping = h5py.check_enum_dtype(f["jobs"].dtype[name])
+        mapping = _members(f, f["jobs"].dtype[name])
         if mapping:
             out[name] = {code: member for member, code in mapping.items()}
     return out
+
+
+def labels(path, column):
+    """{code: label} of an enum column of /jobs (flow, integrator, status, drift, class_last, ...),
+    labels as sweep files spell them; {} for a column that is not an enum."""
+    return _read(path, lambda f: {code: label for label, code in (_members(f, f["jobs"].dtype[column]) or {}).items()})
 
 
 def jobs(path):
@@ -111,17 +137,16 @@ def _categorical(values, mapping):
 def ensembles(path):
     """The answer of each cell of a sweep with members (`/ensembles`), one row per cell: the cell's
     parameters (its first member's, `seed` left out), then the members' counts, means and errors,
-    the statistical arrow `drift` and the `regime` (Regular, Chaotic, Undecided) as categoricals;
+    the statistical arrow `drift` and the `regime` (regular, chaotic, undecided) as categoricals;
     `job_id` is the first member's."""
-    cells = _read(path, lambda f: f["ensembles"][:] if "ensembles" in f else None)
+    cells, mappings = _read(path, lambda f: (f["ensembles"][:], {n: _members(f, f["ensembles"].dtype[n]) for n in f["ensembles"].dtype.names}) if "ensembles" in f else (None, None))
     if cells is None:
         raise KeyError(f"{path}: no /ensembles: not a sweep with members ([sweep] ensemble = K), or no run of it has ended")
     members = jobs(path)
     params = [c for c in members.columns[: members.columns.get_loc("status")] if c != "seed"]
     df = members.loc[cells["job_id"], params].reset_index()
     for name in cells.dtype.names[1:]:
-        mapping = h5py.check_enum_dtype(cells.dtype[name])
-        df[name] = _categorical(cells[name], mapping) if mapping else cells[name]
+        df[name] = _categorical(cells[name], mappings[name]) if mappings[name] else cells[name]
     return df
 
 
@@ -137,9 +162,25 @@ def runs(path):
     return [json.loads(r) for r in _read(path, lambda f: f["runs"].asstr()[:])]
 
 
+def _row(path, row):
+    """A row of `load` or `jobs` as given, or the row of a job id."""
+    if not isinstance(row, (int, np.integer)):
+        return row
+    rows = load(path)
+    found = rows[rows["job_id"] == row]
+    if not len(found):
+        raise KeyError(f"{path}: no job {row} (the file holds {len(rows)} jobs)")
+    return found[0]
+
+
 def series(path, row, *names):
     """One job's series by name (per crossing, per rotation, per snapshot: GROUP says which); `row`
-    is a row of `load` or of `jobs`."""
+    is a row of `load` or of `jobs`, or a job id."""
+    unknown = [n for n in names if n not in GROUP]
+    if unknown:
+        raise KeyError(f"no series {', '.join(map(repr, unknown))}: expected one of {', '.join(GROUP)}")
+    row = _row(path, row)
+
     def read(f):
         out = []
         for name in names:
@@ -153,7 +194,9 @@ def series(path, row, *names):
 
 
 def snapshots(path, row):
-    """One job's snapshots of its last rotation: times (M,) and bead centres (M, n_beads, 3)."""
+    """One job's snapshots of its last rotation (`row` as for `series`): times (M,) and bead
+    centres (M, n_beads, 3)."""
+    row = _row(path, row)
     t, xyz = series(path, row, "snapshot_t", "snapshot_xyz")
     return t, xyz.reshape(len(t), int(row["n_beads"]), 3)
 
@@ -165,8 +208,9 @@ def axes(path):
 
 def open(path):
     """The scalar outcomes as an xarray Dataset whose dimensions are the sweep's axes (a choice
-    axis, like flow, with its names as coordinates); a cell no finished job fills is NaN (-1 for
-    integers). Enum outcomes stay codes here: `jobs` gives their names."""
+    axis, like flow, with its labels as coordinates); a cell no finished job fills is NaN (-1 for
+    integers). Enum outcomes (status, drift, the classes, ...) are their labels, as `jobs` gives
+    them (NaN where no job is)."""
     import xarray as xr
 
     rows = load(path)
@@ -180,10 +224,14 @@ def open(path):
         if name in dims or name.endswith(("_offset", "_count")):
             continue
         kind = rows.dtype[name].kind
-        arr = np.full(shape, np.nan) if kind == "f" else np.full(shape, -1, dtype=np.int64)
-        arr[index] = rows[name]
+        if name in enums:
+            arr = np.full(shape, np.nan, dtype=object)
+            arr[index] = [enums[name][int(v)] for v in rows[name]]
+        else:
+            arr = np.full(shape, np.nan) if kind == "f" else np.full(shape, -1, dtype=np.int64)
+            arr[index] = rows[name]
         data[name] = (dims, arr)
     for d in dims:
         if d in enums:
-            coords[d] = [enums[d][int(v)].lower() for v in coords[d]]
+            coords[d] = [enums[d][int(v)] for v in coords[d]]
     return xr.Dataset(data, coords=coords)

@@ -52,9 +52,9 @@ def test_jobs_is_one_row_per_job_with_enums_as_categories(tiny):
         got = df.loc[int(row["job_id"])]
         assert flow_codes[got["flow"]] == row["flow"]
         assert got["k_bend"] == row["k_bend"] and got["c0"] == row["c0"]
-        assert got["status"] == "Ok" and got["message"] == ""
+        assert got["status"] == "ok" and got["message"] == ""
     # Job ids are row-major over the sorted axes (c0, flow, k_bend), the last fastest.
-    assert (df.loc[1, "k_bend"], df.loc[2, "flow"], df.loc[4, "c0"]) == (30.0, "Parabolic", 0.3)
+    assert (df.loc[1, "k_bend"], df.loc[2, "flow"], df.loc[4, "c0"]) == (30.0, "parabolic", 0.3)
 
 
 def test_open_puts_every_job_at_its_grid_point(tiny):
@@ -64,7 +64,7 @@ def test_open_puts_every_job_at_its_grid_point(tiny):
     assert dict(ds.sizes) == {"c0": 2, "flow": 2, "k_bend": 2}
     assert list(ds["flow"].values) == ["simple", "parabolic"] or list(ds["flow"].values) == ["parabolic", "simple"]
     for job_id, row in df.iterrows():
-        cell = ds.sel(c0=row["c0"], flow=row["flow"].lower(), k_bend=row["k_bend"])
+        cell = ds.sel(c0=row["c0"], flow=row["flow"], k_bend=row["k_bend"])
         assert float(cell["lambda_last"]) == row["lambda_last"]
         assert int(cell["job_id"]) == job_id
 
@@ -103,7 +103,7 @@ def test_ensembles_are_what_the_members_rows_say(members):
         cell = cell.iloc[0]
         k = len(g)
         assert cell["job_id"] == g.index[g["seed"].argmin()] and cell["members"] == k == 4
-        for arrow, column in [("Up", "drift_up"), ("None", "drift_none"), ("Down", "drift_down")]:
+        for arrow, column in [("up", "drift_up"), ("no-drift", "drift_none"), ("down", "drift_down")]:
             assert cell[column] == (g["drift"] == arrow).sum()
         for label in ["rigid", "1", "2", "3A", "3B", "3C1", "3C2"]:
             assert cell[f"class_{label.lower()}"] == (g["class_last"] == label).sum()
@@ -113,15 +113,15 @@ def test_ensembles_are_what_the_members_rows_say(members):
             assert cell[error] == pytest.approx(g[column].std(ddof=1) / np.sqrt(k), rel=1e-9), error
         mean, se = cell["drift_rate"], cell["drift_rate_stderr"]
         significant = abs(mean) >= min_rate and abs(mean) >= z * se
-        assert cell["drift"] == ("None" if not significant else "Up" if mean > 0 else "Down")
+        assert cell["drift"] == ("no-drift" if not significant else "up" if mean > 0 else "down")
         neutral = 2 * 2 * np.log(2) / g["t_end"].mean()
         late, late_se = cell["lyapunov_late"], cell["lyapunov_late_stderr"]
         if late > z * late_se and late > neutral:
-            assert cell["regime"] == "Chaotic"
-        elif ((g["drift"] == cell["drift"]).all() or (abs(g["drift_rate"] - mean) <= np.maximum(z * g["drift_rate_stderr"], min_rate)).all()) and (g["status"] == "Ok").all():
-            assert cell["regime"] == "Regular"
+            assert cell["regime"] == "chaotic"
+        elif ((g["drift"] == cell["drift"]).all() or (abs(g["drift_rate"] - mean) <= np.maximum(z * g["drift_rate_stderr"], min_rate)).all()) and (g["status"] == "ok").all():
+            assert cell["regime"] == "regular"
         else:
-            assert cell["regime"] == "Undecided"
+            assert cell["regime"] == "undecided"
 
 
 @pytest.fixture(scope="session")
@@ -178,3 +178,44 @@ def test_readers_poll_a_file_being_written_without_error(tmp_path):
     assert polls == 200 or polls >= 50, (polls, sorted(seen))
     assert len(seen) > 5, sorted(seen)
     assert len(fibersweep.jobs(out)) == 8000
+
+
+def test_every_reader_spells_a_value_as_the_sweep_file_does(tiny, members):
+    """One spelling: h5py's enum members, jobs' categories, open's labels and ensembles' are the
+    sweep file's (`simple`, `rk4`, `ok`), and a filter on that spelling selects the rows."""
+    with h5py.File(tiny, "r") as f:
+        assert h5py.check_enum_dtype(f["jobs"].dtype["flow"]) == {"simple": 0, "parabolic": 1, "quiescent": 2}
+        assert h5py.check_enum_dtype(f["jobs"].dtype["drift"]) == {"down": -1, "no-drift": 0, "up": 1}
+        raw = f["jobs"][:]
+    df = fibersweep.jobs(tiny)
+    assert len(df[df.flow == "simple"]) == (raw["flow"] == 0).sum() == 4
+    assert set(df.integrator) == {"rk4"} and set(df.status) == {"ok"} and set(df.drift) <= {"up", "no-drift", "down"}
+    ds = fibersweep.open(tiny)
+    for job_id, row in df.iterrows():
+        cell = ds.sel(c0=row["c0"], flow=row["flow"], k_bend=row["k_bend"])
+        assert cell["drift"].item() == row["drift"] and cell["status"].item() == "ok" and cell["integrator"].item() == "rk4"
+    assert fibersweep.labels(tiny, "status") == {0: "ok", 1: "failed", 2: "unconverged"}
+    cells = fibersweep.ensembles(members)
+    assert set(cells.drift) <= {"up", "no-drift", "down"} and set(cells.regime) <= {"regular", "chaotic", "undecided"}
+    assert set(cells.flow) <= {"simple", "parabolic"}
+
+
+def test_a_file_of_schema_1_11_reads_in_today_s_spelling(tmp_path):
+    """Before 1.12 the members were capitalised (`Simple`, `Ok`) and no drift was `None`: the
+    readers give today's labels, and the classes (always the paper's labels) unchanged."""
+    old = tmp_path / "old.h5"
+    flow = h5py.enum_dtype({"Simple": 0, "Parabolic": 1, "Quiescent": 2}, basetype="u1")
+    status = h5py.enum_dtype({"Ok": 0, "Failed": 1, "Unconverged": 2}, basetype="i1")
+    drift = h5py.enum_dtype({"Down": -1, "None": 0, "Up": 1}, basetype="i1")
+    klass = h5py.enum_dtype({"none": 0, "rigid": 1, "1": 2, "2": 3, "3A": 4, "3B": 5, "3C1": 6, "3C2": 7}, basetype="u1")
+    dtype = np.dtype([("job_id", "u8"), ("flow", flow), ("status", status), ("drift", drift), ("class_last", klass), ("finished_at", "f8")])
+    rows = np.array([(0, 0, 0, 0, 4, 1.0), (1, 1, 1, 1, 0, 2.0), (2, 0, 0, -1, 1, 3.0)], dtype=dtype)
+    with h5py.File(old, "w") as f:
+        f.attrs["schema_version"] = "1.11"
+        f.attrs["axes"] = "flow"
+        f["jobs"] = rows
+        f["messages"] = np.array(["", "unstable", ""], dtype=h5py.string_dtype())
+    df = fibersweep.jobs(old)
+    assert list(df.flow) == ["simple", "parabolic", "simple"] and list(df.status) == ["ok", "failed", "ok"]
+    assert list(df.drift) == ["no-drift", "up", "down"] and list(df.class_last) == ["3A", "none", "rigid"]
+    assert len(df[df.drift == "no-drift"]) == 1 and not df.drift.isna().any()

@@ -4,13 +4,13 @@
 
 use crate::sweep::{Job, Sweep};
 use fiber_core::{refined, simulate, Class, Drift, Outcome, Recording, Run, Switch, Verdict};
-use hdf5::H5Type;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-/// How a job ended, with the integer codes the results file stores (an HDF5 enum of int8).
-#[derive(H5Type, Clone, Copy, Debug, PartialEq, Eq)]
+/// How a job ended, with the integer codes the results file stores (an HDF5 enum of int8 whose
+/// members are the labels).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(i8)]
 pub enum Status {
     /// Completed (and, if checked, converged) (code 0).
@@ -19,6 +19,20 @@ pub enum Status {
     Failed = 1,
     /// Completed, but the finer run moved the answer (code 2): not a result.
     Unconverged = 2,
+}
+
+impl Status {
+    /// Every status, by code.
+    pub const ALL: [Status; 3] = [Status::Ok, Status::Failed, Status::Unconverged];
+
+    /// `ok`, `failed` or `unconverged`: the one spelling of the file, the readers and the text.
+    pub fn label(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Failed => "failed",
+            Status::Unconverged => "unconverged",
+        }
+    }
 }
 
 /// Everything a job produced.

@@ -19,11 +19,11 @@ pub mod sweep;
 
 /// Version of the results file's layout; bump on any change a reader could notice. Part of a
 /// sweep's identity (the journal's records are packed in the layout), so it sits below every layer.
-pub const SCHEMA_VERSION: &str = "1.11";
+pub const SCHEMA_VERSION: &str = "1.12";
 
 /// What the current layout changed from the one before, for the message that refuses an older file.
 pub const SCHEMA_CHANGE: &str =
-    "1.11 added the drift reading \"reached\": the rows' `drift_reached` and `drift_reached_t`, the ensembles' `drift_reached` and the attribute `drift_reach` (1.10: the stress)";
+    "1.12 spells every enum member as sweep files do (`simple`, `bs32`, `free-draining`; status `ok`; drift `up`, `no-drift`, `down`; regime `regular`), where 1.11 capitalised them (1.11: the drift reading \"reached\")";
 
 /// FNV-1a, 64 bits: the journal records' checksum and the sweep identity's hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

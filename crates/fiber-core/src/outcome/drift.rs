@@ -67,6 +67,16 @@ impl Arrow {
     /// Every arrow, by code.
     pub const ALL: [Arrow; 3] = [Arrow::Down, Arrow::None, Arrow::Up];
 
+    /// `up`, `no-drift` or `down`: the results file's and the readers' label (never `None`,
+    /// which a table of data would read as missing).
+    pub fn label(self) -> &'static str {
+        match self {
+            Arrow::Up => "up",
+            Arrow::None => "no-drift",
+            Arrow::Down => "down",
+        }
+    }
+
     /// ↑, × or ↓.
     pub fn symbol(self) -> &'static str {
         match self {

@@ -108,8 +108,7 @@ pub fn schema() -> (Vec<serde_json::Value>, Vec<(&'static str, serde_json::Value
         }
         if let Kind::Choice(names) = p.kind {
             field["enum"] = json!(p.key);
-            let members: serde_json::Map<String, serde_json::Value> =
-                names.iter().enumerate().map(|(i, n)| (crate::results::row::member_name(n), json!(i))).collect();
+            let members: serde_json::Map<String, serde_json::Value> = names.iter().enumerate().map(|(i, n)| (n.to_string(), json!(i))).collect();
             enums.push((p.key, serde_json::Value::Object(members)));
         }
         field["description"] = json!(p.doc);

@@ -21,7 +21,7 @@ use hdf5::H5Type;
 use std::collections::HashMap;
 
 /// What an ensemble's members say together (results-schema/README.md, `/ensembles`).
-#[derive(H5Type, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Regime {
     /// Neither: the members disagree, or some are unconverged, without measured chaos (code 0).
@@ -35,6 +35,18 @@ pub enum Regime {
 }
 
 impl Regime {
+    /// Every regime, by code.
+    pub const ALL: [Regime; 3] = [Regime::Undecided, Regime::Regular, Regime::Chaotic];
+
+    /// `undecided`, `regular` or `chaotic`: the results file's and the readers' label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Regime::Undecided => "undecided",
+            Regime::Regular => "regular",
+            Regime::Chaotic => "chaotic",
+        }
+    }
+
     /// R, C or U, as the tables print it.
     pub fn letter(self) -> &'static str {
         match self {
@@ -42,6 +54,13 @@ impl Regime {
             Regime::Regular => "R",
             Regime::Chaotic => "C",
         }
+    }
+}
+
+// SAFETY: a `repr(u8)` enum, described as an unsigned enum of size 1 whose members are its codes.
+unsafe impl H5Type for Regime {
+    fn type_descriptor() -> hdf5::types::TypeDescriptor {
+        super::outcome::enum_of_byte(false, Regime::ALL.iter().map(|r| (r.label(), *r as u8 as i64)))
     }
 }
 

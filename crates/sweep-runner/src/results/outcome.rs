@@ -6,8 +6,25 @@ use fiber_core::{Arrow, Class};
 use hdf5::types::{EnumMember, EnumType, IntSize, TypeDescriptor};
 use hdf5::H5Type;
 
+/// An HDF5 enum of one byte (`signed` or not) with these members (label, code): every code the
+/// results file stores, its members spelled as sweep files and the readers spell them.
+pub fn enum_of_byte<'a>(signed: bool, members: impl Iterator<Item = (&'a str, i64)>) -> TypeDescriptor {
+    TypeDescriptor::Enum(EnumType {
+        size: IntSize::U1,
+        signed,
+        members: members.map(|(name, code)| EnumMember { name: name.to_string(), value: code as u64 }).collect(),
+    })
+}
+
+// SAFETY: a `repr(i8)` enum, described as a signed enum of size 1 whose members are its codes.
+unsafe impl H5Type for Status {
+    fn type_descriptor() -> TypeDescriptor {
+        enum_of_byte(true, Status::ALL.iter().map(|s| (s.label(), *s as i8 as i64)))
+    }
+}
+
 /// A drift arrow (`fiber_core::Arrow`) as the results file stores it: an HDF5 enum of int8 whose
-/// members are the arrow's names (`Down` −1, `None` 0, `Up` +1).
+/// members are the arrow's labels (`down` −1, `no-drift` 0, `up` +1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(transparent)]
 pub struct DriftCode(pub i8);
@@ -33,11 +50,7 @@ impl DriftCode {
 // SAFETY: a transparent i8, described as an enum of size 1 whose members cover its codes.
 unsafe impl H5Type for DriftCode {
     fn type_descriptor() -> TypeDescriptor {
-        TypeDescriptor::Enum(EnumType {
-            size: IntSize::U1,
-            signed: true,
-            members: Arrow::ALL.iter().map(|a| EnumMember { name: format!("{a:?}"), value: *a as i8 as i64 as u64 }).collect(),
-        })
+        enum_of_byte(true, Arrow::ALL.iter().map(|a| (a.label(), *a as i8 as i64)))
     }
 }
 
@@ -70,11 +83,7 @@ impl ClassCode {
 unsafe impl H5Type for ClassCode {
     fn type_descriptor() -> TypeDescriptor {
         let members = std::iter::once(ClassCode::NONE).chain(Class::ALL.map(|c| ClassCode(c.code())));
-        TypeDescriptor::Enum(EnumType {
-            size: IntSize::U1,
-            signed: false,
-            members: members.map(|c| EnumMember { name: c.label().to_string(), value: c.0 as u64 }).collect(),
-        })
+        enum_of_byte(false, members.map(|c| (c.label(), c.0 as i64)))
     }
 }
 

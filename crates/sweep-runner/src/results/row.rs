@@ -1,14 +1,14 @@
 //! The `/jobs` row: `job_id`, one column per parameter of [`PARAMS`] (in its order), then the
 //! outcome fields of [`JobOutcome`]. The parameter columns are made from the declaration, so a new
 //! parameter is a new column without a line here: a count is uint32, a number float64, a choice an
-//! HDF5 enum of uint8 whose members are the choice's names capitalised (`rk4` → `Rk4`), coded by
-//! position. The layout is C's (each field at a multiple of its size), the one HDF5 gives a
+//! HDF5 enum of uint8 whose members are the choice's names as sweep files spell them (`rk4`,
+//! `free-draining`), coded by position. The layout is C's (each field at a multiple of its size), the one HDF5 gives a
 //! `#[repr(C)]` struct.
 
 use super::outcome::JobOutcome;
 use crate::job::Status;
 use fiber_core::params::{Kind, Value, PARAMS};
-use hdf5::types::{CompoundField, CompoundType, EnumMember, EnumType, FloatSize, IntSize, TypeDescriptor};
+use hdf5::types::{CompoundField, CompoundType, FloatSize, IntSize, TypeDescriptor};
 use hdf5::H5Type;
 use std::mem::{align_of, size_of, MaybeUninit};
 
@@ -47,21 +47,11 @@ const ROW_SIZE: usize = align_up(OUTCOME_OFFSET + size_of::<JobOutcome>(), align
 #[repr(C, align(8))]
 pub struct RowBytes([MaybeUninit<u8>; ROW_SIZE]);
 
-/// The HDF5 enum member of a choice name: the name capitalised (`rk4` → `Rk4`).
-pub fn member_name(name: &str) -> String {
-    let mut chars = name.chars();
-    chars.next().map(|c| c.to_uppercase().chain(chars).collect()).unwrap_or_default()
-}
-
 fn column_type(kind: Kind) -> TypeDescriptor {
     match kind {
         Kind::Count => TypeDescriptor::Unsigned(IntSize::U4),
         Kind::Number | Kind::PerJoint => TypeDescriptor::Float(FloatSize::U8),
-        Kind::Choice(names) => TypeDescriptor::Enum(EnumType {
-            size: IntSize::U1,
-            signed: false,
-            members: names.iter().enumerate().map(|(i, n)| EnumMember { name: member_name(n), value: i as u64 }).collect(),
-        }),
+        Kind::Choice(names) => super::outcome::enum_of_byte(false, names.iter().enumerate().map(|(i, n)| (*n, i as i64))),
     }
 }
 
@@ -280,8 +270,16 @@ mod tests {
     }
 
     #[test]
-    fn choice_members_are_the_names_capitalised() {
-        assert_eq!(member_name("rk4"), "Rk4");
-        assert_eq!(member_name("centre"), "Centre");
+    fn enum_members_are_spelled_as_sweep_files_spell_them() {
+        let members = |name: &str| match &layout().fields.iter().find(|f| f.name == name).expect("a column").ty {
+            TypeDescriptor::Enum(e) => e.members.iter().map(|m| (m.name.clone(), m.value)).collect::<Vec<_>>(),
+            other => panic!("{name} is {other:?}"),
+        };
+        let named = |pairs: &[(&str, u64)]| pairs.iter().map(|(n, v)| (n.to_string(), *v)).collect::<Vec<_>>();
+        assert_eq!(members("flow"), named(&[("simple", 0), ("parabolic", 1), ("quiescent", 2)]));
+        assert_eq!(members("hydrodynamics"), named(&[("free-draining", 0), ("rpy", 1), ("rpy-wall", 2)]));
+        assert_eq!(members("status"), named(&[("ok", 0), ("failed", 1), ("unconverged", 2)]));
+        // int8 codes −1, 0, +1 as HDF5 keeps them (u64 of the sign-extended value).
+        assert_eq!(members("drift"), named(&[("down", u64::MAX), ("no-drift", 0), ("up", 1)]));
     }
 }
