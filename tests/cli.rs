@@ -162,7 +162,7 @@ fn a_tiny_sweep_lands_in_hdf5_and_reads_back() {
     let table = fibersweep(&["table", &out.display().to_string()]);
     assert!(table.status.success(), "{}", String::from_utf8_lossy(&table.stderr));
     let text = String::from_utf8(table.stdout).unwrap();
-    assert!(text.contains("Not the paper's fiber (N = 15, k1 = 0.1, k2 = 0.1)") && !text.contains("agrees with the paper"), "{text}");
+    assert!(text.contains("Not the paper's fiber and model (N = 15, k1 = 0.1, k2 = 0.1, free-draining)") && !text.contains("agrees with the paper"), "{text}");
 }
 
 #[test]
@@ -1419,7 +1419,12 @@ fn a_resumed_sweep_s_eta_after_a_tenth_of_its_jobs_holds() {
         let line = line.unwrap();
         let Some(rest) = line.strip_prefix("progress: ") else { continue };
         let written: usize = rest.split('/').next().unwrap().parse().unwrap();
-        let eta: f64 = rest.rsplit_once('(').unwrap().1.trim_end_matches(" s)").parse().unwrap();
+        // `ETA 14.7 s` or `ETA 3 min 20 s` (whole seconds then).
+        let Some(text) = rest.split("ETA ").nth(1).and_then(|t| t.strip_suffix(" s")) else { continue };
+        let eta: f64 = match text.split_once(" min ") {
+            Some((min, sec)) => min.parse::<f64>().unwrap() * 60.0 + sec.parse::<f64>().unwrap(),
+            None => text.parse().unwrap(),
+        };
         if eta_at_a_tenth.is_none() && written * 10 >= left {
             eta_at_a_tenth = Some((started.elapsed().as_secs_f64(), eta, written));
         }
@@ -1495,4 +1500,59 @@ fn a_small_sweep_s_estimate_holds_on_the_machine_running_it() {
         estimate_in(&before),
         estimate_in(&after)
     );
+}
+
+/// What a user reads is in the project's words: `one` states the drift verdict its rule gives; an
+/// option that does nothing without `--json` is refused; the hints a mistaken sweep or point file
+/// gets; the messages for a missing results file, a sweep file given as one, a fiber too large for
+/// the dense solve; a sweep with interactions is not compared with the paper's free-draining cells.
+#[test]
+fn what_a_user_reads_names_the_verdict_the_fix_and_the_file() {
+    let dir = scratch("words");
+    let one = fibersweep(&["one", "--k-bend", "10", "--c0", "0.2", "--periods", "3"]);
+    let text = String::from_utf8_lossy(&one.stdout);
+    let json: serde_json::Value = serde_json::from_slice(&fibersweep(&["one", "--k-bend", "10", "--c0", "0.2", "--periods", "3", "--json"]).stdout).unwrap();
+    let rate = json["drift"]["rate"].as_f64().unwrap();
+    assert!(text.contains(&format!("drift: {} up, {rate:+.4} ±", json["drift"]["arrow"].as_str().unwrap())) && text.contains("factorizations"), "{text}");
+    assert!(json["wall_time"].as_f64().is_some_and(|w| w > 0.0));
+    let samples = fibersweep(&["one", "--k-bend", "10", "--c0", "0.2", "--samples", "5"]);
+    assert_eq!(samples.status.code(), Some(2));
+    assert!(stderr_of(&samples).contains("--json"), "{}", stderr_of(&samples));
+    let cases = [
+        ("section.toml", "[fixd]\nk_bend = 1\n", "did you mean `fixed`?"),
+        ("flag.toml", "[sweep]\nconverged = true\n[fixed]\nk_bend = 1\nc0 = 1\n", "did you mean `converge`?"),
+        ("quoted.toml", "[fixed]\nk_bend = 1\nc0 = \"inf\"\n", "without quotes"),
+    ];
+    for (name, text, says) in cases {
+        std::fs::write(dir.join(name), text).unwrap();
+        let done = fibersweep(&["run", dir.join(name).to_str().unwrap(), "--dry-run"]);
+        assert!(done.status.code() == Some(2) && stderr_of(&done).contains(says), "{name}: {}", stderr_of(&done));
+    }
+    // 15.0 is a count, true switches the stress on; a section in a point file is named as such.
+    std::fs::write(dir.join("point.toml"), "n_beads = 5.0\nk_bend = 10\nc0 = 1\nperiods = 1\nstress = true\n").unwrap();
+    let point: serde_json::Value =
+        serde_json::from_slice(&fibersweep(&["one", "--sweep-point", dir.join("point.toml").to_str().unwrap(), "--json"]).stdout).unwrap();
+    assert_eq!((point["n_beads"].as_u64(), point["stress"].as_str()), (Some(5), Some("on")));
+    std::fs::write(dir.join("sectioned.toml"), "[fixed]\nk_bend = 10\n").unwrap();
+    let sectioned = fibersweep(&["one", "--sweep-point", dir.join("sectioned.toml").to_str().unwrap()]);
+    assert!(stderr_of(&sectioned).contains("without sections") && !stderr_of(&sectioned).contains("did you mean"), "{}", stderr_of(&sectioned));
+    let missing = fibersweep(&["status", dir.join("nosuch.h5").to_str().unwrap()]);
+    assert!(stderr_of(&missing).contains("no such results file") && !stderr_of(&missing).contains(".journal"), "{}", stderr_of(&missing));
+    let toml_as_results = fibersweep(&["table", &fixture("good/tiny.toml")]);
+    assert!(
+        stderr_of(&toml_as_results).contains("not an HDF5 file") && stderr_of(&toml_as_results).contains("fibersweep run"),
+        "{}",
+        stderr_of(&toml_as_results)
+    );
+    let huge = fibersweep(&["one", "--n-beads", "100000", "--k-bend", "10", "--c0", "0.2"]);
+    assert!(stderr_of(&huge).contains("`solver` = \"chain\""), "{}", stderr_of(&huge));
+    // The paper's fiber with interactions is not the paper's model: no agreement is claimed.
+    let rpy = run_sweep_text(&dir, "rpy", "[fixed]\nperiods = 1\nhydrodynamics = \"rpy\"\n[grid]\nk_bend = [10, 100]\nc0 = [inf, 0.1]\n");
+    let table = String::from_utf8_lossy(&fibersweep(&["table", rpy.to_str().unwrap()]).stdout).into_owned();
+    assert!(table.contains("Not the paper's fiber and model") && !table.contains("agrees with the paper"), "{table}");
+    // A different sweep into an existing output is pointed to another -o.
+    let other = dir.join("other.toml");
+    std::fs::write(&other, "[fixed]\nperiods = 1\nhydrodynamics = \"rpy\"\n[grid]\nk_bend = [20]\nc0 = [inf]\n").unwrap();
+    let into = run_sweep(other.to_str().unwrap(), &rpy, &[]);
+    assert!(stderr_of(&into).contains("another -o"), "{}", stderr_of(&into));
 }

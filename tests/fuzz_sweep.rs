@@ -94,7 +94,9 @@ proptest! {
             let named = message.contains(&format!("`{}", p.key)) || message.contains(&format!(".{}`", p.key)) || message.contains('`');
             prop_assert!(named, "{message}");
         } else if let Kind::Choice(names) = p.kind {
-            prop_assert!(names.iter().any(|n| text.contains(&format!("\"{n}\""))), "a choice accepted a value that is none of its names:\n{text}");
+            // An on/off switch takes true and false too.
+            let switch = names == ["off", "on"] && ["true", "false"].iter().any(|b| v.trim_matches(['[', ']']) == *b);
+            prop_assert!(switch || names.iter().any(|n| text.contains(&format!("\"{n}\""))), "a choice accepted a value that is none of its names:\n{text}");
         }
     }
 

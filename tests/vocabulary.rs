@@ -134,3 +134,14 @@ fn the_readme_table_is_the_declaration() {
     let table = sweep_runner::cli::params::markdown_table();
     assert!(readme.contains(&table), "README.md lacks the parameter table; `fibersweep params` prints it:\n{table}");
 }
+
+/// The README's first sweep is the shipped `sweeps/table2-quick.toml`, key for key.
+#[test]
+fn the_readme_s_first_sweep_is_the_shipped_file() {
+    let readme = std::fs::read_to_string(workspace().join("README.md")).unwrap();
+    let section = readme.split("## A first sweep").nth(1).expect("the README's first sweep");
+    let block = section.split("```toml\n").nth(1).and_then(|b| b.split("```").next()).expect("its TOML");
+    let shown: toml::Table = block.parse().unwrap();
+    let shipped: toml::Table = std::fs::read_to_string(workspace().join("sweeps/table2-quick.toml")).unwrap().parse().unwrap();
+    assert_eq!(shown, shipped, "README.md's first sweep against sweeps/table2-quick.toml");
+}

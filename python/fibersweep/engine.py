@@ -13,6 +13,7 @@ engine computes raises KeyboardInterrupt within a fraction of a second; a sweep'
 journal are then as the command line's SIGINT leaves them (running it again resumes).
 """
 import json
+import math
 import os
 import sys
 
@@ -46,14 +47,16 @@ class Result:
         elif key in ("stress_each", "stress_crossings") and fields.get(key):
             value = {q: np.array([e[q] for e in fields[key]], dtype=float) for q in fields[key][0]}
         elif key in fields:
-            return fields[key]
+            # JSON has no infinity: a parameter's inf (c0) is the string "inf" there, a float here.
+            return math.inf if fields[key] == "inf" else fields[key]
         else:
             raise AttributeError(f"fibersweep.Result has no field {key!r}")
         setattr(self, key, value)
         return value
 
     def __repr__(self):
-        return f"<fibersweep.Result {self.status}: {len(self.periods_each)} rotations, drift {self.drift['arrow']}, T = {self.period_mean}>"
+        drift = self.drift["arrow"] if self.status == "ok" else "not judged"
+        return f"<fibersweep.Result {self.status}: {len(self.periods_each)} rotations, drift {drift}, T = {self.period_mean:.6g}>"
 
     def to_xarray(self):
         """The series as an xarray Dataset: per crossing (t_cross, lambda_xz, c_apparent, d_cm,
@@ -71,13 +74,26 @@ class Result:
         return xr.Dataset(data, attrs=attrs)
 
 
-def one(samples=0, snapshots=0, last_rotation=False, **params):
+def _plain(value):
+    """numpy values as the Python ones a sweep file's TOML would give (arrays as lists), in dicts
+    and lists too."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in (value.tolist() if isinstance(value, np.ndarray) else value)]
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def one(*args, samples=0, snapshots=0, last_rotation=False, **params):
     """Run one fiber from the straight start: `params` are the keys of `fibersweep one` (and of a
-    sweep's [fixed]), e.g. one(k_bend=10, c0=0.2, flow="parabolic"). `samples` and `snapshots`:
-    keep a sample / every bead's centre every that many steps; `last_rotation`: the bead centres
-    through the last rotation. A failed run returns its partial result with `status` "failed" and
-    its `error`, as the command line does."""
-    return Result(json.loads(_engine.one(params, samples=samples, snapshots=snapshots, last_rotation=last_rotation)))
+    sweep's [fixed]), by name, e.g. one(k_bend=10, c0=0.2, flow="parabolic"); numpy numbers
+    are taken as numbers, `stress=True` as "on". `samples` and `snapshots`: keep a sample / every
+    bead's centre every that many steps; `last_rotation`: the bead centres through the last
+    rotation. A failed run returns its partial result with `status` "failed" and its `error`, as
+    the command line does."""
+    if args:
+        raise TypeError(f"fibersweep.one takes the parameters by name, e.g. one(k_bend=10, c0=0.2): given {len(args)} positional")
+    return Result(json.loads(_engine.one(_plain(params), samples=samples, snapshots=snapshots, last_rotation=last_rotation)))
 
 
 class _Progress:
@@ -110,7 +126,7 @@ def run(sweep, out, threads=None, shard=None, force=False, progress=True, retry_
     from . import jobs
 
     callback = _Progress() if progress is True else (progress or None)
-    sweep_arg = sweep if isinstance(sweep, dict) else os.fspath(sweep)
+    sweep_arg = _plain(sweep) if isinstance(sweep, dict) else os.fspath(sweep)
     command = f"python ({sys.executable} {' '.join(sys.argv)}): fibersweep.run({sweep_arg if isinstance(sweep_arg, str) else 'dict'!r}, {os.fspath(out)!r})"
     _engine.run(sweep_arg, os.fspath(out), command, threads=threads, shard=shard, force=force, retry_failed=retry_failed, prune=prune, progress=callback)
     return jobs(out)
@@ -124,7 +140,7 @@ def estimate(sweep, threads=None, calibrate=False):
     15-minute cache; `calibrate=True` measures again). docs/sweeps.md, "What a sweep costs"."""
     import pandas as pd
 
-    plan = json.loads(_engine.estimate(sweep, threads=threads, calibrate=calibrate))
+    plan = json.loads(_engine.estimate(_plain(sweep) if isinstance(sweep, dict) else sweep, threads=threads, calibrate=calibrate))
     df = pd.DataFrame(plan["jobs"], columns=["job_id", "label", "cpu_seconds"]).set_index("job_id")
     total = float(df["cpu_seconds"].sum())
     df.attrs.update(cpu_seconds=total, minutes=total / plan["threads"] / 60, speed=plan["speed"], speed_measured_now=plan["speed_measured_now"])

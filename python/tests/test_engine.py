@@ -41,7 +41,7 @@ def test_one_is_the_command_line_s_answer_bit_for_bit(name):
     cli = cli_one(params)
     py = fibersweep.one(**{k: float(v) if v == "inf" else v for k, v in params.items()})
     a, b = dict(cli), dict(py.fields)
-    assert a.pop("wall_time_s") > 0 and b.pop("wall_time_s") > 0
+    assert a.pop("wall_time") > 0 and b.pop("wall_time") > 0
     assert a.keys() == b.keys()
     different = [k for k in a if a[k] != b[k]]
     assert not different, f"{name}: {different}"
@@ -219,3 +219,25 @@ def test_estimate_is_the_dry_run_s(tmp_path, monkeypatch):
     assert not again.attrs["speed_measured_now"] and again["cpu_seconds"].equals(plan["cpu_seconds"])
     with pytest.raises(ValueError, match="`fixed.k_bnd`: unknown key: did you mean `k_bend`"):
         fibersweep.estimate({"fixed": {"k_bnd": 10, "c0": 0.5}})
+
+
+def test_the_engine_takes_python_s_and_numpy_s_values_and_names_what_it_does_not(tmp_path):
+    """Parameters by name (a positional one is refused saying so); numpy numbers and arrays as
+    numbers and lists; True for a switch; inf read back as a float; a per-joint list refused with
+    what to give; the engine's functions listed by dir(fibersweep); a series by job id, and an
+    unknown series' name refused with the names there are."""
+    with pytest.raises(TypeError, match="by name"):
+        fibersweep.one(10, 0.2)
+    r = fibersweep.one(n_beads=5, k_bend=np.float64(10), c0=np.inf, periods=np.int64(1), stress=True)
+    assert r.status == "ok" and r.c0 == float("inf") and r.stress == "on" and r.k_bend == 10.0
+    assert "T = " in repr(r) and len(repr(r).split("T = ")[1]) < 12, repr(r)
+    with pytest.raises(ValueError, match="one value, the same at every joint"):
+        fibersweep.one(k_bend=[10] * 14, c0=0.2)
+    assert {"one", "run", "estimate", "params", "jobs", "labels"} <= set(dir(fibersweep))
+    out = tmp_path / "axis.h5"
+    df = fibersweep.run({"fixed": {"n_beads": 3, "c0": 0.3, "periods": 1}, "grid": {"k_bend": np.array([10.0, 20.0])}}, out, progress=False)
+    assert sorted(df.k_bend) == [10.0, 20.0]
+    lam = fibersweep.series(out, 1, "lambda_xz")
+    assert np.array_equal(lam, fibersweep.series(out, df.loc[1], "lambda_xz")) and len(lam) == 3
+    with pytest.raises(KeyError, match="expected one of t_cross"):
+        fibersweep.series(out, 1, "lambda")

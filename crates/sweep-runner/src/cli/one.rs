@@ -7,7 +7,7 @@ use crate::sweep::rules::Rules;
 use crate::sweep::Sweep;
 use anyhow::{anyhow, bail, Context, Result};
 use fiber_core::params::{param_of, Value, PARAMS};
-use fiber_core::{simulate, ClassRule, Outcome, Recording, Run, Snapshots, Stop};
+use fiber_core::{simulate, Outcome, Recording, Run, Snapshots, Stop};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -29,13 +29,13 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// With --json: keep a sample (time, end-to-end vector, θ, φ, centre of mass) every this many steps.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, requires = "json")]
     samples: u64,
     /// With --json: keep every bead's centre every this many steps (the start included).
-    #[arg(long, default_value_t = 0, conflicts_with = "last_rotation")]
+    #[arg(long, default_value_t = 0, conflicts_with = "last_rotation", requires = "json")]
     snapshots: u64,
     /// With --json: keep every bead's centre through the last complete rotation (Figs. 13–17).
-    #[arg(long)]
+    #[arg(long, requires = "json")]
     last_rotation: bool,
 }
 
@@ -68,10 +68,7 @@ fn setup(args: &Args) -> Result<(Run, Rules, Option<u64>)> {
 
 /// The sweep of a sweep file, or the one a results file holds (with the ids of its history).
 fn held_sweep(file: &Path) -> Result<Sweep> {
-    const HDF5_SIGNATURE: &[u8] = b"\x89HDF\r\n\x1a\n";
-    let mut head = [0u8; 8];
-    let is_results = std::fs::File::open(file).and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head)).is_ok() && head == HDF5_SIGNATURE;
-    if !is_results {
+    if !crate::results::reader::is_hdf5(file) {
         return Sweep::load(file);
     }
     let read = || -> hdf5::Result<(String, Vec<String>)> {
@@ -118,7 +115,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report(&run, &rules, job_id, &outcome, wall))?);
     } else {
-        print_table(&run, &outcome, &rules.classify, wall);
+        print_table(&run, &outcome, &rules, wall);
     }
     Ok(if failure.is_some() { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
@@ -148,7 +145,7 @@ pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, 
         "rigid_ar_e": outcome.rigid_ar_e, "theta0_deg": outcome.theta0,
         "t_end": outcome.t_end, "steps": outcome.stats.steps, "rejected": outcome.stats.rejected, "solves": outcome.stats.solves,
         "evaluations": outcome.stats.evaluations, "factorizations": outcome.stats.factorizations, "newton_iterations": outcome.stats.newton_iterations,
-        "wall_time_s": wall,
+        "wall_time": wall,
         "end_to_end_length": { "initial": outcome.initial_length, "min": outcome.min_length, "max": outcome.max_length },
         "elastic_energy_end": outcome.final_energy,
         "d_cm": outcome.d_cm,
@@ -178,6 +175,19 @@ pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, 
     json
 }
 
+/// The drift verdict as the text prints it: the arrow by the sweep's rule (the one a `--job`
+/// rerun is judged by), the fitted rate and its error, and where λxz reached its plane.
+fn drift_line(drift: &fiber_core::Drift, outcome: &Outcome) -> String {
+    let observed = if outcome.failure().is_some() { " (over what was observed before the failure)" } else { "" };
+    if drift.rate.is_nan() {
+        return format!("drift{observed}: not judged (fewer than three crossings)");
+    }
+    let reached = drift.reached.map_or(String::new(), |k| {
+        format!("; λxz reached {}° to stay at crossing {k} (t = {:.4})", if drift.arrow == fiber_core::Arrow::Up { 90 } else { 0 }, outcome.crossings[k].t)
+    });
+    format!("drift{observed}: {} {}, {:+.4} ± {:.1e} °/rotation{reached}", drift.arrow.symbol(), drift.arrow.label(), drift.rate, drift.rate_stderr)
+}
+
 fn finite_or_null(x: f64) -> serde_json::Value {
     if x.is_finite() {
         serde_json::json!(x)
@@ -186,7 +196,8 @@ fn finite_or_null(x: f64) -> serde_json::Value {
     }
 }
 
-fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall: f64) {
+fn print_table(run: &Run, outcome: &fiber_core::Outcome, rules: &Rules, wall: f64) {
+    let rule = &rules.classify;
     let values = PARAMS.iter().zip(values_of(run)).map(|(p, v)| format!("{} = {v}", p.key));
     println!("{}", values.collect::<Vec<_>>().join(", "));
     println!("start: straight in the XZ plane at θ0 = {:.4}° from Z (tan θ0 = C0·ar_e, rigid ar_e = {:.5})", outcome.theta0, outcome.rigid_ar_e);
@@ -208,7 +219,7 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall:
         println!("{:>9} {:>12.4} {:>10.4} {:>10} {:>10} {:>10.4}   {}", i, c.t, c.lambda_xz, orbit, period, outcome.d_cm[i], half(i));
     }
     println!(
-        "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {} ({} evaluations, {} factorisations; {} Newton iterations), wall time = {:.2} s",
+        "rotations: {}, mean T γ̇ = {:.5}, t_end = {:.3}, steps = {} ({} rejected), solves = {} ({} evaluations, {} factorizations; {} Newton iterations), wall time = {:.2} s",
         outcome.periods.len(),
         outcome.period_mean(),
         outcome.t_end,
@@ -220,6 +231,7 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall:
         outcome.stats.newton_iterations,
         wall
     );
+    println!("{}", drift_line(&outcome.drift(&rules.drift), outcome));
     if let Some(l) = &outcome.lyapunov {
         println!("largest Lyapunov exponent: {:.5} ± {:.5} γ̇ ({} renormalisations of the twin)", l.exponent, l.stderr, l.running.len());
     }
@@ -229,9 +241,17 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rule: &ClassRule, wall:
             println!("  rotation {:>3}: η_p = {:.6}, N1/γ̇ = {:+.4e}, N2/γ̇ = {:+.4e}", k + 1, r.eta_p, r.n1, r.n2);
         }
         let (m, e) = stress.mean();
+        let error = |x: f64| if x.is_nan() { String::new() } else { format!(" ± {x:.1e}") };
         println!(
-            "  mean: η_p = {:.6} ± {:.1e}, N1/γ̇ = {:+.4e} ± {:.1e}, N2/γ̇ = {:+.4e} ± {:.1e} ({} evaluations for the readings)",
-            m.eta_p, e.eta_p, m.n1, e.n1, m.n2, e.n2, stress.evaluations
+            "  mean: η_p = {:.6}{}, N1/γ̇ = {:+.4e}{}, N2/γ̇ = {:+.4e}{} ({} evaluations for the readings){}",
+            m.eta_p,
+            error(e.eta_p),
+            m.n1,
+            error(e.n1),
+            m.n2,
+            error(e.n2),
+            stress.evaluations,
+            if e.eta_p.is_nan() { "; too few rotations to estimate the errors" } else { "" }
         );
     }
     if let Some(vaulted) = outcome.pole_vault(run) {

@@ -12,11 +12,16 @@ pub fn check_memory(run: &Run, what: &str) -> Result<()> {
         // Memory grows as N²: the largest fiber of this kind that fits.
         let fits = (available / needed).sqrt() * run.fiber.n_beads as f64;
         bail!(
-            "{what}`n_beads` = {}: the dense 3N×3N system needs {} ({} integrator), this machine has {} available: expected a fiber that fits (N ≲ {fits:.0} here)",
+            "{what}`n_beads` = {}: the dense 3N×3N system needs {} ({} integrator), this machine has {} available: expected a fiber that fits (N ≲ {fits:.0} here){}",
             run.fiber.n_beads,
             gigabytes(needed),
             run.integrator.name(),
-            gigabytes(available)
+            gigabytes(available),
+            if run.hydrodynamics == fiber_core::Hydrodynamics::FreeDraining && run.solver == fiber_core::Solver::Lu {
+                ", or `solver` = \"chain\", the O(N) solve of a free-draining fiber"
+            } else {
+                ""
+            }
         );
     }
     Ok(())

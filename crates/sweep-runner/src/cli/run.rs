@@ -105,12 +105,11 @@ pub fn run(args: Args, threads: usize) -> Result<ExitCode> {
     let progress = |p: &Progress| {
         let mut bar = bar.borrow_mut();
         let bar = bar.get_or_insert_with(|| progress_bar(p.total as u64, args.quiet));
-        let eta =
-            p.eta.map_or("ETA unknown yet".to_string(), |s| format!("ETA {}", humantime::format_duration(std::time::Duration::from_secs(s.round() as u64))));
+        let eta = p.eta.map_or("ETA unknown yet".to_string(), |s| format!("ETA {}", duration(s)));
         bar.set_message(format!("{} running, {} failed, {} unconverged, {eta}", p.running, p.failed, p.unconverged));
         bar.set_position(p.written as u64);
         if log_lines && p.written > 0 {
-            eprintln!("progress: {}/{} jobs written, {eta} ({} s)", p.written, p.total, p.eta.map_or(f64::NAN, |s| s));
+            eprintln!("progress: {}/{} jobs written, {eta}", p.written, p.total);
         }
     };
     let each = |result: &JobResult| {
@@ -444,10 +443,10 @@ fn print_plan(sweep: &Sweep, shard_loads: &[f64], threads: usize, speed: &Speed)
     let cache = speed::cache_path().map_or("no cache".into(), |p| p.display().to_string());
     println!("machine speed: {:.2} CPU-s per second of the cost model ({how}; {cache}; --calibrate measures again)", speed.factor);
     println!(
-        "estimated cost (from the parameters and the machine's speed{}): {} CPU-s, about {} min on {threads} threads",
+        "estimated cost (from the parameters and the machine's speed{}): {} CPU-s, about {} on {threads} threads",
         if sweep.converge { ", converged outcomes: each job also runs one refinement finer" } else { "" },
         figure(cpu, if cpu < 100.0 { 1 } else { 0 }),
-        figure(cpu / threads as f64 / 60.0, 1)
+        duration(cpu / threads as f64)
     );
 }
 
@@ -471,12 +470,27 @@ fn print_learnt(sweep: &Sweep, output: &Path, threads: usize, speed: &Speed) {
     }
     let factor = spent / expected;
     println!(
-        "{}: {} finished jobs took {factor:.2}× their estimate: the {left_jobs} left, about {} CPU-s, {} min on {threads} threads",
+        "{}: {} finished jobs took {factor:.2}× their estimate: the {left_jobs} left, about {} CPU-s, {} on {threads} threads",
         output.display(),
         took.len(),
         figure(left * factor, 1),
-        figure(left * factor / threads as f64 / 60.0, 1)
+        duration(left * factor / threads as f64)
     );
+}
+
+/// A span of `seconds` as a person reads it: `14.7 s`, `3 min 20 s`, `2 h 05 min`, `17 d 4 h`
+/// (what a batch log's ETA and the dry run's estimate say).
+pub fn duration(seconds: f64) -> String {
+    if !seconds.is_finite() {
+        return "an unknown time".into();
+    }
+    let whole = seconds.round() as u64;
+    match seconds {
+        s if s < 59.95 => format!("{:.1} s", s.max(0.0)),
+        _ if whole < 3600 => format!("{} min {:02} s", whole / 60, whole % 60),
+        _ if whole < 86_400 => format!("{} h {:02} min", whole / 3600, whole % 3600 / 60),
+        _ => format!("{} d {} h", whole / 86_400, whole % 86_400 / 3600),
+    }
 }
 
 /// A figure with `decimals`, in e-notation once it is too large to read in full.
@@ -485,5 +499,20 @@ fn figure(x: f64, decimals: usize) -> String {
         format!("{x:.decimals$}")
     } else {
         format!("{x:.2e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::duration;
+
+    #[test]
+    fn a_duration_reads_as_a_person_says_it() {
+        assert_eq!(duration(14.6551341912), "14.7 s");
+        assert_eq!(duration(5.062941556015528e-15), "0.0 s");
+        assert_eq!(duration(200.4), "3 min 20 s");
+        assert_eq!(duration(7500.0), "2 h 05 min");
+        assert_eq!(duration(413306.3 * 60.0), "287 d 0 h");
+        assert_eq!(duration(f64::NAN), "an unknown time");
     }
 }

@@ -18,6 +18,9 @@ pub struct Args {
 
 /// Print how far the sweep has got.
 pub fn run(args: Args) -> Result<ExitCode> {
+    if !args.results.exists() && !journal::path_for(&args.results).exists() {
+        anyhow::bail!("{}: no such results file (nor its journal): expected the -o of a `fibersweep run`", args.results.display());
+    }
     let journal::Summary { header, runs, counts, tail } = journal::summary(&journal::path_for(&args.results))?;
     let [ok, failed, unconverged] = [Status::Ok, Status::Failed, Status::Unconverged].map(|s| counts[s as usize]);
     let done = ok + failed + unconverged;

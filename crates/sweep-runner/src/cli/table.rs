@@ -37,8 +37,13 @@ struct PaperFiber {
 }
 
 impl PaperFiber {
+    /// Whether a job is of the paper's fiber and its model (free-draining: the paper has no
+    /// bead–bead interactions, so a job with them is never compared with its cells).
     fn is(&self, row: &JobRow) -> bool {
-        row.number("n_beads") == self.n_beads && row.number("k1") == self.k1 && row.number("k2") == self.k2
+        row.number("n_beads") == self.n_beads
+            && row.number("k1") == self.k1
+            && row.number("k2") == self.k2
+            && row.param("hydrodynamics") == &fiber_core::params::Value::Choice("free-draining")
     }
 }
 
@@ -213,7 +218,7 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
             println!("fibersweep, each entry marked = (agrees) or ≠ (differs) against the paper's; ? unconverged, ! failed");
         } else {
             println!(
-                "fibersweep; ? unconverged, ! failed. Not the paper's fiber (N = {}, k1 = {}, k2 = {}): nothing to compare with",
+                "fibersweep; ? unconverged, ! failed. Not the paper's fiber and model (N = {}, k1 = {}, k2 = {}, free-draining): nothing to compare with",
                 fiber.n_beads, fiber.k1, fiber.k2
             );
         }

@@ -162,13 +162,12 @@ impl WriterLock {
             )
         };
         loop {
-            let mut file = OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(&path)
-                .with_context(|| format!("{}: cannot open the lock", path.display()))?;
+            let mut file = OpenOptions::new().read(true).write(true).create(true).truncate(false).open(&path).map_err(|e| match e.kind() {
+                std::io::ErrorKind::PermissionDenied => {
+                    anyhow::anyhow!("{}: cannot write in this directory ({e}): expected an output in a directory this user may write", results.display())
+                }
+                _ => anyhow::Error::new(e).context(format!("{}: cannot open the lock", path.display())),
+            })?;
             if !flock_exclusive(&file).with_context(|| format!("{}: cannot lock", path.display()))? {
                 return Err(refused(read_text(&mut file).ok().and_then(|t| Holder::parse(&t)), ""));
             }

@@ -245,7 +245,7 @@ pub fn open(output: &Path, sweep: Sweep, shard: Option<Shard>, sweep_file: &str,
             let label = |id: u64| before.job_of_id(id).map_or(String::new(), |j| format!(" ({})", j.label));
             let named: Vec<String> = orphaned.iter().take(10).map(|id| format!("job {id}{}", label(*id))).collect();
             bail!(
-                "{}: the changed sweep ({what}) no longer has {} of its finished jobs: {}{}; pass --prune to drop them and keep the other {}, or --force to start over",
+                "{}: the changed sweep ({what}) no longer has {} of its finished jobs: {}{}; pass --prune to drop them and keep the other {}, or --force to start over; a sweep of its own goes to another -o",
                 output.display(),
                 orphaned.len(),
                 named.join(", "),

@@ -120,7 +120,17 @@ impl Reader {
     }
 }
 
+/// Whether `path` is an HDF5 file (its signature), as a results file is; a sweep file is not.
+pub fn is_hdf5(path: &Path) -> bool {
+    const SIGNATURE: &[u8] = b"\x89HDF\r\n\x1a\n";
+    let mut head = [0u8; 8];
+    std::fs::File::open(path).and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head)).is_ok() && head == SIGNATURE
+}
+
 fn context<T>(path: &Path, read: impl FnOnce() -> hdf5::Result<T>) -> Result<T> {
+    if path.is_file() && !is_hdf5(path) {
+        anyhow::bail!("{}: not an HDF5 file: expected a results file (a sweep file is run first: `fibersweep run {}`)", path.display(), path.display());
+    }
     read().with_context(|| format!("{}: cannot read as a fibersweep results file", path.display()))
 }
 

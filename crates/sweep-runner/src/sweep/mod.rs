@@ -150,7 +150,13 @@ impl Sweep {
                 ("sweep" | "drift" | "classify" | "fixed" | "grid", other) => {
                     return Err(bad(name, format!("expected a table [{name}], found {}", other.type_str())))
                 }
-                _ => return Err(bad(&point::excerpt(name), "unknown section: expected [sweep], [drift], [classify], [fixed] or [grid]".into())),
+                _ => {
+                    let sections = ["sweep", "drift", "classify", "fixed", "grid"];
+                    return Err(bad(
+                        &point::excerpt(name),
+                        format!("unknown section: {}expected [sweep], [drift], [classify], [fixed] or [grid]", point::did_you_mean(name, &sections)),
+                    ));
+                }
             }
         }
         let section = |name: &str| doc.get(name).and_then(|v| v.as_table()).cloned().unwrap_or_default();
@@ -176,8 +182,9 @@ impl Sweep {
                     }
                     _ => {
                         let flags = if name == "sweep" { &SWEEP_FLAGS[..] } else { &[] };
-                        let known = || flags.iter().copied().chain(rules::keys_of(name)).collect::<Vec<_>>().join(", ");
-                        let t = rules::threshold_of(name, key).ok_or_else(|| bad(&at, format!("unknown key: expected one of {}", known())))?;
+                        let keys: Vec<&str> = flags.iter().copied().chain(rules::keys_of(name)).collect();
+                        let t = rules::threshold_of(name, key)
+                            .ok_or_else(|| bad(&at, format!("unknown key: {}expected one of {}", point::did_you_mean(key, &keys), keys.join(", "))))?;
                         rules.set(t, v).map_err(|e| bad(&at, e))?;
                     }
                 }

@@ -54,14 +54,25 @@ pub fn value_of(p: &Param, v: &toml::Value) -> Result<Value, String> {
     match p.kind {
         Kind::Count => match v {
             toml::Value::Integer(i) if *i >= 0 => Ok(Value::Count(*i as usize)),
+            // 15.0 is the count 15; 15.5 is not a count.
+            toml::Value::Float(x) if x.fract() == 0.0 && (0.0..9.0e15).contains(x) => Ok(Value::Count(*x as usize)),
             toml::Value::Integer(i) => Err(format!("expected {}, found {i}", p.range.expected(false))),
             other => Err(format!("expected an integer, found {} {}", other.type_str(), excerpt(other))),
         },
         Kind::Number | Kind::PerJoint => match v {
             toml::Value::Float(x) => Ok(Value::Number(*x)),
             toml::Value::Integer(i) => Ok(Value::Number(*i as f64)),
+            toml::Value::Array(_) if p.kind == Kind::PerJoint => Err(
+                "expected one number, found a list: sweeps, the command line and fibersweep.one give one value, the same at every joint (per-joint values are the Rust library's `FiberSpec`)".into()
+            ),
+            toml::Value::String(text) if text.trim().parse::<f64>().is_ok() => {
+                let infinite = if text.trim().parse::<f64>().is_ok_and(f64::is_infinite) { " (TOML's infinity is inf)" } else { "" };
+                Err(format!("expected a number, found the string {}: write it without quotes{infinite}", excerpt(v)))
+            }
             other => Err(format!("expected a number, found {} {}", other.type_str(), excerpt(other))),
         },
+        // An on/off switch (`stress`) takes true and false too.
+        Kind::Choice(names @ ["off", "on"]) if v.is_bool() => Ok(Value::Choice(names[usize::from(v.as_bool() == Some(true))])),
         Kind::Choice(names) => match v.as_str() {
             Some(s) => {
                 names.iter().find(|n| **n == s).map(|n| Value::Choice(n)).ok_or_else(|| format!("expected one of {}, found {}", names.join(", "), excerpt(v)))
@@ -102,16 +113,32 @@ pub fn point_of_table(table: &toml::Table, section: &str) -> Result<Point, (Stri
     let name = |key: &str| if section.is_empty() { excerpt(key) } else { format!("{section}.{}", excerpt(key)) };
     let mut point = Point::new();
     for (key, v) in table {
+        if let (toml::Value::Table(_), true) = (v, section.is_empty()) {
+            return Err((
+                name(key),
+                format!("a section [{}]: expected the `key = value` lines of one point, without sections (a sweep file's [fixed] lines)", excerpt(key)),
+            ));
+        }
         let p = param_of(key).ok_or_else(|| (name(key), unknown_key(key)))?;
         point.push((p.key, value_of(p, v).map_err(|e| (name(key), e))?));
     }
     Ok(point)
 }
 
-/// The error for a key no parameter has: the closest known key (by edit distance) first.
+/// The error for a key no parameter has: the closest known key first, when one is close.
 pub fn unknown_key(key: &str) -> String {
-    let closest = PARAMS.iter().map(|p| p.key).min_by_key(|k| edit_distance(key, k)).expect("parameters are declared");
-    format!("unknown key: did you mean `{closest}`? (expected one of {})", PARAMS.iter().map(|p| p.key).collect::<Vec<_>>().join(", "))
+    let keys: Vec<&str> = PARAMS.iter().map(|p| p.key).collect();
+    format!("unknown key: {}expected one of {}", did_you_mean(key, &keys), keys.join(", "))
+}
+
+/// "did you mean `x`? " for the candidate nearest `word` (by edit distance), when it is near: at
+/// most a third of the word's letters (and at least two) away; nothing otherwise.
+pub fn did_you_mean(word: &str, candidates: &[&str]) -> String {
+    let near = (word.chars().count() / 3).max(2);
+    match candidates.iter().map(|c| (edit_distance(word, c), *c)).min() {
+        Some((d, c)) if d <= near => format!("did you mean `{c}`? "),
+        _ => String::new(),
+    }
 }
 
 /// Levenshtein distance: the fewest insertions, deletions and substitutions from `a` to `b`.
@@ -141,6 +168,10 @@ mod tests {
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert!(unknown_key("k_bnd").starts_with("unknown key: did you mean `k_bend`?"), "{}", unknown_key("k_bnd"));
         assert!(unknown_key("nbeads").starts_with("unknown key: did you mean `n_beads`?"));
+        // A key like none of them gets no guess.
+        assert!(unknown_key("fixed").starts_with("unknown key: expected one of n_beads"), "{}", unknown_key("fixed"));
+        assert_eq!(did_you_mean("fixd", &["sweep", "drift", "classify", "fixed", "grid"]), "did you mean `fixed`? ");
+        assert_eq!(did_you_mean("converged", &["converge", "record", "ensemble"]), "did you mean `converge`? ");
     }
     use fiber_core::{FiberSpec, Flow, Integrator};
     use std::collections::BTreeSet;
