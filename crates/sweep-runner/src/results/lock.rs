@@ -1,6 +1,6 @@
 //! One writer per output: `OUT.h5.lock`, held (flock) for the whole of a `run` or `merge`, and
 //! taken before any job. Its text names the holder (host, pid, since when, the command) and its
-//! heartbeat (rewritten every [`HEARTBEAT`], and when the jobs in flight change, with them), which `fibersweep status`
+//! heartbeat (rewritten every [`HEARTBEAT`], and when a job starts, with the jobs in flight), which `fibersweep status`
 //! reads without the lock.
 //!
 //! On one host the flock decides: the kernel releases it when the holder dies, however it dies, so
@@ -18,7 +18,7 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 /// How often the holder rewrites its heartbeat.
 pub const HEARTBEAT: Duration = Duration::from_secs(5);
-/// How soon the holder rewrites its heartbeat when the jobs in flight change.
+/// How soon the holder rewrites its heartbeat when a job starts that the lock does not name.
 pub const CHANGED: Duration = Duration::from_secs(1);
 /// A heartbeat older than this, from another host, is a dead holder's.
 pub const STALE: Duration = Duration::from_secs(120);
@@ -223,16 +223,18 @@ impl WriterLock {
     }
 
     /// Rewrite the heartbeat with the jobs then in flight, once [`HEARTBEAT`] has passed since the
-    /// last, or sooner (after [`CHANGED`]) when the jobs in flight are not those the lock names, so
-    /// that `status` names the jobs of a run that just started. One that cannot be written only
-    /// hides this run from `status`: its error is dropped.
+    /// last, or sooner (after [`CHANGED`]) when a job has started that the lock does not name, so
+    /// that `status` names the jobs of a run that just started. (A job that ended is not cause
+    /// enough: between one job's end and the next one's start the worker holds none, and the lock
+    /// would say "none" for a second of every job.) One that cannot be written only hides this
+    /// run from `status`: its error is dropped.
     pub fn beat_when_due(&mut self, in_flight: impl FnOnce() -> Vec<u64>) {
         let since = self.last_beat.elapsed();
         if since < CHANGED {
             return;
         }
         let jobs = in_flight();
-        if since >= HEARTBEAT || jobs != self.holder.in_flight {
+        if since >= HEARTBEAT || jobs.iter().any(|j| !self.holder.in_flight.contains(j)) {
             self.last_beat = Instant::now();
             (self.holder.heartbeat, self.holder.in_flight) = (unix_now(), jobs);
             let _ = self.write();
