@@ -135,10 +135,10 @@ fn stiff_orbit_does_not_drift_in_ten_periods() {
     let drift = out.crossings.iter().map(|c| (c.lambda_xz - first).abs()).fold(0.0, f64::max);
     assert!(drift < 0.3, "λxz drifted by {drift}° in 10 periods");
     assert_eq!(out.periods.len(), 10);
-    // The time averages over the second half are the Jeffery orbit's: its start's λxz and C0
-    // (0.3° of λxz there is 0.001 in C), each with a batch-means error below that.
-    let (lambda, lambda_error) = out.lambda_average();
-    assert!((lambda - first).abs() < 0.3 && lambda_error < 0.3, "λxz averages {lambda} ± {lambda_error}, started at {first}");
-    let (c, c_error) = out.orbit_constant_average();
-    assert!((c - 0.1).abs() < 0.002 && c_error < 0.002, "the orbit constant averages {c} ± {c_error}, C0 = 0.1");
+    // The time averages (the start-up cut) are the Jeffery orbit's: its start's λxz and C0 (0.3°
+    // of λxz there is 0.001 in C), each with a batch-means error below that.
+    let lambda = out.lambda_average();
+    assert!((lambda.mean - first).abs() < 0.3 && lambda.stderr < 0.3, "λxz averages {lambda:?}, started at {first}");
+    let c = out.orbit_constant_average();
+    assert!((c.mean - 0.1).abs() < 0.002 && c.stderr < 0.002, "the orbit constant averages {c:?}, C0 = 0.1");
 }

@@ -206,7 +206,7 @@ fn a_stiff_fiber_s_stress_is_the_rigid_body_s() {
 fn a_buckling_fiber_raises_the_first_normal_stress_difference() {
     // k(B)* = 10, C0 = ∞: the S-turns of Table III, buckled in the compressional quadrant each flip.
     let spec = RunSpec {
-        periods: 6.0,
+        periods: 7.0,
         stress: Switch::On,
         solver: Solver::Chain,
         ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, f64::INFINITY)
@@ -217,7 +217,32 @@ fn a_buckling_fiber_raises_the_first_normal_stress_difference() {
     let (n1, err) = (mean.n1, error.n1);
     eprintln!("k(B)* = 10, C0 = inf: N1 = {n1:.4e} ± {err:.1e}, η_p = {:.4} over {} rotations", mean.eta_p, stress.each.len());
     assert!(stress.each.iter().all(|r| r.n1 > 0.0), "every rotation's N1 > 0: {:?}", stress.each.iter().map(|r| r.n1).collect::<Vec<_>>());
-    assert!(n1 > 10.0 * err.max(1e-12), "N1 = {n1} ± {err}");
+    assert!(err.is_finite() && n1 > 10.0 * err, "N1 = {n1} ± {err}");
+}
+
+/// The straight start's first rotation is a start-up, not the orbit: the (10, ∞) fiber's η_p
+/// reads 18.758 over it and 18.5639 over each rotation after. The time average cuts it (MSER), so
+/// that 7 rotations average rotations 2–7, with an error of their scatter; before, the mean kept
+/// it (18.5917) while its error came from rotations 2–7 (1.4·10⁻⁶, 10⁴ times below the bias). With
+/// 6 rotations, 5 are left: too few for the six batches, and the error says so (NaN).
+#[test]
+fn the_stress_average_cuts_the_start_up_and_says_when_too_few_rotations_are_left() {
+    for (periods, errors) in [(7.0, true), (6.0, false)] {
+        let spec = RunSpec { periods, stress: Switch::On, ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, f64::INFINITY) };
+        let stress = simulate(&spec.validate().unwrap(), Recording::default()).stress.unwrap();
+        let eta: Vec<f64> = stress.each.iter().map(|r| r.eta_p).collect();
+        assert!(eta[0] - eta[1] > 0.1, "the first rotation is the start-up: {eta:?}");
+        assert_eq!(stress.averages()[6].cut, 1, "η_p: {eta:?}");
+        let (mean, error) = stress.mean();
+        let steady = eta[1..].iter().sum::<f64>() / (eta.len() - 1) as f64;
+        assert!((mean.eta_p - steady).abs() < 1e-9 * steady, "{periods} rotations: {} against the steady rotations' {steady}", mean.eta_p);
+        assert_eq!(error.eta_p.is_finite(), errors, "{periods} rotations: ± {}", error.eta_p);
+        if errors {
+            // The error is the steady rotations' scatter, which a mean including the start-up exceeded 10⁴-fold.
+            let spread = eta[1..].iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) - eta[1..].iter().fold(f64::INFINITY, |a, &b| a.min(b));
+            assert!(error.eta_p <= spread && (eta.iter().sum::<f64>() / eta.len() as f64 - steady) > 1e3 * error.eta_p, "± {}", error.eta_p);
+        }
+    }
 }
 
 #[test]

@@ -1,19 +1,23 @@
-//! What a run's stress readings conclude: the mean of its rotations' averages, with the error of
-//! that mean by batch means over the rotations.
+//! What a run's stress readings conclude: the mean of its rotations' averages after the start-up,
+//! with the error of that mean by batch means over the rotations.
 
 use crate::observe::stress::{StressReadings, StressValues};
-use crate::outcome::statistics::batch_means;
+use crate::outcome::statistics::{mser_cut, time_average, TimeAverage};
 
 impl StressReadings {
-    /// The mean of the rotations' averages and its standard error by batch means (NaN with fewer
-    /// than six rotations), component by component.
-    pub fn mean(&self) -> (StressValues, StressValues) {
-        let (mut mean, mut error) = ([f64::NAN; 9], [f64::NAN; 9]);
-        for i in 0..9 {
+    /// Each component's time average over the rotations, its own start-up cut (MSER: N1 may settle
+    /// later than η_p), in the order of [`StressValues::to_array`].
+    pub fn averages(&self) -> [TimeAverage; 9] {
+        std::array::from_fn(|i| {
             let series: Vec<f64> = self.each.iter().map(|r| r.to_array()[i]).collect();
-            mean[i] = series.iter().sum::<f64>() / series.len() as f64;
-            error[i] = batch_means(&series).1;
-        }
-        (mean.into(), error.into())
+            time_average(&series, mser_cut(&series))
+        })
+    }
+
+    /// The means of [`StressReadings::averages`] and their standard errors by batch means (NaN
+    /// with fewer than six rotations left after the start-up: too short to estimate).
+    pub fn mean(&self) -> (StressValues, StressValues) {
+        let averages = self.averages();
+        (averages.map(|a| a.mean).into(), averages.map(|a| a.stderr).into())
     }
 }

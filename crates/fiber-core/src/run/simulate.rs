@@ -11,7 +11,7 @@ use crate::outcome::class::{Class, ClassRule};
 use crate::outcome::drift::{Drift, DriftRule};
 use crate::outcome::lyapunov::{Benettin, Lyapunov};
 use crate::outcome::near_wall::{orbit_reach, pole_vaulted};
-use crate::outcome::statistics::batch_means;
+use crate::outcome::statistics::{mser_cut, time_average, TimeAverage};
 use crate::params::{Hydrodynamics, Switch, Wall};
 use crate::physics::geometry::{perturb_joints, renormalize, state_len, straight_state};
 use crate::physics::joints;
@@ -114,17 +114,17 @@ impl Outcome {
     pub fn apparent_orbit_constants(&self) -> Vec<f64> {
         self.crossings.iter().map(|c| c.lambda_xz.to_radians().tan() / self.rigid_ar_e).collect()
     }
-    /// The time average of λxz over the run's second half (its crossings, one per half rotation:
-    /// the start's transient dropped) and the error of that average by batch means, degrees.
-    pub fn lambda_average(&self) -> (f64, f64) {
-        let late = &self.crossings[self.crossings.len() / 2..];
-        batch_means(&late.iter().map(|c| c.lambda_xz).collect::<Vec<_>>())
+    /// The time average of λxz over the run's crossings (one per half rotation), its start-up
+    /// cut by MSER, with the error of that average by batch means, degrees ([`TimeAverage`]).
+    pub fn lambda_average(&self) -> TimeAverage {
+        let lambda: Vec<f64> = self.crossings.iter().map(|c| c.lambda_xz).collect();
+        time_average(&lambda, mser_cut(&lambda))
     }
     /// The same for the apparent orbit constant (Eq. 4; enormous where λxz nears 90°, the start
     /// along the flow: there λxz's average is the one to read).
-    pub fn orbit_constant_average(&self) -> (f64, f64) {
+    pub fn orbit_constant_average(&self) -> TimeAverage {
         let constants = self.apparent_orbit_constants();
-        batch_means(&constants[constants.len() / 2..])
+        time_average(&constants, mser_cut(&constants))
     }
     /// Distance of the centre of mass from the wall at the last crossing (NaN if none).
     pub fn d_cm_final(&self) -> f64 {

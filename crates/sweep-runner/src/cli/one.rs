@@ -163,6 +163,10 @@ pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, 
         "stress_each": outcome.stress.as_ref().map(|s| &s.each),
         "stress_mean": stress_mean.map(|(mean, _)| mean),
         "stress_stderr": stress_mean.map(|(_, error)| error),
+        "stress_cut": outcome.stress.as_ref().map(|s| {
+            let [.., eta_p, n1, n2] = s.averages();
+            serde_json::json!({ "eta_p": eta_p.cut, "n1": n1.cut, "n2": n2.cut })
+        }),
         "stress_crossings": outcome.stress.as_ref().map(|s| &s.at_crossings),
         "stress_evaluations": outcome.stress.as_ref().map(|s| s.evaluations),
         "lyapunov_exponent": outcome.lyapunov.as_ref().map(|l| serde_json::json!({
@@ -242,8 +246,9 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rules: &Rules, wall: f6
         }
         let (m, e) = stress.mean();
         let error = |x: f64| if x.is_nan() { String::new() } else { format!(" ± {x:.1e}") };
+        let [.., eta_cut, n1_cut, n2_cut] = stress.averages().map(|a| a.cut + 1);
         println!(
-            "  mean: η_p = {:.6}{}, N1/γ̇ = {:+.4e}{}, N2/γ̇ = {:+.4e}{} ({} evaluations for the readings){}",
+            "  mean over the rotations after the start-up (η_p from rotation {eta_cut}, N1 from {n1_cut}, N2 from {n2_cut}): η_p = {:.6}{}, N1/γ̇ = {:+.4e}{}, N2/γ̇ = {:+.4e}{} ({} evaluations for the readings){}",
             m.eta_p,
             error(e.eta_p),
             m.n1,

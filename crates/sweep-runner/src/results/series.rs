@@ -123,8 +123,8 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
     let o = result.outcome.as_ref();
     let of = |f: fn(&fiber_core::Outcome) -> f64| o.map_or(f64::NAN, f);
     let stats = o.map(|o| o.stats).unwrap_or_default();
-    let (lambda_mean, lambda_mean_stderr) = o.map_or((f64::NAN, f64::NAN), |o| o.lambda_average());
-    let (orbit_constant_mean, orbit_constant_stderr) = o.map_or((f64::NAN, f64::NAN), |o| o.orbit_constant_average());
+    let (lambda_mean, lambda_mean_stderr) = o.map_or((f64::NAN, f64::NAN), |o| (o.lambda_average().mean, o.lambda_average().stderr));
+    let (orbit_constant_mean, orbit_constant_stderr) = o.map_or((f64::NAN, f64::NAN), |o| (o.orbit_constant_average().mean, o.orbit_constant_average().stderr));
     let stress = o.and_then(|o| o.stress.as_ref());
     let stress_mean = stress.map(|s| s.mean());
     let stress_of = |f: fn(&StressValues) -> f64| stress_mean.map_or((f64::NAN, f64::NAN), |(mean, error)| (f(&mean), f(&error)));
