@@ -129,7 +129,16 @@ def stress(tmp_path_factory):
     return run_sweep(tmp_path_factory, ROOT / "tests" / "sweeps" / "good" / "stress.toml")
 
 
+def mser_cut(x):
+    """MSER as docs/stress.md defines it, written again here: the smallest d ≤ n/2 whose
+    Σ_{i≥d}(x_i − x̄_d)²/(n − d)² is within twice the least over d."""
+    stats = [((x[d:] - x[d:].mean()) ** 2).sum() / (len(x) - d) ** 2 for d in range(len(x) // 2 + 1)]
+    return next(d for d, s in enumerate(stats) if s <= 2 * min(stats))
+
+
 def test_the_stress_columns_are_their_series_means(stress):
+    """Each stress column is the mean of its per-rotation series after the start-up (MSER's cut);
+    three rotations are too few for an error."""
     df = fibersweep.jobs(stress)
     with h5py.File(stress, "r") as f:
         rows = f["jobs"][:]
@@ -137,7 +146,9 @@ def test_the_stress_columns_are_their_series_means(stress):
             for row in rows:
                 per_rotation = f["series/" + q][row["rotation_offset"]:][:row["rotation_count"]]
                 assert len(per_rotation) == row["rotations"] == 3
-                assert per_rotation.mean() == pytest.approx(row[q + "_mean"], rel=1e-12, abs=1e-15)
+                kept = per_rotation[mser_cut(per_rotation):]
+                assert kept.mean() == pytest.approx(row[q + "_mean"], rel=1e-12, abs=1e-15)
+                assert np.isnan(row[q + "_stderr"])
     eta, n1 = fibersweep.series(stress, df.loc[0], "eta_p", "n1")
     assert len(eta) == len(n1) == 3
     # The flexible fiber (k(B)* = 10) buckles: N1 > 0 and a lower viscosity than the stiff one's,
