@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The fiber's stress over the Table II grid: η_p (its share of the shear viscosity) and N1 against
-k(B)* for several C0, simple shear (solid) and parabolic (dashed), free-draining beside rpy.
+k(B)*, a line for each C0 and flow, free-draining beside rpy.
 
     fibersweep run sweeps/table2-stress.toml
     python3 scripts/stress.py results/table2-stress.h5 docs/stress.png
@@ -21,16 +21,6 @@ C0S = [float("inf"), 0.5, 0.2, 0.1]
 QUANTITIES = [("eta_p", "η_p = S_xy/γ̇  (πησ³ per fiber)"), ("n1", "N1/γ̇ = (S_xx − S_yy)/γ̇  (πησ³)")]
 
 
-def curves(df):
-    """(hydrodynamics, quantity, flow, c0) -> (k_bend, mean, stderr), sorted by k_bend."""
-    out = {}
-    for (hydro, flow, c0), cell in df.groupby(["hydrodynamics", "flow", "c0"], observed=True):
-        cell = cell.sort_values("k_bend")
-        for q, _ in QUANTITIES:
-            out[(hydro, q, flow, c0)] = (cell["k_bend"].to_numpy(), cell[q + "_mean"].to_numpy(), cell[q + "_stderr"].to_numpy())
-    return out
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("results")
@@ -38,27 +28,18 @@ def main():
     a = ap.parse_args()
     df = fibersweep.jobs(a.results)
     df = df[(df["status"] == "ok") & (df["stress"] == "on")]
-    data = curves(df)
     hydros = [h for h in ["free-draining", "rpy"] if h in set(df["hydrodynamics"])]
     fig, axes = plt.subplots(len(QUANTITIES), len(hydros), figsize=(5.5 * len(hydros), 8), squeeze=False, sharex=True)
-    colours = dict(zip(C0S, ["C0", "C1", "C2", "C3"]))
     for col, hydro in enumerate(hydros):
         for row, (q, label) in enumerate(QUANTITIES):
-            ax = axes[row][col]
-            for c0 in C0S:
-                for flow, style in [("simple", "-"), ("parabolic", "--")]:
-                    if (hydro, q, flow, c0) not in data:
-                        continue
-                    k, mean, err = data[(hydro, q, flow, c0)]
-                    ax.errorbar(k, mean, yerr=err, fmt="o" + style, ms=3, color=colours[c0], label=f"C0 = {c0:g}" if flow == "simple" else None)
+            # One line per (C0, flow), each job's mean with its batch-means error (fibersweep.plot).
+            ax = fibersweep.plot.column(a.results, q + "_mean", "k_bend", ax=axes[row][col], status="ok", stress="on", hydrodynamics=hydro)
             ax.set_xscale("log")
             ax.set_ylabel(label)
             ax.axhline(0.0, color="grey", lw=0.5)
             if row == 0:
-                ax.set_title(f"{hydro} (solid: simple shear, dashed: parabolic)")
-            if row == len(QUANTITIES) - 1:
-                ax.set_xlabel("k(B)*")
-            ax.legend(fontsize=8)
+                ax.set_title(hydro)
+            ax.set_xlabel("k(B)*" if row == len(QUANTITIES) - 1 else "")
     fig.suptitle("The fiber's stress over the Table II grid (N = 15, ar ≈ 18, 24 rotations)")
     fig.tight_layout()
     fig.savefig(a.png, dpi=110)

@@ -12,6 +12,7 @@
     fibersweep.runs("results/table2.h5")          # who wrote the file: one dict per command
     cells = fibersweep.ensembles("results/table2-chaos.h5")  # a sweep with members: each cell's answer
     rows = fibersweep.load("results/table2.h5")   # the rows as a numpy structured array
+    fibersweep.plot.table2("results/table2.h5")   # Table II as a heatmap with its arrows (matplotlib)
 
 Install: `pip install ./python` builds the engine from source (Rust needed);
 `maturin build --release` in python/ makes a wheel that installs without it (docs/results-file.md).
@@ -24,7 +25,7 @@ import time
 import h5py
 import numpy as np
 
-__all__ = ["one", "run", "estimate", "params", "points", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "labels", "ARROWS", "GROUP", "SCHEMA"]
+__all__ = ["one", "run", "estimate", "params", "points", "Result", "open", "jobs", "ensembles", "load", "series", "snapshots", "messages", "runs", "axes", "labels", "ARROWS", "GROUP", "SCHEMA", "plot"]
 
 
 def __dir__():
@@ -39,6 +40,10 @@ def __getattr__(name):
         from . import engine
 
         return getattr(engine, name)
+    if name == "plot":  # matplotlib only when plotting
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
     raise AttributeError(f"module 'fibersweep' has no attribute {name!r}")
 
 # Table II's symbol of each drift label.
@@ -114,7 +119,7 @@ def labels(path, column):
 def jobs(path):
     """One row per finished job, indexed by job_id: a pandas DataFrame whose enum columns (flow,
     integrator, status, drift, the classes, ...) are categoricals of their names, ordered by code;
-    the failure message in `message`."""
+    the failure message in `message`; `finished_at` a UTC timestamp."""
     import pandas as pd
 
     (rows, msgs), enums = _read(path, lambda f: (_rows(f), _enums(f)))
@@ -122,6 +127,8 @@ def jobs(path):
     for name, names in enums.items():
         df[name] = _categorical(rows[name], {member: code for code, member in names.items()})
     df["message"] = msgs
+    # When each job finished, as a time a person reads (UTC); the file keeps Unix seconds.
+    df["finished_at"] = pd.to_datetime(df["finished_at"], unit="s", utc=True)
     return df.set_index("job_id").sort_index()
 
 

@@ -180,7 +180,7 @@ def test_readers_poll_a_file_being_written_without_error(tmp_path):
             assert set(fibersweep.messages(out)) <= set(rows["job_id"].tolist())
             if polls % 10 == 0:
                 df = fibersweep.jobs(out)
-                assert (df["finished_at"] > 0).all() and df.index.is_unique and (df["message"] == "").all()
+                assert (df["finished_at"] > pd.Timestamp("2026-01-01", tz="UTC")).all() and df.index.is_unique and (df["message"] == "").all()
             polls += 1
             seen.add(len(rows))
     finally:
@@ -230,3 +230,26 @@ def test_a_file_of_schema_1_11_reads_in_today_s_spelling(tmp_path):
     assert list(df.flow) == ["simple", "parabolic", "simple"] and list(df.status) == ["ok", "failed", "ok"]
     assert list(df.drift) == ["no-drift", "up", "down"] and list(df.class_last) == ["3A", "none", "rigid"]
     assert len(df[df.drift == "no-drift"]) == 1 and not df.drift.isna().any()
+
+
+def test_the_plots_draw_what_the_file_holds(tiny, members, stress):
+    """fibersweep.plot: Table II's heatmap carries each cell's arrow (the jobs' drift labels as
+    ARROWS), a column against an axis has one error bar per row, the members' plot one mean per
+    cell, and a run's plot its crossings and last shape."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    df = fibersweep.jobs(tiny)
+    simple = df[df.flow == "simple"]
+    ax = fibersweep.plot.table2(tiny)
+    assert sorted(t.get_text() for t in ax.texts) == sorted(fibersweep.ARROWS[d] for d in simple.drift)
+    assert ax.images[0].get_array().shape == (simple.c0.nunique(), simple.k_bend.nunique())
+    ax = fibersweep.plot.column(stress, "eta_p_mean", "k_bend")
+    points = sum(len(line.get_xdata()) for line in ax.get_lines() if line.get_marker() == "o")
+    assert points == len(fibersweep.jobs(stress))
+    ax = fibersweep.plot.members(members)
+    cells = fibersweep.ensembles(members)
+    assert len(ax.containers) == (cells.flow == "simple").sum()
+    r = fibersweep.one(n_beads=5, k_bend=10, c0=0.3, periods=1, last_rotation=True)
+    left, right = fibersweep.plot.run(r)
+    assert np.array_equal(left.get_lines()[0].get_ydata(), r.lambda_xz) and len(right.get_lines()[0].get_xdata()) == 5
