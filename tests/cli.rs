@@ -1550,6 +1550,8 @@ fn what_a_user_reads_names_the_verdict_the_fix_and_the_file() {
     let rpy = run_sweep_text(&dir, "rpy", "[fixed]\nperiods = 1\nhydrodynamics = \"rpy\"\n[grid]\nk_bend = [10, 100]\nc0 = [inf, 0.1]\n");
     let table = String::from_utf8_lossy(&fibersweep(&["table", rpy.to_str().unwrap()]).stdout).into_owned();
     assert!(table.contains("Not the paper's fiber and model") && !table.contains("agrees with the paper"), "{table}");
+    // A simple-shear sweep's table prints no parabolic column of dashes.
+    assert!(table.contains("(fitted slope; its standard error is in the file), simple shear:") && !table.contains("/-"), "{table}");
     // A different sweep into an existing output is pointed to another -o.
     let other = dir.join("other.toml");
     std::fs::write(&other, "[fixed]\nperiods = 1\nhydrodynamics = \"rpy\"\n[grid]\nk_bend = [20]\nc0 = [inf]\n").unwrap();

@@ -227,12 +227,13 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
     heading("Table II: drift of λxz (↑ toward larger C, ↓ smaller, × none; ↑⁹⁰, ↓⁰: reached 90° or 0° to stay), simple shear (parabolic)");
     let width = 14;
     let tally = print_cells(rows, &cells, comparable.then(|| paper(TABLE_II)), our_arrow, width);
-    println!("drift rate of λxz, degrees per rotation (fitted slope; its standard error is in the file), simple shear / parabolic:");
+    let (flows, names) = flows_of(rows);
+    println!("drift rate of λxz, degrees per rotation (fitted slope; its standard error is in the file), {names}:");
     for &c in c0s {
         let mut line = format!("{:<10}", c0_text(c));
         for &k in k_bends {
             let rate = |flow| job_at(rows, k, c, flow).map_or("-".to_string(), |r| format!("{:+.2}", r.outcome.drift_rate));
-            line += &pad(&format!("{}/{}", rate(Flow::Simple), rate(Flow::Parabolic)), width);
+            line += &pad(&flows.iter().map(|&f| rate(f)).collect::<Vec<_>>().join("/"), width);
         }
         println!("{line}");
     }
@@ -279,14 +280,24 @@ fn print_group(group: &str, rows: &[&JobRow]) -> [Tally; 2] {
     tally
 }
 
+/// The flows of Table II the rows have, and their names joined: the per-flow figures print only
+/// these (a simple-shear sweep gets no column of dashes for parabolic).
+fn flows_of(rows: &[&JobRow]) -> (Vec<Flow>, String) {
+    let flows: Vec<Flow> =
+        [Flow::Simple, Flow::Parabolic].into_iter().filter(|f| rows.iter().any(|r| r.param("flow") == &fiber_core::params::Value::Choice(f.name()))).collect();
+    let names: Vec<&str> = flows.iter().map(|f| if *f == Flow::Simple { "simple shear" } else { "parabolic" }).collect();
+    (flows, names.join(" / "))
+}
+
 /// The fiber's stress beside Table II (`stress` = "on"): η_p and N1/γ̇ averaged over the rotations,
 /// simple shear / parabolic, in πησ³ per fiber (docs/stress.md); `?` where the job is not a result.
 fn print_stress(rows: &[&JobRow], (k_bends, c0s): &(Vec<f64>, Vec<f64>), width: usize) {
     type Column = fn(&JobRow) -> f64;
     let tables: [(&str, Column); 2] =
         [("η_p = S_xy/γ̇, the fiber's share of the shear viscosity", |r| r.outcome.eta_p_mean), ("N1/γ̇ = (S_xx − S_yy)/γ̇", |r| r.outcome.n1_mean)];
+    let (flows, names) = flows_of(rows);
     for (title, value) in tables {
-        println!("{title}, πησ³ per fiber (mean over the rotations; errors in the file), simple shear / parabolic:");
+        println!("{title}, πησ³ per fiber (mean over the rotations; errors in the file), {names}:");
         println!("{:<10}{}", "C0\\k(B)*", k_bends.iter().map(|k| pad(&k.to_string(), width)).collect::<String>());
         for &c in c0s {
             let mut line = format!("{:<10}", c0_text(c));
@@ -296,7 +307,7 @@ fn print_stress(rows: &[&JobRow], (k_bends, c0s): &(Vec<f64>, Vec<f64>), width: 
                     Some(r) if r.outcome.status != Status::Ok => "?".to_string(),
                     Some(r) => format!("{:.3}", value(r)),
                 };
-                line += &pad(&format!("{}/{}", cell(Flow::Simple), cell(Flow::Parabolic)), width);
+                line += &pad(&flows.iter().map(|&f| cell(f)).collect::<Vec<_>>().join("/"), width);
             }
             println!("{line}");
         }

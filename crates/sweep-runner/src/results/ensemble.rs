@@ -125,6 +125,18 @@ pub struct EnsembleRow {
     pub lyapunov_late: f64,
     /// Its standard error.
     pub lyapunov_late_stderr: f64,
+    /// The mean of the members' η_p (`stress` = on; NaN when off), πησ³ per fiber.
+    pub eta_p_mean: f64,
+    /// Its standard error (the members' spread over √members).
+    pub eta_p_stderr: f64,
+    /// The same for N1/γ̇.
+    pub n1_mean: f64,
+    /// Its standard error.
+    pub n1_stderr: f64,
+    /// The same for N2/γ̇.
+    pub n2_mean: f64,
+    /// Its standard error.
+    pub n2_stderr: f64,
 }
 
 impl EnsembleRow {
@@ -167,6 +179,8 @@ impl EnsembleRow {
         let (orbit_constant_mean, orbit_constant_stderr) = mean(|r| r.outcome.orbit_constant_mean);
         let (lyapunov_exponent, lyapunov_stderr) = mean(|r| r.outcome.lyapunov_exponent);
         let (lyapunov_late, lyapunov_late_stderr) = mean(|r| r.outcome.lyapunov_late);
+        let ((eta_p_mean, eta_p_stderr), (n1_mean, n1_stderr), (n2_mean, n2_stderr)) =
+            (mean(|r| r.outcome.eta_p_mean), mean(|r| r.outcome.n1_mean), mean(|r| r.outcome.n2_mean));
         let (t_end, _) = mean(|r| r.outcome.t_end);
         let unconverged = done.iter().filter(|r| r.outcome.status == Status::Unconverged).count() as u32;
         let chaotic = lyapunov_late > rule.z * lyapunov_late_stderr && lyapunov_late > NEUTRAL_LATE * (2.0 * 2f64.ln() / t_end);
@@ -201,6 +215,12 @@ impl EnsembleRow {
             lyapunov_stderr,
             lyapunov_late,
             lyapunov_late_stderr,
+            eta_p_mean,
+            eta_p_stderr,
+            n1_mean,
+            n1_stderr,
+            n2_mean,
+            n2_stderr,
             ..EnsembleRow::default()
         };
         for class in done.iter().filter_map(|r| r.outcome.class_last.class()) {
@@ -285,6 +305,11 @@ mod tests {
         assert!((e.drift_rate - 1.0).abs() < 1e-12 && (e.drift_rate_stderr - (0.08f64 / 12.0).sqrt()).abs() < 1e-12);
         assert_eq!((e.class_3b, e.class_3a, e.class_rigid), (2, 2, 0));
         assert!((e.lambda_mean - 41.5).abs() < 1e-12);
+        // The members' stress means (η_p 10, 11, 12, 13): their mean, and its error from their spread.
+        rows.iter_mut().enumerate().for_each(|(s, r)| (r.outcome.eta_p_mean, r.outcome.n1_mean) = (10.0 + s as f64, 0.5));
+        let e = EnsembleRow::of(&rows.iter().collect::<Vec<_>>(), &RULE);
+        assert!((e.eta_p_mean - 11.5).abs() < 1e-12 && (e.eta_p_stderr - (5.0f64 / 12.0).sqrt()).abs() < 1e-12, "{} ± {}", e.eta_p_mean, e.eta_p_stderr);
+        assert_eq!((e.n1_mean, e.n1_stderr), (0.5, 0.0));
         // A second half at a neutral orbit's 2 ln 2/T = 0.0017: regular, not chaotic.
         assert_eq!(e.regime, Regime::Regular);
         // The same rates fitted to ±0.01 differ beyond what the fits allow, but every member
