@@ -1263,8 +1263,11 @@ fn the_fiber_s_stress_is_reported_and_stored_as_one_computes_it() {
         assert_eq!(v["stress_crossings"].as_array().unwrap().len(), v["lambda_xz"].as_array().unwrap().len());
         let eta: Vec<f64> = each.iter().map(|e| e["eta_p"].as_f64().unwrap()).collect();
         assert_eq!(eta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), stored.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        // The mean of the rotations after the start-up that `stress_cut` counts (at most half).
         let mean = v["stress_mean"]["eta_p"].as_f64().unwrap();
-        assert!((mean - eta.iter().sum::<f64>() / eta.len() as f64).abs() < 1e-12 * mean.abs());
+        let cut = v["stress_cut"]["eta_p"].as_u64().unwrap() as usize;
+        assert!(cut <= eta.len() / 2);
+        assert!((mean - eta[cut..].iter().sum::<f64>() / (eta.len() - cut) as f64).abs() < 1e-12 * mean.abs());
         assert_eq!(mean.to_bits(), row.outcome.eta_p_mean.to_bits());
         for e in each {
             let (xx, yy, zz, xy) = (e["xx"].as_f64().unwrap(), e["yy"].as_f64().unwrap(), e["zz"].as_f64().unwrap(), e["xy"].as_f64().unwrap());
