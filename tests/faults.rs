@@ -306,6 +306,9 @@ fn an_output_that_is_not_a_file_is_refused_and_a_link_is_followed() {
     assert!(run_sweep(&sweep, &link, &["--force"]).status.success());
     assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays");
     assert_eq!(comparable(&target).len(), 8);
+    // status and verify through the link find the journal beside the file it names.
+    assert!(String::from_utf8_lossy(&fibersweep(&["status", link.to_str().unwrap()]).stdout).contains("complete"));
+    assert_eq!(fibersweep(&["verify", link.to_str().unwrap()]).status.code(), Some(0));
 }
 
 /// `status` names the jobs in flight within a couple of seconds of the run's start (before, the

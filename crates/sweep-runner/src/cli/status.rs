@@ -17,7 +17,9 @@ pub struct Args {
 }
 
 /// Print how far the sweep has got.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub fn run(mut args: Args) -> Result<ExitCode> {
+    // A link to a results file: its journal and lock are beside the file it names, as `run` writes them.
+    args.results = crate::results::output::resolve(&args.results)?;
     if !args.results.exists() && !journal::path_for(&args.results).exists() {
         anyhow::bail!("{}: no such results file (nor its journal): expected the -o of a `fibersweep run`", args.results.display());
     }

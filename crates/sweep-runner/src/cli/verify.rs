@@ -15,7 +15,9 @@ pub struct Args {
 }
 
 /// Print whether the results file agrees with its journal, and what differs.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub fn run(mut args: Args) -> Result<ExitCode> {
+    // A link to a results file: its journal is beside the file it names, as `run` writes it.
+    args.results = crate::results::output::resolve(&args.results)?;
     let journal = journal::path_for(&args.results);
     if !journal.exists() {
         anyhow::bail!(
