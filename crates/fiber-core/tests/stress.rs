@@ -213,7 +213,7 @@ fn a_buckling_fiber_raises_the_first_normal_stress_difference() {
     };
     let out = simulate(&spec.validate().unwrap(), Recording::default());
     let stress = out.stress.unwrap();
-    let (mean, error) = stress.mean();
+    let (mean, error) = stress.mean(None);
     let (n1, err) = (mean.n1, error.n1);
     eprintln!("k(B)* = 10, C0 = inf: N1 = {n1:.4e} ± {err:.1e}, η_p = {:.4} over {} rotations", mean.eta_p, stress.each.len());
     assert!(stress.each.iter().all(|r| r.n1 > 0.0), "every rotation's N1 > 0: {:?}", stress.each.iter().map(|r| r.n1).collect::<Vec<_>>());
@@ -232,8 +232,8 @@ fn the_stress_average_cuts_the_start_up_and_says_when_too_few_rotations_are_left
         let stress = simulate(&spec.validate().unwrap(), Recording::default()).stress.unwrap();
         let eta: Vec<f64> = stress.each.iter().map(|r| r.eta_p).collect();
         assert!(eta[0] - eta[1] > 0.1, "the first rotation is the start-up: {eta:?}");
-        assert_eq!(stress.averages()[6].cut, 1, "η_p: {eta:?}");
-        let (mean, error) = stress.mean();
+        assert_eq!(stress.averages(None)[6].cut, 1, "η_p: {eta:?}");
+        let (mean, error) = stress.mean(None);
         let steady = eta[1..].iter().sum::<f64>() / (eta.len() - 1) as f64;
         assert!((mean.eta_p - steady).abs() < 1e-9 * steady, "{periods} rotations: {} against the steady rotations' {steady}", mean.eta_p);
         assert_eq!(error.eta_p.is_finite(), errors, "{periods} rotations: ± {}", error.eta_p);
@@ -256,4 +256,24 @@ fn reading_the_stress_leaves_the_run_as_it_was() {
         assert_eq!(off.final_state, on.final_state);
         assert!(on.stress.unwrap().evaluations > 2 * on.stats.steps);
     }
+}
+
+/// `skip` cuts the rotations a user names from every time average instead of MSER's choice: the
+/// stress over the rotations after them, λxz over the crossings after twice as many.
+#[test]
+fn skip_cuts_the_rotations_it_names() {
+    let spec = RunSpec { periods: 7.0, stress: Switch::On, skip: Some(2.0), ..RunSpec::new(FiberSpec::uniform(15, 0.1, 0.1, 10.0), Flow::Simple, 0.5) };
+    let out = simulate(&spec.validate().unwrap(), Recording::default());
+    let stress = out.stress.as_ref().unwrap();
+    let (mean, _) = stress.mean(out.skip);
+    let eta: Vec<f64> = stress.each.iter().map(|r| r.eta_p).collect();
+    assert!((mean.eta_p - eta[2..].iter().sum::<f64>() / (eta.len() - 2) as f64).abs() < 1e-12 * mean.eta_p.abs());
+    assert!(stress.averages(out.skip).iter().all(|a| a.cut == 2));
+    let lambda = out.lambda_average();
+    assert_eq!(lambda.cut, 4);
+    let kept: Vec<f64> = out.crossings[4..].iter().map(|c| c.lambda_xz).collect();
+    // 11 crossings kept: six batches of one, the remainder (the earliest five) left out.
+    assert_eq!(kept.len(), 11);
+    assert!((lambda.mean - kept[5..].iter().sum::<f64>() / 6.0).abs() < 1e-9, "{lambda:?}");
+    assert!(RunSpec { skip: Some(-1.0), ..spec }.validate().is_err(), "a negative skip is refused");
 }

@@ -5,19 +5,19 @@ use crate::observe::stress::{StressReadings, StressValues};
 use crate::outcome::statistics::{mser_cut, time_average, TimeAverage};
 
 impl StressReadings {
-    /// Each component's time average over the rotations, its own start-up cut (MSER: N1 may settle
-    /// later than η_p), in the order of [`StressValues::to_array`].
-    pub fn averages(&self) -> [TimeAverage; 9] {
+    /// Each component's time average over the rotations, the first `skip` cut, or (`None`) its
+    /// own start-up by MSER (N1 may settle later than η_p), in the order of [`StressValues::to_array`].
+    pub fn averages(&self, skip: Option<usize>) -> [TimeAverage; 9] {
         std::array::from_fn(|i| {
             let series: Vec<f64> = self.each.iter().map(|r| r.to_array()[i]).collect();
-            time_average(&series, mser_cut(&series))
+            time_average(&series, skip.unwrap_or_else(|| mser_cut(&series)))
         })
     }
 
     /// The means of [`StressReadings::averages`] and their standard errors by batch means (NaN
     /// with fewer than six rotations left after the start-up: too short to estimate).
-    pub fn mean(&self) -> (StressValues, StressValues) {
-        let averages = self.averages();
+    pub fn mean(&self, skip: Option<usize>) -> (StressValues, StressValues) {
+        let averages = self.averages(skip);
         (averages.map(|a| a.mean).into(), averages.map(|a| a.stderr).into())
     }
 }

@@ -285,6 +285,14 @@ pub const PARAMS: &[Param] = &[
         "",
         "The fiber's stress (its stresslet; η_p, N1, N2) averaged over each rotation and read at each crossing; on costs about two evaluations per step (docs/stress.md).",
     ),
+    param(
+        "skip",
+        Number,
+        Derived("none: MSER cuts the start-up each series shows, at most half the run (NaN in /jobs)"),
+        Range::NonNegative,
+        "rotation",
+        "Whole rotations left out of every time average (λxz, the orbit constant, η_p, N1, N2) as the start-up (docs/stress.md).",
+    ),
 ];
 
 /// The declaration of `key`.

@@ -180,6 +180,8 @@ pub struct RunSpec {
     pub seed: usize,
     /// `stress` of [`PARAMS`](crate::params::PARAMS).
     pub stress: Switch,
+    /// `skip` of [`PARAMS`](crate::params::PARAMS).
+    pub skip: Option<f64>,
 }
 
 impl RunSpec {
@@ -205,6 +207,7 @@ impl RunSpec {
             perturb: default_number("perturb"),
             seed: 0,
             stress: default_choice("stress", Switch::from_name),
+            skip: None,
         }
     }
 }
@@ -261,6 +264,7 @@ impl RunSpec {
             "lyapunov" => self.lyapunov = number(key, value)?,
             "perturb" => self.perturb = number(key, value)?,
             "stress" => self.stress = choice(key, value, Switch::from_name)?,
+            "skip" => self.skip = Some(number(key, value)?),
             "seed" => match value {
                 Value::Count(n) => self.seed = *n,
                 other => return Err(format!("`seed`: expected a count, found {other}")),

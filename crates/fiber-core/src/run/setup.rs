@@ -50,6 +50,9 @@ pub struct Run {
     pub seed: usize,
     /// `stress` of [`PARAMS`](crate::params::PARAMS): whether the run reads the fiber's stress.
     pub stress: Switch,
+    /// `skip` of [`PARAMS`](crate::params::PARAMS): whole rotations cut from every time average
+    /// (`None`: MSER chooses).
+    pub skip: Option<f64>,
 }
 
 impl Run {
@@ -88,6 +91,7 @@ impl Run {
             "perturb" => Value::Number(self.perturb),
             "seed" => Value::Count(self.seed),
             "stress" => Value::Choice(self.stress.name()),
+            "skip" => Value::Number(self.skip.unwrap_or(f64::NAN)),
             _ => return None,
         })
     }
@@ -215,6 +219,7 @@ impl RunSpec {
             perturb: check("perturb", self.perturb)?,
             seed: check("seed", self.seed as f64).map(|_| self.seed)?,
             stress: self.stress,
+            skip: self.skip.map(|s| check("skip", s)).transpose()?,
         })
     }
 }

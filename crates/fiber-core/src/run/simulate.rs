@@ -81,6 +81,8 @@ pub struct Outcome {
     pub lyapunov: Option<Lyapunov>,
     /// The fiber's stress over each rotation and at each crossing, when the run reads it (`stress` = "on").
     pub stress: Option<StressReadings>,
+    /// Whole rotations the time averages cut as start-up (`skip`; `None`: MSER chooses).
+    pub skip: Option<usize>,
 }
 
 impl Outcome {
@@ -115,16 +117,17 @@ impl Outcome {
         self.crossings.iter().map(|c| c.lambda_xz.to_radians().tan() / self.rigid_ar_e).collect()
     }
     /// The time average of λxz over the run's crossings (one per half rotation), its start-up
-    /// cut by MSER, with the error of that average by batch means, degrees ([`TimeAverage`]).
+    /// cut (`skip` rotations, two crossings each, or by MSER), with the error of that average by
+    /// batch means, degrees ([`TimeAverage`]).
     pub fn lambda_average(&self) -> TimeAverage {
         let lambda: Vec<f64> = self.crossings.iter().map(|c| c.lambda_xz).collect();
-        time_average(&lambda, mser_cut(&lambda))
+        time_average(&lambda, self.skip.map_or_else(|| mser_cut(&lambda), |s| 2 * s))
     }
     /// The same for the apparent orbit constant (Eq. 4; enormous where λxz nears 90°, the start
     /// along the flow: there λxz's average is the one to read).
     pub fn orbit_constant_average(&self) -> TimeAverage {
         let constants = self.apparent_orbit_constants();
-        time_average(&constants, mser_cut(&constants))
+        time_average(&constants, self.skip.map_or_else(|| mser_cut(&constants), |s| 2 * s))
     }
     /// Distance of the centre of mass from the wall at the last crossing (NaN if none).
     pub fn d_cm_final(&self) -> f64 {
@@ -385,5 +388,6 @@ pub fn simulate_from(run: &Run, mut y: Vec<f64>, recording: Recording<'_>) -> Ou
         final_state: y,
         lyapunov: twin.filter(|twin| twin.followed).map(|twin| twin.benettin.result()),
         stress,
+        skip: run.skip.map(|s| s as usize),
     }
 }

@@ -125,7 +125,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
 pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, wall: f64) -> serde_json::Value {
     let failure = outcome.failure();
     let drift = outcome.drift(&rules.drift);
-    let stress_mean = outcome.stress.as_ref().map(|s| s.mean());
+    let stress_mean = outcome.stress.as_ref().map(|s| s.mean(outcome.skip));
     let classes = outcome.classes(&rules.classify);
     let half_rotations: Vec<serde_json::Value> = outcome
         .half_rotations
@@ -164,7 +164,7 @@ pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, 
         "stress_mean": stress_mean.map(|(mean, _)| mean),
         "stress_stderr": stress_mean.map(|(_, error)| error),
         "stress_cut": outcome.stress.as_ref().map(|s| {
-            let [.., eta_p, n1, n2] = s.averages();
+            let [.., eta_p, n1, n2] = s.averages(outcome.skip);
             serde_json::json!({ "eta_p": eta_p.cut, "n1": n1.cut, "n2": n2.cut })
         }),
         "stress_crossings": outcome.stress.as_ref().map(|s| &s.at_crossings),
@@ -244,9 +244,9 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rules: &Rules, wall: f6
         for (k, r) in stress.each.iter().enumerate() {
             println!("  rotation {:>3}: η_p = {:.6}, N1/γ̇ = {:+.4e}, N2/γ̇ = {:+.4e}", k + 1, r.eta_p, r.n1, r.n2);
         }
-        let (m, e) = stress.mean();
+        let (m, e) = stress.mean(outcome.skip);
         let error = |x: f64| if x.is_nan() { String::new() } else { format!(" ± {x:.1e}") };
-        let [.., eta_cut, n1_cut, n2_cut] = stress.averages().map(|a| a.cut + 1);
+        let [.., eta_cut, n1_cut, n2_cut] = stress.averages(outcome.skip).map(|a| a.cut + 1);
         println!(
             "  mean over the rotations after the start-up (η_p from rotation {eta_cut}, N1 from {n1_cut}, N2 from {n2_cut}): η_p = {:.6}{}, N1/γ̇ = {:+.4e}{}, N2/γ̇ = {:+.4e}{} ({} evaluations for the readings){}",
             m.eta_p,

@@ -123,10 +123,11 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
     let o = result.outcome.as_ref();
     let of = |f: fn(&fiber_core::Outcome) -> f64| o.map_or(f64::NAN, f);
     let stats = o.map(|o| o.stats).unwrap_or_default();
-    let (lambda_mean, lambda_mean_stderr) = o.map_or((f64::NAN, f64::NAN), |o| (o.lambda_average().mean, o.lambda_average().stderr));
-    let (orbit_constant_mean, orbit_constant_stderr) = o.map_or((f64::NAN, f64::NAN), |o| (o.orbit_constant_average().mean, o.orbit_constant_average().stderr));
+    let pair = |a: fiber_core::TimeAverage| (a.mean, a.stderr);
+    let (lambda_mean, lambda_mean_stderr) = o.map_or((f64::NAN, f64::NAN), |o| pair(o.lambda_average()));
+    let (orbit_constant_mean, orbit_constant_stderr) = o.map_or((f64::NAN, f64::NAN), |o| pair(o.orbit_constant_average()));
     let stress = o.and_then(|o| o.stress.as_ref());
-    let stress_mean = stress.map(|s| s.mean());
+    let stress_mean = o.and_then(|o| o.stress.as_ref().map(|s| s.mean(o.skip)));
     let stress_of = |f: fn(&StressValues) -> f64| stress_mean.map_or((f64::NAN, f64::NAN), |(mean, error)| (f(&mean), f(&error)));
     let ((eta_p_mean, eta_p_stderr), (n1_mean, n1_stderr), (n2_mean, n2_stderr)) = (stress_of(|s| s.eta_p), stress_of(|s| s.n1), stress_of(|s| s.n2));
     let drift = result.drift;

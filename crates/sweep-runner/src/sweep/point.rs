@@ -187,7 +187,7 @@ mod tests {
         let declared: BTreeSet<String> = PARAMS.iter().map(|p| p.key.to_string()).collect();
         let mut spec = RunSpec::new(FiberSpec::uniform(5, 0.1, 0.1, 10.0), Flow::Simple, 0.5);
         spec.fiber.k_twist = Some(fiber_core::PerJoint::Uniform(3.0));
-        (spec.dt, spec.tol, spec.t_max, spec.integrator, spec.d_cm0) = (Some(0.01), Some(1e-6), Some(100.0), Integrator::Bs32, Some(3.0));
+        (spec.dt, spec.tol, spec.t_max, spec.integrator, spec.d_cm0, spec.skip) = (Some(0.01), Some(1e-6), Some(100.0), Integrator::Bs32, Some(3.0), Some(1.0));
         assert_eq!(keys(toml::Value::try_from(&spec).unwrap()), declared);
         assert_eq!(keys(toml::Value::try_from(spec.validate().unwrap()).unwrap()), declared);
     }
