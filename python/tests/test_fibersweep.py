@@ -95,10 +95,11 @@ def test_ensembles_are_what_the_members_rows_say(members):
     with h5py.File(members, "r") as f:
         min_rate, z = f.attrs["drift_min_rate"], f.attrs["drift_z"]
     params = [c for c in df.columns[: df.columns.get_loc("status")] if c != "seed"]
-    groups = list(df.groupby(params, observed=True))
+    groups = list(df.groupby(params, observed=True, dropna=False))  # NaN parameters (skip, tol unset) are values here
     assert len(cells) == len(groups) == 4
     for key, g in groups:
-        cell = cells[(cells[params] == pd.Series(dict(zip(params, key)))).all(axis=1)]
+        want = pd.Series(dict(zip(params, key)))
+        cell = cells[((cells[params] == want) | (cells[params].isna() & want.isna())).all(axis=1)]
         assert len(cell) == 1, key
         cell = cell.iloc[0]
         k = len(g)
