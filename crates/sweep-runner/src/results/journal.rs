@@ -247,19 +247,6 @@ impl Stream {
     }
 }
 
-impl Tail {
-    /// What the journal's end says, if it is not a clean end.
-    pub fn describe(&self) -> Option<String> {
-        match self {
-            Tail::Clean => None,
-            Tail::Torn(bytes) => Some(format!("the journal ends in a record cut short ({bytes} bytes: a write a crash interrupted; the next run drops it)")),
-            Tail::Corrupt { at, left } => Some(format!(
-                "the journal is damaged at byte {at}: its last {left} bytes cannot be read (the jobs recorded there are lost, and run again on the next run)"
-            )),
-        }
-    }
-}
-
 /// A journal whose header was cut short (a write that failed as it was created: a full disk, a
 /// kill). It holds no record, since records follow the header; [`super::output::open`] starts
 /// afresh when the results file holds nothing either.
@@ -290,6 +277,20 @@ pub enum Tail {
         left: u64,
     },
 }
+
+impl Tail {
+    /// What the journal's end says, if it is not a clean end.
+    pub fn describe(&self) -> Option<String> {
+        match self {
+            Tail::Clean => None,
+            Tail::Torn(bytes) => Some(format!("the journal ends in a record cut short ({bytes} bytes: a write a crash interrupted; the next run drops it)")),
+            Tail::Corrupt { at, left } => Some(format!(
+                "the journal is damaged at byte {at}: its last {left} bytes cannot be read (the jobs recorded there are lost, and run again on the next run)"
+            )),
+        }
+    }
+}
+
 /// Walk a journal: its header, then each whole, checksummed entry in order, runs folded and a job
 /// record's payload (after its kind byte) given to `job`, until the end, a torn or corrupt entry,
 /// or `job` returning false. Returns the header, the runs and where the walk stopped.
