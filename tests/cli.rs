@@ -964,13 +964,7 @@ fn sigint_and_sighup_stop_after_the_write_in_progress_and_say_how_to_resume() {
 #[test]
 fn a_full_disk_stops_the_sweep_and_a_resume_with_room_completes_it() {
     let dir = scratch("full");
-    let mount = dir.join("disk");
-    std::fs::create_dir_all(&mount).unwrap();
-    let mounted = Command::new("mount").args(["-t", "tmpfs", "-o", "size=192k", "tmpfs"]).arg(&mount).output();
-    if !mounted.as_ref().is_ok_and(|m| m.status.success()) {
-        eprintln!("NOT RUN: mounting a small tmpfs was refused here ({mounted:?})");
-        return;
-    }
+    let Some(mount) = small_tmpfs(&dir, "192k") else { return };
     let unmount = || Command::new("umount").arg(&mount).status();
     let sweep = dir.join("many.toml");
     let c0s: Vec<String> = (0..400).map(|i| format!("{}", 0.1 + i as f64 / 400.0)).collect();

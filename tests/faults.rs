@@ -91,13 +91,7 @@ fn a_sweep_file_named_like_the_output_s_files_is_refused_and_kept() {
 #[test]
 fn a_full_disk_as_the_journal_is_created_leaves_nothing_behind_and_a_rerun_with_room_completes() {
     let dir = scratch("full-header");
-    let mount = dir.join("disk");
-    std::fs::create_dir_all(&mount).unwrap();
-    let mounted = Command::new("mount").args(["-t", "tmpfs", "-o", "size=16k", "tmpfs"]).arg(&mount).output();
-    if !mounted.as_ref().is_ok_and(|m| m.status.success()) {
-        eprintln!("NOT RUN: mounting a small tmpfs was refused here ({mounted:?})");
-        return;
-    }
+    let Some(mount) = small_tmpfs(&dir, "16k") else { return };
     let sweep = tiny_jobs(&dir, 20, 24_000);
     let out = mount.join("many.h5");
     let first = run_sweep(&sweep.display().to_string(), &out, &[]);

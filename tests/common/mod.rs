@@ -58,3 +58,16 @@ pub fn comparable(path: &Path) -> Vec<(JobRow, Vec<u64>)> {
 pub fn stderr_of(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// A tmpfs of `size` (e.g. "16k") mounted at `dir/disk`, for a full disk; `None`, saying so, where
+/// mounting is refused (it needs root). The caller unmounts it.
+pub fn small_tmpfs(dir: &Path, size: &str) -> Option<PathBuf> {
+    let mount = dir.join("disk");
+    std::fs::create_dir_all(&mount).unwrap();
+    let mounted = Command::new("mount").args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"]).arg(&mount).output();
+    if !mounted.as_ref().is_ok_and(|m| m.status.success()) {
+        eprintln!("NOT RUN: mounting a small tmpfs was refused here ({mounted:?})");
+        return None;
+    }
+    Some(mount)
+}

@@ -17,7 +17,11 @@ impl StressReadings {
     /// The means of [`StressReadings::averages`] and their standard errors by batch means (NaN
     /// with fewer than six rotations left after the start-up: too short to estimate).
     pub fn mean(&self, skip: Option<usize>) -> (StressValues, StressValues) {
-        let averages = self.averages(skip);
+        StressReadings::means_of(&self.averages(skip))
+    }
+
+    /// The means and standard errors of averages already taken, as stress values.
+    pub fn means_of(averages: &[TimeAverage; 9]) -> (StressValues, StressValues) {
         (averages.map(|a| a.mean).into(), averages.map(|a| a.stderr).into())
     }
 }

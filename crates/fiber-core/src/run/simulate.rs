@@ -129,6 +129,11 @@ impl Outcome {
         let constants = self.apparent_orbit_constants();
         time_average(&constants, self.skip.map_or_else(|| mser_cut(&constants), |s| 2 * s))
     }
+    /// Each stress component's time average over the rotations, the run's `skip` cut or MSER's
+    /// ([`StressReadings::averages`]); `None` when the run does not read the stress.
+    pub fn stress_averages(&self) -> Option<[TimeAverage; 9]> {
+        self.stress.as_ref().map(|s| s.averages(self.skip))
+    }
     /// Distance of the centre of mass from the wall at the last crossing (NaN if none).
     pub fn d_cm_final(&self) -> f64 {
         self.d_cm.last().copied().unwrap_or(f64::NAN)

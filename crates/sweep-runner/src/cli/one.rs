@@ -7,7 +7,7 @@ use crate::sweep::rules::Rules;
 use crate::sweep::Sweep;
 use anyhow::{anyhow, bail, Context, Result};
 use fiber_core::params::{param_of, Value, PARAMS};
-use fiber_core::{simulate, Outcome, Recording, Run, Snapshots, Stop};
+use fiber_core::{simulate, Outcome, Recording, Run, Snapshots, Stop, StressReadings};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -125,7 +125,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
 pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, wall: f64) -> serde_json::Value {
     let failure = outcome.failure();
     let drift = outcome.drift(&rules.drift);
-    let stress_mean = outcome.stress.as_ref().map(|s| s.mean(outcome.skip));
+    let stress_averages = outcome.stress_averages();
+    let stress_mean = stress_averages.as_ref().map(StressReadings::means_of);
     let classes = outcome.classes(&rules.classify);
     let half_rotations: Vec<serde_json::Value> = outcome
         .half_rotations
@@ -163,10 +164,7 @@ pub fn report(run: &Run, rules: &Rules, job_id: Option<u64>, outcome: &Outcome, 
         "stress_each": outcome.stress.as_ref().map(|s| &s.each),
         "stress_mean": stress_mean.map(|(mean, _)| mean),
         "stress_stderr": stress_mean.map(|(_, error)| error),
-        "stress_cut": outcome.stress.as_ref().map(|s| {
-            let [.., eta_p, n1, n2] = s.averages(outcome.skip);
-            serde_json::json!({ "eta_p": eta_p.cut, "n1": n1.cut, "n2": n2.cut })
-        }),
+        "stress_cut": stress_averages.map(|[.., eta_p, n1, n2]| serde_json::json!({ "eta_p": eta_p.cut, "n1": n1.cut, "n2": n2.cut })),
         "stress_crossings": outcome.stress.as_ref().map(|s| &s.at_crossings),
         "stress_evaluations": outcome.stress.as_ref().map(|s| s.evaluations),
         "lyapunov_exponent": outcome.lyapunov.as_ref().map(|l| serde_json::json!({
@@ -239,14 +237,14 @@ fn print_table(run: &Run, outcome: &fiber_core::Outcome, rules: &Rules, wall: f6
     if let Some(l) = &outcome.lyapunov {
         println!("largest Lyapunov exponent: {:.5} ± {:.5} γ̇ ({} renormalisations of the twin)", l.exponent, l.stderr, l.running.len());
     }
-    if let Some(stress) = &outcome.stress {
+    if let (Some(stress), Some(averages)) = (&outcome.stress, outcome.stress_averages()) {
         println!("stress over each rotation (η_p = S_xy/γ̇ in πησ³ per fiber, N1/γ̇ and N2/γ̇ likewise; γ̇ the shear rate at the centre of mass):");
         for (k, r) in stress.each.iter().enumerate() {
             println!("  rotation {:>3}: η_p = {:.6}, N1/γ̇ = {:+.4e}, N2/γ̇ = {:+.4e}", k + 1, r.eta_p, r.n1, r.n2);
         }
-        let (m, e) = stress.mean(outcome.skip);
+        let (m, e) = StressReadings::means_of(&averages);
         let error = |x: f64| if x.is_nan() { String::new() } else { format!(" ± {x:.1e}") };
-        let [.., eta_cut, n1_cut, n2_cut] = stress.averages(outcome.skip).map(|a| a.cut + 1);
+        let [.., eta_cut, n1_cut, n2_cut] = averages.map(|a| a.cut + 1);
         println!(
             "  mean over the rotations after the start-up (η_p from rotation {eta_cut}, N1 from {n1_cut}, N2 from {n2_cut}): η_p = {:.6}{}, N1/γ̇ = {:+.4e}{}, N2/γ̇ = {:+.4e}{} ({} evaluations for the readings){}",
             m.eta_p,

@@ -480,7 +480,7 @@ fn print_learnt(sweep: &Sweep, output: &Path, threads: usize, speed: &Speed) {
 
 /// A span of `seconds` as a person reads it: `14.7 s`, `3 min 20 s`, `2 h 05 min`, `17 d 4 h`
 /// (what a batch log's ETA and the dry run's estimate say).
-pub fn duration(seconds: f64) -> String {
+fn duration(seconds: f64) -> String {
     if !seconds.is_finite() {
         return "an unknown time".into();
     }

@@ -127,7 +127,7 @@ fn row_of(result: &JobResult, counts: [usize; 4]) -> JobRow {
     let (lambda_mean, lambda_mean_stderr) = o.map_or((f64::NAN, f64::NAN), |o| pair(o.lambda_average()));
     let (orbit_constant_mean, orbit_constant_stderr) = o.map_or((f64::NAN, f64::NAN), |o| pair(o.orbit_constant_average()));
     let stress = o.and_then(|o| o.stress.as_ref());
-    let stress_mean = o.and_then(|o| o.stress.as_ref().map(|s| s.mean(o.skip)));
+    let stress_mean = o.and_then(|o| o.stress_averages()).map(|a| fiber_core::StressReadings::means_of(&a));
     let stress_of = |f: fn(&StressValues) -> f64| stress_mean.map_or((f64::NAN, f64::NAN), |(mean, error)| (f(&mean), f(&error)));
     let ((eta_p_mean, eta_p_stderr), (n1_mean, n1_stderr), (n2_mean, n2_stderr)) = (stress_of(|s| s.eta_p), stress_of(|s| s.n1), stress_of(|s| s.n2));
     let drift = result.drift;
