@@ -41,9 +41,10 @@ pub struct Model {
     probe_state: Vec<f64>,
     /// What a stiffness-aware step keeps between its two solves with Z + γhK (made at the first).
     shift: Option<Shift>,
-    /// Linear solves done so far.
+    /// Linear solves done so far, and of them the evaluations of the rates (with Z).
     solves: u64,
-    /// Of them, factorisations of Z + γhK.
+    evaluations: u64,
+    /// Factorisations of Z + γhK.
     factorizations: u64,
 }
 
@@ -109,6 +110,7 @@ impl Model {
             scene,
             shift: None,
             solves: 0,
+            evaluations: 0,
             factorizations: 0,
         }
     }
@@ -170,6 +172,7 @@ impl Model {
     /// Solve Z ω = t for the state last assembled; ω is then [`Self::solution`].
     pub fn solve(&mut self) {
         self.solves += 1;
+        self.evaluations += 1;
         self.instant.solve(&self.config, &self.loads);
     }
 
@@ -197,20 +200,37 @@ impl Model {
     /// implicitly, from (Z + γhK) ω = t with `gamma_h` = γh, into `dydt` (ROS2's k1). Keeps the
     /// factors of Z + γhK and the orientations at y_n for [`Self::shifted_correction`].
     pub fn shifted_rates(&mut self, y: &[f64], gamma_h: f64, dydt: &mut [f64]) {
+        let mut shift = self.shifted(y, gamma_h);
+        let centre = self.instant.solve_shifted(&self.topology, &self.config, &self.loads, &shift.stiffness, &mut shift.omega);
+        self.solves += 1;
+        orientation_rates(&shift.orientation, y, &shift.omega, dydt);
+        self.write_centre_rate(centre, &shift.omega, dydt);
+        self.shift = Some(shift);
+    }
+
+    /// For a Newton iteration from `y` (bdf's): the factors of Z + γhK, `gamma_h` = γh, at `y` and
+    /// its orientations for [`Self::shifted_correction`], without the rate where the way can make
+    /// them without a solve.
+    pub fn factor_shifted(&mut self, y: &[f64], gamma_h: f64) {
+        let mut shift = self.shifted(y, gamma_h);
+        if self.instant.factor_shifted(&self.topology, &self.config, &self.loads, &shift.stiffness, &mut shift.omega) {
+            self.solves += 1;
+        }
+        self.shift = Some(shift);
+    }
+
+    /// The state `y` assembled, and the joints' γhK and the orientations there kept for a step with
+    /// Z + γhK (out of `self` while the model is used: the caller puts it back; a move, nothing is
+    /// allocated after the first step).
+    fn shifted(&mut self, y: &[f64], gamma_h: f64) -> Shift {
         self.assemble(y);
-        // Out of `self` while the model is used, back in at the end (a move: nothing is allocated
-        // after the first step).
         let mut shift = self.shift.take().unwrap_or_else(|| Shift::new(self.fiber.n_beads));
         for (j, k) in shift.stiffness.iter_mut().enumerate() {
             *k = joints::stiffness_block(&self.fiber, &self.config.axis, j, gamma_h);
         }
-        let centre = self.instant.solve_shifted(&self.topology, &self.config, &self.loads, &shift.stiffness, &mut shift.omega);
-        self.solves += 1;
-        self.factorizations += 1;
         shift.orientation.copy_from_slice(&self.config.orientation);
-        orientation_rates(&shift.orientation, y, &shift.omega, dydt);
-        self.write_centre_rate(centre, &shift.omega, dydt);
-        self.shift = Some(shift);
+        self.factorizations += 1;
+        shift
     }
 
     /// The stage correction of the step of the last [`Self::shifted_rates`] from `y`, in place:
@@ -369,7 +389,12 @@ impl Model {
     pub fn solves(&self) -> u64 {
         self.solves
     }
-    /// Factorisations of Z + γhK done so far (counted in [`Self::solves`] too).
+    /// Of them, evaluations of the rates (solves with Z).
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+    /// Factorisations of Z + γhK done so far (each with a solve but bdf's on the iterative way's
+    /// free-draining Newton matrix, which needs none).
     pub fn factorizations(&self) -> u64 {
         self.factorizations
     }

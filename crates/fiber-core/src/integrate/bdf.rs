@@ -240,8 +240,7 @@ impl Bdf {
         let mut at = self.newton.take().map(|n| n.at).unwrap_or_default();
         at.clear();
         at.extend_from_slice(&self.handed);
-        // The rate this returns (with K implicit) is not the method's: only the factors are kept.
-        model.shifted_rates(&at, c, &mut self.rate);
+        model.factor_shifted(&at, c);
         self.newton = Some(Newton { c, at, steps: 0, rate: 1.0 });
     }
 

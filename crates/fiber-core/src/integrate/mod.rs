@@ -228,11 +228,11 @@ impl OneStep {
     }
 }
 
-/// The model's work counters into `stats` (solves = evaluations + factorisations).
+/// The model's work counters into `stats`.
 fn count(stats: &mut StepStats, model: &Model) {
     stats.solves = model.solves();
     stats.factorizations = model.factorizations();
-    stats.evaluations = stats.solves - stats.factorizations;
+    stats.evaluations = model.evaluations();
     (stats.krylov_iterations, stats.preconditioner_factorizations) = model.krylov_work();
 }
 

@@ -52,7 +52,7 @@ fn apply_pairs(position: &[Vec3], x: &[f64], out: &mut [f64], applied: impl Fn(u
 }
 
 /// Lanes of the inner loop.
-const LANES: usize = 4;
+const LANES: usize = 8;
 /// Beads per side of a tile (two lanes' worth).
 const BLOCK: usize = 2 * LANES;
 /// Numbers a tile keeps for the beads of one side: 6 per bead.
@@ -143,10 +143,21 @@ impl Components {
 /// I, so each task writes only its own).
 fn tiles(position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the processor has AVX-512.
+        return unsafe { tiles_avx512(position, load, block, rows, parts) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2.
         return unsafe { tiles_avx2(position, load, block, rows, parts) };
     }
+    tiles_portable(position, load, block, rows, parts)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn tiles_avx512(position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
     tiles_portable(position, load, block, rows, parts)
 }
 

@@ -8,9 +8,9 @@
 //! runs in), V moved with f so that the solve ends with the beads' motion. The preconditioner is
 //! G itself at a past configuration, factored ([`super::preconditioner`]).
 //!
-//! Each solve starts from the last one's forces, extrapolated along the path the configurations
-//! took ([`KrylovSystem::start`]): a Newton iterate starts within round-off of its answer, a new
-//! step within its change.
+//! Each solve starts from the past solves' forces, extrapolated along the path the configurations
+//! took ([`super::extrapolation`]): a Newton iterate starts within round-off of its answer, a new
+//! step within the error of the stepper's own prediction.
 //!
 //! The iteration stops when the preconditioned residual √(rᵀ P⁻¹ r) (the hinge forces' error, in
 //! the interacting chain's norm) is below `tolerance` times the forces' own size in the
@@ -27,6 +27,7 @@
 
 use super::block_tridiagonal::Block;
 use super::chain::StiffChainSystem;
+use super::extrapolation::Path;
 use super::mobility::{add_hinge_loads, hinge_mismatches, MobilitySystem, Motion, ShiftedMobility};
 use super::preconditioner::Reference;
 use crate::math::Vec3;
@@ -52,11 +53,6 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 pub fn tolerance_for(tol: Option<f64>) -> f64 {
     tol.map_or(DEFAULT_TOLERANCE, |tol| 0.1 * tol)
 }
-/// The furthest a start is extrapolated, in lengths of the last move.
-const MAX_EXTRAPOLATION: f64 = 2.0;
-/// A configuration has moved on from the last solve's when its beads have moved by more than
-/// this RMS (σ): far above a Newton correction at any tolerance, far below a step.
-const MOVED: f64 = 1e-6;
 
 /// A solve that did not reach its tolerance.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,9 +84,8 @@ pub struct KrylovSystem {
     loads: Vec<f64>,
     /// The preconditioner.
     reference: Reference,
-    /// The last solve, and the one before the configuration last moved on.
-    last: Option<Solved>,
-    before: Option<Solved>,
+    /// The past solves the next one starts from.
+    path: Path,
     /// The beads' own resistances, the inverses of M's diagonal blocks' diagonals: the
     /// free-draining chain that measures the forces' size and makes the shifted system.
     zeta_t: Vec<Vec3>,
@@ -178,12 +173,6 @@ impl Newton {
     }
 }
 
-/// A solve's configuration and hinge forces.
-struct Solved {
-    position: Vec<Vec3>,
-    f: Vec<f64>,
-}
-
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -208,8 +197,7 @@ impl KrylovSystem {
             ambient: vec![0.0; dim],
             loads: vec![0.0; dim],
             reference: Reference::new(hinges),
-            last: None,
-            before: None,
+            path: Path::new(n),
             zeta_t,
             zeta_r,
             f: vec![0.0; hinges],
@@ -286,7 +274,7 @@ impl KrylovSystem {
             self.fail(0, f64::NAN);
             return;
         }
-        self.start();
+        self.path.start(&self.position, &mut self.f);
         // r = b − G f = −C (V^∞ + M (L + Cᵀ f)), V^∞ + M (L + Cᵀ f) being V at the start.
         self.x.copy_from_slice(&self.loads);
         add_hinge_loads(&self.levers, &self.f, &mut self.x);
@@ -328,7 +316,7 @@ impl KrylovSystem {
             self.p.iter_mut().zip(&self.z).for_each(|(p, z)| *p = z + beta * *p);
         }
         self.total_iterations += iterations as u64;
-        self.remember();
+        self.path.remember(&self.position, &self.f);
         self.reference.count(iterations, self.n);
         self.motion.hinge_forces.copy_from_slice(&self.f);
         self.motion.read(&self.v);
@@ -340,7 +328,7 @@ impl KrylovSystem {
     /// returned (the free-draining chain's joints do not move it).
     pub fn solve_shifted(&mut self, axis: &[Vec3], stiffness: &[Block<3>], shifted: &mut ShiftedChain, omega: &mut [f64]) -> Vec3 {
         self.solve();
-        shifted.system.factor(axis, &self.zeta_t, &self.zeta_r, stiffness);
+        self.factor_shifted(axis, stiffness, shifted);
         joints::apply_stiffness(stiffness, &self.motion.omega, &mut shifted.torque);
         shifted.system.solve(None, &shifted.torque);
         for (o, (w0, c)) in omega.iter_mut().zip(self.motion.omega.iter().zip(shifted.system.omega())) {
@@ -349,40 +337,10 @@ impl KrylovSystem {
         self.motion.centre
     }
 
-    /// The start: the last solve's forces, extrapolated along the path from the solve before the
-    /// last move (a secant: where the configuration moved on by a fraction s of that move, the
-    /// forces do too). Evaluations within a step (Newton's, a Runge–Kutta method's stages) start
-    /// from the last one's forces almost exactly; a new step's first from the line through the
-    /// last two steps' forces.
-    fn start(&mut self) {
-        let Some(last) = &self.last else { return self.f.fill(0.0) };
-        self.f.copy_from_slice(&last.f);
-        let Some(before) = &self.before else { return };
-        let (mut along, mut length) = (0.0, 0.0);
-        for ((p, l), b) in self.position.iter().zip(&last.position).zip(&before.position) {
-            along += (*p - *l).dot(*l - *b);
-            length += (*l - *b).dot(*l - *b);
-        }
-        let s = (along / length).clamp(0.0, MAX_EXTRAPOLATION);
-        for ((f, l), b) in self.f.iter_mut().zip(&last.f).zip(&before.f) {
-            *f += s * (l - b);
-        }
-    }
-
-    /// Keep this solve's forces for the next start: the last one's become the one before when
-    /// the configuration has moved on from it (more than round-off and a Newton correction).
-    fn remember(&mut self) {
-        let moved = |last: &Solved| {
-            let shift = self.position.iter().zip(&last.position).map(|(p, l)| (*p - *l).dot(*p - *l)).sum::<f64>();
-            shift > MOVED * MOVED * self.n as f64
-        };
-        let mut last = self.last.take().unwrap_or_else(|| Solved { position: vec![Vec3::ZERO; self.n], f: vec![0.0; self.f.len()] });
-        if self.before.is_none() || moved(&last) {
-            std::mem::swap(&mut last, self.before.get_or_insert_with(|| Solved { position: vec![Vec3::ZERO; self.n], f: vec![0.0; self.f.len()] }));
-        }
-        last.position.copy_from_slice(&self.position);
-        last.f.copy_from_slice(&self.f);
-        self.last = Some(last);
+    /// (Z̃ + γhK) of the configuration last assembled factored into `shifted`, without a solve:
+    /// the free-draining chain needs only the beads' axes and own resistances.
+    pub fn factor_shifted(&mut self, axis: &[Vec3], stiffness: &[Block<3>], shifted: &mut ShiftedChain) {
+        shifted.system.factor(axis, &self.zeta_t, &self.zeta_r, stiffness);
     }
 
     /// z = P⁻¹ r.
@@ -411,7 +369,7 @@ impl KrylovSystem {
         self.failure.get_or_insert(Unconverged { iterations, residual, tolerance: self.tolerance });
         self.motion.unknown();
         // The next solve starts afresh.
-        (self.last, self.before) = (None, None);
+        self.path.forget();
         self.reference.stale = true;
     }
 

@@ -12,6 +12,7 @@
 pub(crate) mod block_tridiagonal;
 pub(crate) mod chain;
 pub(crate) mod dense;
+mod extrapolation;
 pub(crate) mod krylov;
 pub(crate) mod mobility;
 pub(crate) mod preconditioner;
@@ -263,8 +264,30 @@ impl Instant {
         }
     }
 
-    /// Solve (Z + γhK) ω = τ into `omega` with the factors of the last [`Self::solve_shifted`], for
-    /// bead torques τ alone (no forces).
+    /// Factor Z + γhK as [`Self::solve_shifted`] does, for the configuration last assembled: the
+    /// iterative way's free-draining chain without a solve (false), the others by that solve into
+    /// `omega` (true).
+    pub(crate) fn factor_shifted(
+        &mut self,
+        topology: &ChainTopology,
+        config: &Configuration,
+        loads: &Loads,
+        stiffness: &[Block<3>],
+        omega: &mut [f64],
+    ) -> bool {
+        if let Instant::Krylov { z, shifted, dense_newton: false } = self {
+            let w = shifted.get_or_insert_with(|| Newton::new(topology.n, topology.half_ball, topology.half_socket, z.hydrodynamics(), false));
+            if let Newton::Chain(w) = w {
+                z.factor_shifted(&config.axis, stiffness, w);
+                return false;
+            }
+        }
+        self.solve_shifted(topology, config, loads, stiffness, omega);
+        true
+    }
+
+    /// Solve (Z + γhK) ω = τ into `omega` with the factors of the last [`Self::solve_shifted`] or
+    /// [`Self::factor_shifted`], for bead torques τ alone (no forces).
     pub(crate) fn solve_shifted_torques(&mut self, torque: &[Vec3], omega: &mut [f64]) {
         const FIRST: &str = "solve_shifted makes the factors first";
         match self {

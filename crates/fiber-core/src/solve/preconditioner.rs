@@ -9,7 +9,11 @@
 //! at N = 60–120 (2.5 here), whatever the beads' drag is scaled by (docs/hydrodynamics.md).
 //!
 //! The factor costs what one dense solve's does (G from the pairs' blocks, O(N²), never M itself;
-//! Cholesky, O(N³)) and holds 9N² numbers; it is shared among the solves until it is refactored.
+//! Cholesky, O(N³)); it is shared among the solves until it is refactored. It is held and applied
+//! in single precision (9N² numbers, beside G's 9N² doubles): a preconditioner's error only slows
+//! the iteration, whose residual stays in double precision, and the stale shape's error is far
+//! above single precision's. Measured, N = 120, one rotation: the whole run 8 % faster, the
+//! iterations per solve the same within 2 % (docs/hydrodynamics.md).
 
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
@@ -30,8 +34,11 @@ const FACTOR_COST_PER_BEAD: f64 = 0.2;
 /// The interacting chain's G at one configuration, Cholesky-factored: the preconditioner while the
 /// fiber keeps near that shape.
 pub(super) struct Reference {
-    /// G, then its factor in the lower triangle (column-major, 3(N−1) square).
+    /// G (column-major, 3(N−1) square), then its factor in single precision (lower triangle).
     g: Vec<f64>,
+    l: Vec<f32>,
+    /// A solve's right-hand side in single precision.
+    z: Vec<f32>,
     scratch: MemBuffer,
     scratch_bytes: usize,
     /// Whether the next solve factors it afresh.
@@ -53,9 +60,11 @@ fn spare_threads() -> Par {
 
 impl Reference {
     pub(super) fn new(hinges: usize) -> Self {
-        let scratch = cholesky_in_place_scratch::<f64>(hinges, spare_threads(), Default::default()).or(StackReq::EMPTY);
+        let scratch = cholesky_in_place_scratch::<f32>(hinges, spare_threads(), Default::default()).or(StackReq::EMPTY);
         Reference {
             g: vec![0.0; hinges * hinges],
+            l: vec![0.0; hinges * hinges],
+            z: vec![0.0; hinges],
             scratch: MemBuffer::new(scratch),
             scratch_bytes: scratch.unaligned_bytes_required(),
             stale: true,
@@ -113,19 +122,22 @@ impl Reference {
         (self.stale, self.solves, self.iterations) = (false, 0, 0);
         self.factorizations += 1;
         // faer's scratch for the parallelism at hand (made again only if the pool grew).
-        let needed = cholesky_in_place_scratch::<f64>(hinges, par, Default::default()).or(StackReq::EMPTY);
+        let needed = cholesky_in_place_scratch::<f32>(hinges, par, Default::default()).or(StackReq::EMPTY);
         if needed.unaligned_bytes_required() > self.scratch_bytes {
             (self.scratch, self.scratch_bytes) = (MemBuffer::new(needed), needed.unaligned_bytes_required());
         }
-        let g = MatMut::from_column_major_slice_mut(&mut self.g, hinges, hinges);
-        cholesky_in_place(g, Default::default(), par, MemStack::new(&mut self.scratch), Default::default()).is_ok()
+        self.l.iter_mut().zip(&self.g).for_each(|(l, g)| *l = *g as f32);
+        let l = MatMut::from_column_major_slice_mut(&mut self.l, hinges, hinges);
+        cholesky_in_place(l, Default::default(), par, MemStack::new(&mut self.scratch), Default::default()).is_ok()
     }
 
     /// z = G_ref⁻¹ z in place.
-    pub(super) fn solve(&self, z: &mut [f64]) {
+    pub(super) fn solve(&mut self, z: &mut [f64]) {
         let hinges = z.len();
-        let l = MatRef::from_column_major_slice(&self.g, hinges, hinges);
-        faer::linalg::cholesky::llt::solve::solve_in_place(l, MatMut::from_column_major_slice_mut(z, hinges, 1), Par::Seq, MemStack::new(&mut []));
+        self.z.iter_mut().zip(z.iter()).for_each(|(s, z)| *s = *z as f32);
+        let l = MatRef::from_column_major_slice(&self.l, hinges, hinges);
+        faer::linalg::cholesky::llt::solve::solve_in_place(l, MatMut::from_column_major_slice_mut(&mut self.z, hinges, 1), Par::Seq, MemStack::new(&mut []));
+        z.iter_mut().zip(&self.z).for_each(|(z, s)| *z = f64::from(*s));
     }
 
     /// Count a solve of `iterations` for `n` beads, and mark the factor stale when refactoring is
