@@ -21,32 +21,34 @@ fn size(a: &[f64]) -> f64 {
     a.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
-/// The product by direct summation is the dense grand mobility's, unbounded (the vectorised loop,
-/// overlapping beads included) and above the wall.
+/// The product by direct summation is the dense grand mobility's, unbounded and above the wall
+/// (the vectorised loops, overlapping beads and a bead through the wall's plane included).
 #[test]
 fn the_summed_product_is_the_grand_mobility_s() {
     let mut rng = rng(41);
     for n in [3, 13, 50] {
-        for bond in [1.2, 0.7] {
+        // Gaps of 0.3σ, and −0.2σ: the lowest bead through the wall's plane, raised and damped.
+        for (bond, gap) in [(1.2, 0.3), (0.7, 0.3), (1.2, -0.2)] {
             let fiber = FiberSpec::uniform(n, 0.1, 0.1, 10.0).validate().unwrap();
             let mut model = Model::new(fiber, Scene::unbounded(Flow::Simple, 25.0));
             let y = random_bent_state(&mut rng, n, 1.3);
-            near_the_wall(&mut model, &y, 0.3);
+            near_the_wall(&mut model, &y, gap);
             let height = model.scene().height;
-            // Positions squeezed by `bond`/1.2: neighbours overlap (r < 2a) at 0.7.
-            let position: Vec<Vec3> = model.config().position.iter().map(|p| (bond / 1.2) * *p).collect();
+            // Positions squeezed by `bond`/1.2 about the lowest bead: neighbours overlap (r < 2a) at 0.7.
+            let lowest = *model.config().position.iter().min_by(|a, b| a.y.total_cmp(&b.y)).unwrap();
+            let position: Vec<Vec3> = model.config().position.iter().map(|p| lowest + (bond / 1.2) * (*p - lowest)).collect();
             let x: Vec<f64> = (0..6 * n).map(|k| ((k * 7 + 3) as f64).sin()).collect();
             let mut components = Components::new(n);
-            components.set_positions(position.iter().map(|p| p.to_array()));
+            components.set_positions(&position, Some(height));
             for hydrodynamics in [Hydrodynamics::Rpy, Hydrodynamics::RpyWall] {
                 let dim = 6 * n;
                 let mut m = vec![0.0; dim * dim];
                 mobility::grand(&position, hydrodynamics, height, &mut m);
                 let dense: Vec<f64> = (0..dim).map(|r| (0..dim).map(|c| m[c * dim + r] * x[c]).sum()).collect();
                 let mut summed = vec![0.0; dim];
-                summation::apply(&position, &mut components, hydrodynamics, height, &x, &mut summed);
+                summation::apply(&mut components, hydrodynamics, &x, &mut summed);
                 let error = largest(&summed, &dense);
-                assert!(error < 1e-13 * size(&dense), "N = {n}, bond {bond}, {hydrodynamics:?}: differs by {error:e} of {}", size(&dense));
+                assert!(error < 1e-13 * size(&dense), "N = {n}, bond {bond}, gap {gap}, {hydrodynamics:?}: differs by {error:e} of {}", size(&dense));
             }
         }
     }
@@ -213,7 +215,8 @@ fn auto_chooses_by_the_beads() {
         |n, hydrodynamics, wall| RunSpec { wall, ..run_of(n, 100.0, hydrodynamics, Solver::Auto, Integrator::Auto, None, 1.0) }.validate().unwrap().solver;
     assert_eq!(chosen(19, Hydrodynamics::Rpy, Wall::None), Solver::Lu);
     assert_eq!(chosen(20, Hydrodynamics::Rpy, Wall::None), Solver::Krylov);
-    assert_eq!(chosen(200, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Lu);
+    assert_eq!(chosen(29, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Lu);
+    assert_eq!(chosen(30, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Krylov);
     assert_eq!(chosen(200, Hydrodynamics::FreeDraining, Wall::None), Solver::Chain);
     assert_eq!(chosen(5, Hydrodynamics::FreeDraining, Wall::Hydro), Solver::Chain);
     let refused = run_of(60, 100.0, Hydrodynamics::FreeDraining, Solver::Krylov, Integrator::Auto, None, 1.0).validate().unwrap_err();

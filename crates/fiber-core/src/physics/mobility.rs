@@ -215,12 +215,27 @@ fn add_scaled(m: &mut Block, c: &Block, scale: f64) {
 /// y = −H/2, None leaves the fluid unbounded. `ri == rj` gives the self blocks.
 pub fn pair(ri: Vec3, rj: Vec3, wall: Option<f64>) -> Pair {
     let Some(height) = wall else { return rpy(ri - rj) };
-    // Beads crossing the plane: raised to touching, their rows and columns damped by h/a.
+    let ((ri, di), (rj, dj)) = (raised(ri, height), raised(rj, height));
+    pair_raised(ri, rj, height, di * dj)
+}
+
+/// A bead crossing the plane of the wall at y = −`height`/2: its centre raised to touching, and the
+/// factor h/a (≤ 1) its rows and columns are damped by; a bead clear of the wall as it is, and 1.
+#[inline(always)]
+pub(crate) fn raised(r: Vec3, height: f64) -> (Vec3, f64) {
     let offset = 0.5 * height;
-    let (hi, hj) = (ri.y + offset, rj.y + offset);
-    let raise = |r: Vec3, h: f64| if h < RADIUS { Vec3::new(r.x, RADIUS - offset, r.z) } else { r };
-    let (ri, rj) = (raise(ri, hi), raise(rj, hj));
-    let damping = (hi / RADIUS).min(1.0) * (hj / RADIUS).min(1.0);
+    let h = r.y + offset;
+    if h < RADIUS {
+        (Vec3::new(r.x, RADIUS - offset, r.z), h / RADIUS)
+    } else {
+        (r, 1.0)
+    }
+}
+
+/// [`pair`] above the wall of beads already [`raised`], their two factors' product `damping`.
+#[inline(always)]
+pub(crate) fn pair_raised(ri: Vec3, rj: Vec3, height: f64, damping: f64) -> Pair {
+    let offset = 0.5 * height;
     let mut m = rpy(ri - rj);
     let (wi, wj) = (to_wall_frame(ri, offset), to_wall_frame(rj, offset));
     let (tt_unit, tr_unit, rr_unit) = units();

@@ -14,41 +14,32 @@ use super::resistance::{ZETA_R, ZETA_T};
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
 
-/// M x without M (`hydrodynamics` = rpy or rpy-wall, the wall at y = −`height`/2): bead i's
-/// velocity and spin in `out` (6N, as the rows of [`mobility::grand`]) from every bead's force and
-/// torque in `x`, by direct summation over the pairs, O(N²), each pair's blocks made where they are
-/// used: unbounded by the tiles below on `components` (which hold the same positions), above the
-/// wall bead by bead with [`mobility::pair`]. The same numbers on any thread count.
-pub fn apply(position: &[Vec3], components: &mut Components, hydrodynamics: Hydrodynamics, height: f64, x: &[f64], out: &mut [f64]) {
+/// M x without M (`hydrodynamics` = rpy or rpy-wall): bead i's velocity and spin in `out` (6N, as
+/// the rows of [`mobility::grand`]) from every bead's force and torque in `x`, by direct summation
+/// over the pairs, O(N²), each pair's blocks made where they are used, by the tiles below on
+/// `components` (which hold the same positions, and for rpy-wall the wall they were set with).
+/// The same numbers on any thread count.
+pub fn apply(components: &mut Components, hydrodynamics: Hydrodynamics, x: &[f64], out: &mut [f64]) {
+    components.set_loads(x);
     match hydrodynamics {
-        Hydrodynamics::Rpy => {
-            components.set_loads(x);
-            components.apply(out);
-        }
+        Hydrodynamics::Rpy => components.apply(&Unbounded, out),
         Hydrodynamics::RpyWall => {
-            apply_pairs(position, x, out, |i, j, force, torque| mobility::pair(position[i], position[j], Some(height)).applied(force, torque))
+            let wall = components.wall.take().expect("the positions were set with the wall");
+            // A bead crossing the wall's plane has its rows and columns damped: its loads here,
+            // its rows in `Wall::finish`.
+            for (k, d) in wall.damping.iter().enumerate().filter(|(_, d)| **d < 1.0) {
+                components.load.iter_mut().for_each(|load| load[k] *= d);
+            }
+            components.apply(&wall, out);
+            components.wall = Some(wall);
         }
+        // The beads' own mobilities alone.
         Hydrodynamics::FreeDraining => {
-            apply_pairs(position, x, out, |i, j, force, torque| if i == j { mobility::isolated().applied(force, torque) } else { (Vec3::ZERO, Vec3::ZERO) })
+            for (out, load) in out.chunks_exact_mut(6).zip(x.chunks_exact(6)) {
+                out.copy_from_slice(&Unbounded.own(0, load.try_into().expect("six loads a bead")));
+            }
         }
     }
-}
-
-/// [`apply`] with `applied(i, j, F_j, T_j)` bead i's velocity and spin under bead j's loads, bead
-/// i's rows summed over j in order.
-#[inline]
-fn apply_pairs(position: &[Vec3], x: &[f64], out: &mut [f64], applied: impl Fn(usize, usize, Vec3, Vec3) -> (Vec3, Vec3) + Sync) {
-    let vec3_at = |at: usize| Vec3::new(x[at], x[at + 1], x[at + 2]);
-    rows(position.len(), out, |i, out| {
-        let (mut u, mut w) = (Vec3::ZERO, Vec3::ZERO);
-        for j in 0..position.len() {
-            let (du, dw) = applied(i, j, vec3_at(6 * j), vec3_at(6 * j + 3));
-            u += du;
-            w += dw;
-        }
-        out[..3].copy_from_slice(&u.to_array());
-        out[3..].copy_from_slice(&w.to_array());
-    });
 }
 
 /// Lanes of the inner loop.
@@ -78,6 +69,18 @@ pub struct Components {
     /// J's rows.
     rows: Vec<f64>,
     parts: Vec<f64>,
+    /// Above a wall, what its pairs read.
+    wall: Option<Wall>,
+}
+
+/// The wall's pairs' data, per bead: centres raised clear of the plane and their damping
+/// ([`mobility::raised`]; padded as the positions are), and each bead's own blocks undamped (the
+/// wall's self mobility).
+struct Wall {
+    height: f64,
+    raised: [Vec<f64>; 3],
+    damping: Vec<f64>,
+    own: Vec<mobility::Pair>,
 }
 
 impl Components {
@@ -94,16 +97,32 @@ impl Components {
             load: std::array::from_fn(|_| vec![0.0; padded]),
             rows: vec![0.0; blocks * SIDE],
             parts: vec![0.0; blocks * blocks * SIDE],
+            wall: None,
         }
     }
 
-    /// Take the positions (3 per bead).
-    pub fn set_positions(&mut self, position: impl Iterator<Item = [f64; 3]>) {
-        for (k, p) in position.enumerate() {
-            for (c, x) in p.into_iter().enumerate() {
+    /// Take the beads' positions, and the wall at y = −height/2 if `wall` = Some(height).
+    pub fn set_positions(&mut self, position: &[Vec3], wall: Option<f64>) {
+        for (k, p) in position.iter().enumerate() {
+            for (c, x) in p.to_array().into_iter().enumerate() {
                 self.position[c][k] = x;
             }
         }
+        self.wall = wall.map(|height| {
+            let padded = self.position[0].len();
+            let mut data = self.wall.take().unwrap_or_else(|| Wall { height, raised: self.position.clone(), damping: vec![1.0; padded], own: Vec::new() });
+            data.height = height;
+            data.own.clear();
+            for (k, r) in position.iter().enumerate() {
+                let (raised, damping) = mobility::raised(*r, height);
+                for (c, x) in raised.to_array().into_iter().enumerate() {
+                    data.raised[c][k] = x;
+                }
+                data.damping[k] = damping;
+                data.own.push(mobility::pair_raised(raised, raised, height, 1.0));
+            }
+            data
+        });
     }
 
     /// Take the loads (F, T: 6 per bead).
@@ -115,12 +134,13 @@ impl Components {
         }
     }
 
-    /// M x into `out` (6N) for the loads last set.
-    pub fn apply(&mut self, out: &mut [f64]) {
+    /// M x into `out` (6N) for the loads last set, the pairs by `kernel`.
+    fn apply(&mut self, kernel: &impl Kernel, out: &mut [f64]) {
         let (n, blocks) = (self.n, self.blocks);
         let parallel = n >= PARALLEL_FROM && rayon::current_num_threads() > 1;
         let Components { position, load, rows, parts, .. } = self;
-        let first = |(block, (rows, parts)): (usize, (&mut [f64], &mut [f64]))| tiles(position, load, block, rows, parts);
+        let position = kernel.positions(position);
+        let first = |(block, (rows, parts)): (usize, (&mut [f64], &mut [f64]))| tiles(kernel, position, load, block, rows, parts);
         if parallel {
             use rayon::prelude::*;
             rows.par_chunks_mut(SIDE).zip(parts.par_chunks_mut(blocks * SIDE)).enumerate().for_each(first);
@@ -128,7 +148,7 @@ impl Components {
             rows.chunks_mut(SIDE).zip(parts.chunks_mut(blocks * SIDE)).enumerate().for_each(first);
         }
         let (rows, parts) = (&*rows, &*parts);
-        let second = |(block, out): (usize, &mut [f64])| gather(rows, parts, load, blocks, block, out);
+        let second = |(block, out): (usize, &mut [f64])| gather(kernel, rows, parts, load, blocks, block, out);
         if parallel {
             use rayon::prelude::*;
             out[..6 * n].par_chunks_mut(SIDE).enumerate().for_each(second);
@@ -141,34 +161,34 @@ impl Components {
 /// Tile side I = `block`: its rows' sums over the beads of every tile J ≥ I into `rows`, and each
 /// J > I's part from I's beads into `parts` (J's SIDE numbers at J·SIDE; the tiles are owned by
 /// I, so each task writes only its own).
-fn tiles(position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
+fn tiles(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx512f") {
         // SAFETY: the processor has AVX-512.
-        return unsafe { tiles_avx512(position, load, block, rows, parts) };
+        return unsafe { tiles_avx512(kernel, position, load, block, rows, parts) };
     }
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2.
-        return unsafe { tiles_avx2(position, load, block, rows, parts) };
+        return unsafe { tiles_avx2(kernel, position, load, block, rows, parts) };
     }
-    tiles_portable(position, load, block, rows, parts)
+    tiles_portable(kernel, position, load, block, rows, parts)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn tiles_avx512(position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
-    tiles_portable(position, load, block, rows, parts)
+fn tiles_avx512(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
+    tiles_portable(kernel, position, load, block, rows, parts)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn tiles_avx2(position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
-    tiles_portable(position, load, block, rows, parts)
+fn tiles_avx2(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
+    tiles_portable(kernel, position, load, block, rows, parts)
 }
 
 #[inline(always)]
-fn tiles_portable(position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
+fn tiles_portable(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
     let blocks = position[0].len() / BLOCK;
     let lane = |v: &Vec<f64>, at: usize| -> [f64; LANES] { v[at..at + LANES].try_into().expect("a whole lane") };
     let mut own: [Lanes; BLOCK] = [[[0.0; LANES]; 6]; BLOCK];
@@ -183,9 +203,9 @@ fn tiles_portable(position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, 
                 let i = block * BLOCK + k;
                 let bead = Bead { index: i, x: std::array::from_fn(|c| position[c][i]), f: std::array::from_fn(|c| load[c][i]) };
                 if both {
-                    pair_lanes::<false>(&bead, &four, own, &mut theirs);
+                    kernel.pairs::<false>(&bead, &four, own, &mut theirs);
                 } else {
-                    pair_lanes::<true>(&bead, &four, own, &mut theirs);
+                    kernel.pairs::<true>(&bead, &four, own, &mut theirs);
                 }
             }
             if both {
@@ -198,6 +218,152 @@ fn tiles_portable(position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, 
     for (k, lanes) in own.iter().enumerate() {
         for (c, values) in lanes.iter().enumerate() {
             rows[c * BLOCK + k] = values.iter().sum();
+        }
+    }
+}
+
+/// How a tile's pairs are made: bead i against the lanes' beads, i's side into `own`, theirs (off
+/// the diagonal tile) into `theirs`; in the diagonal tile (`DIAGONAL`), where each pair is met
+/// twice, i's side only, and a lane that is i itself adds nothing ([`Kernel::own`] adds it).
+trait Kernel: Sync {
+    /// The positions the pairs are made at, given the beads' own.
+    fn positions<'a>(&'a self, beads: &'a [Vec<f64>; 3]) -> &'a [Vec<f64>; 3] {
+        beads
+    }
+    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes);
+    /// Bead j's velocity and spin under its own loads `load` (6).
+    fn own(&self, j: usize, load: [f64; 6]) -> [f64; 6];
+    /// Bead j's velocity or spin component from its sum.
+    fn finish(&self, _j: usize, sum: f64) -> f64 {
+        sum
+    }
+}
+
+/// The unbounded RPY mobility, its pairs vectorised ([`pair_lanes`]), the beads' own mobility
+/// the isolated bead's.
+struct Unbounded;
+
+impl Kernel for Unbounded {
+    #[inline(always)]
+    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes) {
+        pair_lanes::<DIAGONAL>(i, four, own, theirs)
+    }
+
+    fn own(&self, _: usize, load: [f64; 6]) -> [f64; 6] {
+        std::array::from_fn(|c| load[c] / if c < 3 { ZETA_T } else { ZETA_R })
+    }
+}
+
+/// Above the wall: the unbounded RPY pairs at the raised centres ([`pair_lanes`]) and the
+/// wall's correction ([`blake_lanes`]), each pair once for both beads; the beads' own blocks
+/// from [`mobility::pair_raised`]; damping by the loads and [`Kernel::finish`].
+impl Kernel for Wall {
+    fn positions<'a>(&'a self, _: &'a [Vec<f64>; 3]) -> &'a [Vec<f64>; 3] {
+        &self.raised
+    }
+
+    #[inline(always)]
+    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes) {
+        pair_lanes::<DIAGONAL>(i, four, own, theirs);
+        blake_lanes::<DIAGONAL>(0.5 * self.height, i, four, own, theirs);
+    }
+
+    fn own(&self, j: usize, load: [f64; 6]) -> [f64; 6] {
+        let vec3 = |v: &[f64]| Vec3::new(v[0], v[1], v[2]);
+        let (u, w) = self.own[j].applied(vec3(&load[..3]), vec3(&load[3..]));
+        let (u, w) = (u.to_array(), w.to_array());
+        [u[0], u[1], u[2], w[0], w[1], w[2]]
+    }
+
+    fn finish(&self, j: usize, sum: f64) -> f64 {
+        self.damping[j] * sum
+    }
+}
+
+/// A lab vector's components in the wall's frame of [`mobility`]'s Blake blocks (0: lab z, 1: lab
+/// x, 2: the normal, lab y), and back.
+const WALL: [usize; 3] = [2, 0, 1];
+
+/// The Rotne–Prager–Blake correction of bead i against four beads, both ways: the formulas of
+/// `mobility::blake_tt`, `blake_rt` and `blake_rr` written out lane by lane (M_ij's tt, rt from
+/// them at (i, j), tr from rt at (j, i) transposed, rr; M_ji = M_ijᵀ), in the wall's frame and in
+/// radii, the wall at y = −`offset`. In the diagonal tile the lane that is i adds nothing.
+#[inline(always)]
+fn blake_lanes<const DIAGONAL: bool>(offset: f64, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes) {
+    const R: f64 = 0.5;
+    let wall = |v: &[f64], c: usize| v[WALL[c]];
+    let (fi, ti) = (std::array::from_fn::<f64, 3, _>(|c| wall(&i.f[..3], c)), std::array::from_fn::<f64, 3, _>(|c| wall(&i.f[3..], c)));
+    let hi = (i.x[1] + offset) / R;
+    for l in 0..LANES {
+        let keep = if DIAGONAL && four.at + l == i.index { 0.0 } else { 1.0 };
+        let (a0, a1) = ((i.x[2] - four.x[2][l]) / R, (i.x[0] - four.x[0][l]) / R);
+        let hj = (four.x[1][l] + offset) / R;
+        let rz = hi + hj;
+        let inv = 1.0 / (a0 * a0 + a1 * a1 + rz * rz).sqrt();
+        let (ex, ey, ez) = (a0 * inv, a1 * inv, rz * inv);
+        let (h, hp) = (hj / rz, hi / rz);
+        let (inv2, ez2) = (inv * inv, ez * ez);
+        let (inv3, inv4) = (inv2 * inv, inv2 * inv2);
+        let inv5 = inv4 * inv;
+        // tt: f1 I + f2 êê + f3 ê n̂ᵀ + f4 n̂ êᵀ + f5 n̂n̂ᵀ (n̂ the normal), units 1/(8πηa).
+        let t = keep * TT;
+        let f1 = -t * (3.0 * (1.0 + 2.0 * h * (1.0 - h) * ez2) * inv + 2.0 * (1.0 - 3.0 * ez2) * inv3 - 2.0 * (1.0 - 5.0 * ez2) * inv5) / 3.0;
+        let f2 = -t * (3.0 * (1.0 - 6.0 * h * (1.0 - h) * ez2) * inv - 6.0 * (1.0 - 5.0 * ez2) * inv3 + 10.0 * (1.0 - 7.0 * ez2) * inv5) / 3.0;
+        let f3 = t * ez * (3.0 * h * (1.0 - 6.0 * (1.0 - h) * ez2) * inv - 6.0 * (1.0 - 5.0 * ez2) * inv3 + 10.0 * (2.0 - 7.0 * ez2) * inv5) * 2.0 / 3.0;
+        let f4 = t * ez * (3.0 * h * inv - 10.0 * inv5) * 2.0 / 3.0;
+        let f5 = -t * (3.0 * h * h * ez2 * inv + 3.0 * ez2 * inv3 + (2.0 - 15.0 * ez2) * inv5) * 4.0 / 3.0;
+        // rt at (i, j): A; at (j, i), ê's lateral part reversed and h → h': B. Units 1/(8πηa²).
+        let r = keep * TR;
+        let rt = |h: f64| {
+            let g1 = r * inv2;
+            let g2 = r * (6.0 * h * ez2 * inv2 + (1.0 - 10.0 * ez2) * inv4) * 2.0;
+            let g3 = -r * ez * (3.0 * h * inv2 - 5.0 * inv4) * 2.0;
+            let g4 = -r * ez * (h * inv2 - inv4) * 2.0;
+            (g1, g2, g3, g4)
+        };
+        let (g1, g2, g3, g4) = rt(h);
+        let a = [
+            [g3 * ex * ey, -(g1 * ez - g3 * ey * ey + g4), (g1 + g2 + g3 * ez) * ey],
+            [g1 * ez - g3 * ex * ex + g4, -g3 * ex * ey, -(g1 + g2 + g3 * ez) * ex],
+            [-g1 * ey, g1 * ex, 0.0],
+        ];
+        let (g1, g2, g3, g4) = rt(hp);
+        let b = [
+            [g3 * ex * ey, -(g1 * ez - g3 * ey * ey + g4), -(g1 + g2 + g3 * ez) * ey],
+            [g1 * ez - g3 * ex * ex + g4, -g3 * ex * ey, (g1 + g2 + g3 * ez) * ex],
+            [g1 * ey, -g1 * ex, 0.0],
+        ];
+        // rr, units 1/(8πηa³).
+        let q = keep * RR * inv3;
+        let (q1, q2, q3, q4) = (q * (1.0 - 6.0 * ez2) * 0.5, -q * 9.0 / 6.0, 3.0 * q * ez, 3.0 * q);
+        let c = [
+            [q1 + q2 * ex * ex + q4 * ey * ey, (q2 - q4) * ex * ey, q2 * ex * ez],
+            [(q2 - q4) * ex * ey, q1 + q2 * ey * ey + q4 * ex * ex, q2 * ey * ez],
+            [q2 * ez * ex + q3 * ex, q2 * ez * ey + q3 * ey, q1 + q2 * ez * ez + q3 * ez],
+        ];
+        let e = [ex, ey, ez];
+        let times = |m: &[[f64; 3]; 3], v: &[f64; 3]| -> [f64; 3] { std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2]) };
+        let times_t = |m: &[[f64; 3]; 3], v: &[f64; 3]| -> [f64; 3] { std::array::from_fn(|r| m[0][r] * v[0] + m[1][r] * v[1] + m[2][r] * v[2]) };
+        let tt = |v: &[f64; 3], (f3, f4): (f64, f64)| -> [f64; 3] {
+            let ev = e[0] * v[0] + e[1] * v[1] + e[2] * v[2];
+            let mut u: [f64; 3] = std::array::from_fn(|a| f1 * v[a] + f2 * e[a] * ev + f3 * e[a] * v[2]);
+            u[2] += f4 * ev + f5 * v[2];
+            u
+        };
+        let (fj, tj): ([f64; 3], [f64; 3]) = (std::array::from_fn(|c| four.f[WALL[c]][l]), std::array::from_fn(|c| four.f[3 + WALL[c]][l]));
+        // Bead i: U += tt F_j + Bᵀ T_j, Ω += A F_j + C T_j.
+        let (u, bt, af, ct) = (tt(&fj, (f3, f4)), times_t(&b, &tj), times(&a, &fj), times(&c, &tj));
+        for w in 0..3 {
+            own[WALL[w]][l] += u[w] + bt[w];
+            own[3 + WALL[w]][l] += af[w] + ct[w];
+        }
+        if !DIAGONAL {
+            // Bead j: U += ttᵀ F_i + Aᵀ T_i, Ω += B F_i + Cᵀ T_i.
+            let (u, at, bf, ct) = (tt(&fi, (f4, f3)), times_t(&a, &ti), times(&b, &fi), times_t(&c, &ti));
+            for w in 0..3 {
+                theirs[WALL[w]][l] += u[w] + at[w];
+                theirs[3 + WALL[w]][l] += bf[w] + ct[w];
+            }
         }
     }
 }
@@ -274,39 +440,21 @@ fn pair_lanes<const DIAGONAL: bool>(i: &Bead, four: &Four, own: &mut Lanes, thei
 
 /// Tile side J = `block`'s beads into `out` (6 each): their own mobility's term, their rows' sums
 /// and the parts of every I < J, in the order of I.
-fn gather(rows: &[f64], parts: &[f64], load: &[Vec<f64>; 6], blocks: usize, block: usize, out: &mut [f64]) {
+fn gather(kernel: &impl Kernel, rows: &[f64], parts: &[f64], load: &[Vec<f64>; 6], blocks: usize, block: usize, out: &mut [f64]) {
     for (k, out) in out.chunks_exact_mut(6).enumerate() {
         let j = block * BLOCK + k;
+        let own = kernel.own(j, std::array::from_fn(|c| load[c][j]));
         for (c, o) in out.iter_mut().enumerate() {
-            let own = load[c][j] / if c < 3 { ZETA_T } else { ZETA_R };
-            let mut sum = own + rows[block * SIDE + c * BLOCK + k];
+            let mut sum = own[c] + rows[block * SIDE + c * BLOCK + k];
             for other in 0..block {
                 sum += parts[(other * blocks + block) * SIDE + c * BLOCK + k];
             }
-            *o = sum;
+            *o = kernel.finish(j, sum);
         }
     }
 }
 
-/// Beads per task of [`rows`]: fixed, so every bead's sums run in the same order on any number
-/// of threads (its rows are one task's).
-const ROWS_PER_TASK: usize = 8;
-/// Below this many beads [`rows`] stays on the calling thread: the product is a few µs.
+/// Below this many beads the product stays on the calling thread: it is a few µs. Above it the
+/// tiles run on the spare threads of the rayon pool it runs in (a sweep's jobs leave none;
+/// `fibersweep one` and a sweep's tail do).
 const PARALLEL_FROM: usize = 48;
-
-/// `row(i, out_i)` for every bead i of `n`, `out` 6 per bead: on the spare threads of the rayon
-/// pool this runs in (a sweep's jobs leave none; `fibersweep one` and a sweep's tail do).
-pub fn rows(n: usize, out: &mut [f64], row: impl Fn(usize, &mut [f64]) + Sync) {
-    let task = |(t, chunk): (usize, &mut [f64])| {
-        for (k, out) in chunk.chunks_exact_mut(6).enumerate() {
-            row(t * ROWS_PER_TASK + k, out);
-        }
-    };
-    let out = &mut out[..6 * n];
-    if n < PARALLEL_FROM || rayon::current_num_threads() == 1 {
-        out.chunks_mut(6 * ROWS_PER_TASK).enumerate().for_each(task);
-    } else {
-        use rayon::prelude::*;
-        out.par_chunks_mut(6 * ROWS_PER_TASK).enumerate().for_each(task);
-    }
-}

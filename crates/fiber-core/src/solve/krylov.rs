@@ -43,6 +43,10 @@ pub const MAX_ITERATIONS: usize = 200;
 /// measured on one rotation of k(B)* = 100 (bdf), it takes 0.75× the dense solve's CPU at N = 15,
 /// 0.64× at 30 and 0.55× at 40, 1.5× at N = 10 (docs/hydrodynamics.md); 20 leaves a margin.
 pub const FROM_BEADS: usize = 20;
+/// The same above the wall (rpy-wall), measured on one rotation 4σ from it (bdf, the pole-vault's
+/// stiff fiber and k(B)* = 100): 0.94–1.02× the dense solve's time at N = 15, 1.16–1.19× at 20,
+/// 0.77–0.78× at 30, 0.64× at 60 (docs/hydrodynamics.md).
+pub const FROM_BEADS_ABOVE_WALL: usize = 30;
 /// The tolerance of a model that names none, and of a run with fixed steps.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 
@@ -241,7 +245,7 @@ impl KrylovSystem {
     pub fn assemble(&mut self, position: &[Vec3], axis: &[Vec3], height: f64, velocity: &[Vec3], spin: &[Vec3], force: &[Vec3], moment: &[Vec3]) {
         self.position.copy_from_slice(position);
         self.height = height;
-        self.components.set_positions(position.iter().map(|p| p.to_array()));
+        self.components.set_positions(position, (self.hydrodynamics == Hydrodynamics::RpyWall).then_some(height));
         for (j, lever) in self.levers.iter_mut().enumerate() {
             *lever = (self.a * axis[j], self.b * axis[j + 1]);
         }
@@ -264,7 +268,7 @@ impl KrylovSystem {
 
     /// `mx` = M `x`.
     fn mobility_times(&mut self) {
-        summation::apply(&self.position, &mut self.components, self.hydrodynamics, self.height, &self.x, &mut self.mx);
+        summation::apply(&mut self.components, self.hydrodynamics, &self.x, &mut self.mx);
     }
 
     /// Solve for the hinge forces, then every bead's motion; ω NaN and [`Self::failure`] set if the

@@ -182,7 +182,7 @@ mod tests {
             let (position, levers) = chain(n);
             let mut reference = Reference::new(3 * (n - 1));
             let mut components = Components::new(n);
-            components.set_positions(position.iter().map(|p| p.to_array()));
+            components.set_positions(&position, None);
             let x: Vec<f64> = (0..6 * n).map(|k| (k as f64).sin()).collect();
             let (mut out, mut z) = (vec![0.0; 6 * n], vec![1.0; 3 * (n - 1)]);
             let time = |f: &mut dyn FnMut()| {
@@ -195,10 +195,10 @@ mod tests {
             };
             let factor = time(&mut || assert!(reference.factor(&position, &levers, Hydrodynamics::Rpy, 25.0)));
             let iteration = time(&mut || {
-                crate::physics::summation::apply(&position, &mut components, Hydrodynamics::Rpy, 25.0, &x, &mut out);
+                crate::physics::summation::apply(&mut components, Hydrodynamics::Rpy, &x, &mut out);
                 reference.solve(&mut z);
             });
-            let product = time(&mut || crate::physics::summation::apply(&position, &mut components, Hydrodynamics::Rpy, 25.0, &x, &mut out));
+            let product = time(&mut || crate::physics::summation::apply(&mut components, Hydrodynamics::Rpy, &x, &mut out));
             println!(
                 "{n:>5} {:>12.3} {:>12.4} {:>10.4} {:>10.1} {:>10.1}",
                 1e3 * factor,
