@@ -149,6 +149,10 @@ fn krylov_follows_the_dense_orbit_with_bdf() {
         (simulate(&spec(Solver::Lu).validate().unwrap(), Recording::default()), simulate(&spec(Solver::Auto).validate().unwrap(), Recording::default()));
     assert_eq!((dense.stop, krylov.stop), (Stop::Rotations, Stop::Rotations));
     assert!(krylov.stats.krylov_iterations > 0 && dense.stats.krylov_iterations == 0, "auto takes krylov at N = 60");
+    // The dense way's factorisations each come with a solve; bdf factors the free-draining chain's
+    // Newton matrix without one.
+    assert_eq!(dense.stats.solves, dense.stats.evaluations + dense.stats.factorizations);
+    assert!(krylov.stats.solves == krylov.stats.evaluations && krylov.stats.factorizations > 0, "{:?}", krylov.stats);
     for (d, k) in dense.crossings.iter().zip(&krylov.crossings).skip(1) {
         assert!((k.t / d.t - 1.0).abs() < 3e-6, "crossing at {} against {}", k.t, d.t);
     }

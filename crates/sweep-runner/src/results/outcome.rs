@@ -160,7 +160,7 @@ pub struct JobOutcome {
     pub steps: u64,
     /// Rejected steps.
     pub rejected: u64,
-    /// Linear solves: evaluations + factorizations.
+    /// Linear solves: evaluations and the factorizations made with a solve.
     pub solves: u64,
     /// Evaluations of the rates.
     pub evaluations: u64,
