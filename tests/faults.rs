@@ -306,12 +306,13 @@ fn an_output_that_is_not_a_file_is_refused_and_a_link_is_followed() {
 }
 
 /// `status` names the jobs in flight within a couple of seconds of the run's start (before, the
-/// first heartbeat that named them came after 5 s).
+/// first heartbeat that named them came after 5 s). Its jobs (the dense solver, 400 rotations) run
+/// for minutes: the child is killed once it is seen.
 #[test]
 fn status_names_the_jobs_in_flight_soon_after_the_start() {
     let dir = scratch("in-flight");
     let sweep = dir.join("slow.toml");
-    std::fs::write(&sweep, "[fixed]\nn_beads = 15\nc0 = 0.5\nperiods = 40\nintegrator = \"bs32\"\n[grid]\nk_bend = [10, 11]\n").unwrap();
+    std::fs::write(&sweep, "[fixed]\nn_beads = 15\nc0 = 0.5\nperiods = 400\nintegrator = \"bs32\"\nsolver = \"lu\"\n[grid]\nk_bend = [10, 11]\n").unwrap();
     let out = dir.join("slow.h5");
     let mut child = Command::new(env!("CARGO_BIN_EXE_fibersweep"))
         .args(["run", sweep.to_str().unwrap(), "-o", out.to_str().unwrap(), "--threads", "1", "--quiet"])
