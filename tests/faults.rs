@@ -307,7 +307,7 @@ fn an_output_that_is_not_a_file_is_refused_and_a_link_is_followed() {
 
 /// `status` names the jobs in flight within a couple of seconds of the run's start (before, the
 /// first heartbeat that named them came after 5 s). Its jobs (the dense solver, 400 rotations) run
-/// for minutes: the child is killed once it is seen.
+/// for tens of seconds: the child is killed once it is seen.
 #[test]
 fn status_names_the_jobs_in_flight_soon_after_the_start() {
     let dir = scratch("in-flight");
