@@ -217,8 +217,8 @@ fn an_unconverged_solve_fails_the_run_with_its_reason() {
 fn auto_chooses_by_the_beads() {
     let chosen =
         |n, hydrodynamics, wall| RunSpec { wall, ..run_of(n, 100.0, hydrodynamics, Solver::Auto, Integrator::Auto, None, 1.0) }.validate().unwrap().solver;
-    assert_eq!(chosen(19, Hydrodynamics::Rpy, Wall::None), Solver::Lu);
-    assert_eq!(chosen(20, Hydrodynamics::Rpy, Wall::None), Solver::Krylov);
+    assert_eq!(chosen(24, Hydrodynamics::Rpy, Wall::None), Solver::Lu);
+    assert_eq!(chosen(25, Hydrodynamics::Rpy, Wall::None), Solver::Krylov);
     assert_eq!(chosen(29, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Lu);
     assert_eq!(chosen(30, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Krylov);
     assert_eq!(chosen(200, Hydrodynamics::FreeDraining, Wall::None), Solver::Chain);

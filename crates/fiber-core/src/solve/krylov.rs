@@ -40,9 +40,10 @@ use crate::physics::{joints, mobility};
 /// (docs/hydrodynamics.md); conjugate gradients that have not converged by here are not going to.
 pub const MAX_ITERATIONS: usize = 200;
 /// From this many beads interacting in an unbounded fluid on, `solver` = auto takes this way:
-/// measured on one rotation of k(B)* = 100 (bdf), it takes 0.75× the dense solve's CPU at N = 15,
-/// 0.64× at 30 and 0.55× at 40, 1.5× at N = 10 (docs/hydrodynamics.md); 20 leaves a margin.
-pub const FROM_BEADS: usize = 20;
+/// measured on four rotations of k(B)* = 100 (bdf, wall time, one thread, two runs each), it takes
+/// 0.78–1.03× the dense solve's time at N = 15, 1.19× at 20, 0.90× at 25, 0.76–0.77× at 30
+/// (docs/hydrodynamics.md; at N ≤ 24 its tiles of 16 beads are mostly padding).
+pub const FROM_BEADS: usize = 25;
 /// The same above the wall (rpy-wall), measured on one rotation 4σ from it (bdf, the pole-vault's
 /// stiff fiber and k(B)* = 100): 0.94–1.02× the dense solve's time at N = 15, 1.16–1.19× at 20,
 /// 0.77–0.78× at 30, 0.64× at 60 (docs/hydrodynamics.md).

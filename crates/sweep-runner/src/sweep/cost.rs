@@ -84,14 +84,16 @@ const LU: SolveCost = SolveCost { bdf: [2.658e-6, 1.123e-7, 2.561e-8, 8.885e-11]
 const RPY: SolveCost = SolveCost { bdf: [8.577e-6, 0.0, 5.868e-8, 4.034e-10], rosenbrock: 1.710, explicit: 0.842 };
 
 /// Seconds per solve of the iterative way (`solver` = krylov), p1 N + p2 N², on the reference
-/// machine: scripts/bench_long_fibers.py's per-solve CPU at N = 60–480 (bdf at tol 10⁻⁸, k(B)* = 100),
-/// over this machine's speed against the reference that day (the dense rpy solve at N = 60 took
-/// 2.2× the model's); the fit is within 0.95–1.06× of the four. Its Rosenbrock stages and explicit
-/// steps are costed as the dense way's (their factors below).
-const KRYLOV: SolveCost = SolveCost { bdf: [0.0, 7.087e-7, 1.312e-8, 0.0], rosenbrock: 1.0, explicit: 0.842 };
-/// The iterative way's Newton matrix is the free-draining chain's, so bdf takes more solves: 1.33×
-/// at N = 60 and 1.35× at 120 (one rotation, k(B)* = 100, scripts/bench_long_fibers.py).
-const KRYLOV_SOLVES: f64 = 1.34;
+/// machine, fitted so that the dry run of one rotation of scripts/bench_long_fibers.py's fiber (bdf
+/// at tol 10⁻⁸, k(B)* = 100) gives what the runs took at N = 60 and 120 (0.56 and 4.09 CPU-s, at a
+/// machine speed of 1.20): it absorbs the bdf solve count's excess on these fibers (the estimate
+/// counts 1.9× and 1.3× their solves), so its solves are the bench's per-solve CPU within 0.5–0.7×
+/// at N = 60–120 and 1.1× at 240 and 480. Its Rosenbrock stages and explicit steps are costed as the
+/// dense way's (their factors below).
+const KRYLOV: SolveCost = SolveCost { bdf: [0.0, 1.5e-7, 1.306e-8, 0.0], rosenbrock: 1.0, explicit: 0.842 };
+/// The iterative way's Newton matrix is the free-draining chain's, so bdf takes more solves: 1.23×
+/// at N = 60 and 1.28× at 120 (one rotation, k(B)* = 100, scripts/bench_long_fibers.py).
+const KRYLOV_SOLVES: f64 = 1.25;
 
 /// The wall in the mobility (rpy-wall) against rpy: 1.16× (polevault-rpy, ROS2, N = 15); the
 /// per-bead wall resistance (wall = "hydro"): 1.2× (docs/accuracy.md, "Scenes").
