@@ -27,8 +27,8 @@ pub fn apply(components: &mut Components, hydrodynamics: Hydrodynamics, x: &[f64
             let wall = components.wall.take().expect("the positions were set with the wall");
             // A bead crossing the wall's plane has its rows and columns damped: its loads here,
             // its rows in `Wall::finish`.
-            for (k, d) in wall.damping.iter().enumerate().filter(|(_, d)| **d < 1.0) {
-                components.load.iter_mut().for_each(|load| load[k] *= d);
+            for k in (0..components.n).filter(|&k| wall.load_scale(k) < 1.0) {
+                components.load.iter_mut().for_each(|load| load[k] *= wall.load_scale(k));
             }
             components.apply(&wall, out);
             components.wall = Some(wall);
@@ -39,6 +39,82 @@ pub fn apply(components: &mut Components, hydrodynamics: Hydrodynamics, x: &[f64
                 out.copy_from_slice(&Unbounded.own(0, load.try_into().expect("six loads a bead")));
             }
         }
+    }
+}
+
+/// The velocities and spins of beads `from`.. (6 each, into `out`; the rows below `from` left as
+/// they were) under loads on a few `sources` beads alone (bead, F and T): M x for an x that vanishes
+/// but at them, O(N) a source, by the tiles' pairs ([`apply`]'s, lane by lane) and the sources' own
+/// blocks. The preconditioner's columns are such fields.
+pub fn field(components: &Components, hydrodynamics: Hydrodynamics, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) {
+    match hydrodynamics {
+        Hydrodynamics::Rpy => field_of(&Unbounded, &components.position, components.n, sources, from, out),
+        Hydrodynamics::RpyWall => {
+            let wall = components.wall.as_ref().expect("the positions were set with the wall");
+            field_of(wall, &wall.raised, components.n, sources, from, out)
+        }
+        Hydrodynamics::FreeDraining => {
+            out[6 * from..6 * components.n].fill(0.0);
+            for &(s, load) in sources.iter().filter(|(s, _)| *s >= from) {
+                out[6 * s..6 * s + 6].copy_from_slice(&Unbounded.own(s, load));
+            }
+        }
+    }
+}
+
+fn field_of(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the processor has AVX-512.
+        return unsafe { field_avx512(kernel, position, n, sources, from, out) };
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2.
+        return unsafe { field_avx2(kernel, position, n, sources, from, out) };
+    }
+    field_portable(kernel, position, n, sources, from, out)
+}
+
+// The same body compiled for each processor's vectors (as [`tiles`]); the lanes' loops are
+// written for eight, so the numbers are the same on each.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn field_avx512(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) {
+    field_portable(kernel, position, n, sources, from, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn field_avx2(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) {
+    field_portable(kernel, position, n, sources, from, out)
+}
+
+#[inline(always)]
+fn field_portable(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) {
+    out[6 * from..6 * n].fill(0.0);
+    let zero: Lanes = [[0.0; LANES]; 6];
+    for &(s, load) in sources {
+        let f = load.map(|x| x * kernel.load_scale(s));
+        let bead = Bead { index: s, x: std::array::from_fn(|c| position[c][s]), f };
+        for at in (from / LANES * LANES..n).step_by(LANES) {
+            let mut x: [[f64; LANES]; 3] = std::array::from_fn(|c| position[c][at..at + LANES].try_into().expect("a whole lane"));
+            // The source's own lane far away (its value is its own blocks', below).
+            if (at..at + LANES).contains(&s) {
+                (0..3).for_each(|c| x[c][s - at] = 1e6 * (c + 1) as f64);
+            }
+            let (mut own, mut theirs) = (zero, zero);
+            kernel.pairs::<false>(&bead, &Four { at, x, f: zero }, &mut own, &mut theirs);
+            for p in (at..(at + LANES).min(n)).filter(|&p| p >= from && p != s) {
+                (0..6).for_each(|c| out[6 * p + c] += theirs[c][p - at]);
+            }
+        }
+        if s >= from {
+            out[6 * s..6 * s + 6].iter_mut().zip(kernel.own(s, f)).for_each(|(o, x)| *o += x);
+        }
+    }
+    for (p, row) in out[6 * from..6 * n].chunks_exact_mut(6).enumerate() {
+        row.iter_mut().for_each(|x| *x = kernel.finish(from + p, *x));
     }
 }
 
@@ -233,6 +309,10 @@ trait Kernel: Sync {
     fn pairs<const DIAGONAL: bool>(&self, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes);
     /// Bead j's velocity and spin under its own loads `load` (6).
     fn own(&self, j: usize, load: [f64; 6]) -> [f64; 6];
+    /// The factor bead j's loads are taken at (its rows' [`Kernel::finish`] the other half).
+    fn load_scale(&self, _j: usize) -> f64 {
+        1.0
+    }
     /// Bead j's velocity or spin component from its sum.
     fn finish(&self, _j: usize, sum: f64) -> f64 {
         sum
@@ -273,6 +353,10 @@ impl Kernel for Wall {
         let (u, w) = self.own[j].applied(vec3(&load[..3]), vec3(&load[3..]));
         let (u, w) = (u.to_array(), w.to_array());
         [u[0], u[1], u[2], w[0], w[1], w[2]]
+    }
+
+    fn load_scale(&self, j: usize) -> f64 {
+        self.damping[j]
     }
 
     fn finish(&self, j: usize, sum: f64) -> f64 {

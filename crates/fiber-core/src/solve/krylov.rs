@@ -275,7 +275,7 @@ impl KrylovSystem {
     /// Solve for the hinge forces, then every bead's motion; ω NaN and [`Self::failure`] set if the
     /// iteration does not converge (or the preconditioner is not positive definite).
     pub fn solve(&mut self) {
-        if self.reference.stale && !self.reference.factor(&self.position, &self.levers, self.hydrodynamics, self.height) {
+        if self.reference.stale && !self.reference.factor(&self.components, &self.levers, self.hydrodynamics) {
             self.fail(0, f64::NAN);
             return;
         }

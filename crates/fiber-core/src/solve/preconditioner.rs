@@ -8,16 +8,18 @@
 //! zigzag's, so no local model fits both ends of the spectrum; measured, 10–12 iterations a solve
 //! at N = 60–120 (2.5 here), whatever the beads' drag is scaled by (docs/hydrodynamics.md).
 //!
-//! The factor costs what one dense solve's does (G from the pairs' blocks, O(N²), never M itself;
+//! The factor costs what one dense solve's does (G column by column, each the field of the two
+//! beads a unit hinge force loads, by the product's vectorised pairs: O(N²), never M itself;
 //! Cholesky, O(N³)); it is shared among the solves until it is refactored. It is held and applied
 //! in single precision (9N² numbers, beside G's 9N² doubles): a preconditioner's error only slows
 //! the iteration, whose residual stays in double precision, and the stale shape's error is far
 //! above single precision's. Measured, N = 120, one rotation: the whole run 8 % faster, the
 //! iterations per solve the same within 2 % (docs/hydrodynamics.md).
 
+use super::mobility::hinge_mismatches;
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
-use crate::physics::mobility;
+use crate::physics::summation::{self, Components};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::{MatMut, MatRef, Par};
@@ -39,6 +41,8 @@ pub(super) struct Reference {
     l: Vec<f32>,
     /// A solve's right-hand side in single precision.
     z: Vec<f32>,
+    /// A column's beads' velocities (6N).
+    velocity: Vec<f64>,
     scratch: MemBuffer,
     scratch_bytes: usize,
     /// Whether the next solve factors it afresh.
@@ -65,6 +69,7 @@ impl Reference {
             g: vec![0.0; hinges * hinges],
             l: vec![0.0; hinges * hinges],
             z: vec![0.0; hinges],
+            velocity: vec![0.0; 2 * hinges + 6],
             scratch: MemBuffer::new(scratch),
             scratch_bytes: scratch.unaligned_bytes_required(),
             stale: true,
@@ -74,50 +79,34 @@ impl Reference {
         }
     }
 
-    /// G = C M Cᵀ of beads at `position` with hinge `levers`, from the pairs' blocks (M itself is
+    /// G = C M Cᵀ of the beads `components` holds, with hinge `levers`, column by column (M itself is
     /// never stored), then factored. False if it is not positive definite. Both on the spare
-    /// threads of the pool: G by its hinges' columns (each one task's, summed in a fixed order),
-    /// the Cholesky factorisation by faer's (the same numbers on one thread and on two).
-    pub(super) fn factor(&mut self, position: &[Vec3], levers: &[(Vec3, Vec3)], hydrodynamics: Hydrodynamics, height: f64) -> bool {
-        let (n, hinges) = (position.len(), 3 * levers.len());
-        // Hinge j's rows of C on bead p: (s I, [l]×), s = −1 and l = a e_j where p = j (the
-        // hinge's inboard bead), s = +1 and l = b e_{j+1} where p = j + 1.
-        let on_bead = |p: usize| {
-            let inboard = (p + 1 < n).then(|| (p, -1.0, levers[p].0.cross_matrix()));
-            let outboard = (p > 0).then(|| (p - 1, 1.0, levers[p - 1].1.cross_matrix()));
-            [inboard, outboard].into_iter().flatten()
-        };
-        // Column block k, its rows j ≥ k (the lower triangle the factorisation reads):
-        // G_jk = Σ_{p ∈ {j, j+1}, q ∈ {k, k+1}} C_j^p M_pq (C_k^q)ᵀ.
-        let column = |(k, out): (usize, &mut [f64])| {
-            out.fill(0.0);
-            for (q, s_q, lever_q) in [(k, -1.0, levers[k].0.cross_matrix()), (k + 1, 1.0, levers[k].1.cross_matrix())] {
-                for p in k..n {
-                    let m = mobility::pair_at(position, p, q, hydrodynamics, height);
-                    for (j, s_p, lever_p) in on_bead(p).filter(|(j, _, _)| *j >= k) {
-                        // T = C_j^p M_pq, 3×6, then T (C_k^q)ᵀ.
-                        let mut t = [[0.0; 6]; 3];
-                        for (r, row) in t.iter_mut().enumerate() {
-                            for c in 0..3 {
-                                row[c] = s_p * m.tt[r][c] + (0..3).map(|i| lever_p[r][i] * m.rt[i][c]).sum::<f64>();
-                                row[3 + c] = s_p * m.tr[r][c] + (0..3).map(|i| lever_p[r][i] * m.rr[i][c]).sum::<f64>();
-                            }
-                        }
-                        for (r, row) in t.iter().enumerate() {
-                            for c in 0..3 {
-                                out[c * hinges + 3 * j + r] += s_q * row[c] + (0..3).map(|i| row[3 + i] * lever_q[c][i]).sum::<f64>();
-                            }
-                        }
-                    }
-                }
-            }
+    /// threads of the pool: G's columns each one task's, the Cholesky factorisation faer's (the same
+    /// numbers on one thread and on two).
+    pub(super) fn factor(&mut self, components: &Components, levers: &[(Vec3, Vec3)], hydrodynamics: Hydrodynamics) -> bool {
+        let (n, hinges) = (levers.len() + 1, 3 * levers.len());
+        // Column 3k + d, its rows j ≥ k (the lower triangle the factorisation reads): C M Cᵀ of a
+        // unit force along d at hinge k, whose loads are on beads k and k + 1 alone: the field of
+        // those two beads at the beads from k on, then C.
+        let column = |velocity: &mut Vec<f64>, (column, out): (usize, &mut [f64])| {
+            let (k, mut unit) = (column / 3, [0.0; 3]);
+            unit[column % 3] = 1.0;
+            let (f, (inboard, outboard)) = (Vec3::new(unit[0], unit[1], unit[2]), levers[k]);
+            let load = |force: Vec3, torque: Vec3| {
+                let (force, torque) = (force.to_array(), torque.to_array());
+                [force[0], force[1], force[2], torque[0], torque[1], torque[2]]
+            };
+            let sources = [(k, load(-f, -inboard.cross(f))), (k + 1, load(f, -outboard.cross(f)))];
+            summation::field(components, hydrodynamics, &sources, k, velocity);
+            hinge_mismatches(levers, velocity, k, out);
         };
         let par = spare_threads();
         if par == Par::Seq {
-            self.g.chunks_mut(3 * hinges).enumerate().for_each(column);
+            let velocity = &mut self.velocity;
+            self.g.chunks_mut(hinges).enumerate().for_each(|c| column(velocity, c));
         } else {
             use rayon::prelude::*;
-            self.g.par_chunks_mut(3 * hinges).enumerate().for_each(column);
+            self.g.par_chunks_mut(hinges).enumerate().for_each_init(|| vec![0.0; 6 * n], column);
         }
         (self.stale, self.solves, self.iterations) = (false, 0, 0);
         self.factorizations += 1;
@@ -158,7 +147,6 @@ impl Reference {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::summation::Components;
     use std::time::Instant;
 
     /// A gently bent chain of `n` beads 1.2σ apart and its hinge levers.
@@ -169,6 +157,41 @@ mod tests {
             position.push(position[k - 1] + 0.6 * axis[k - 1] + 0.6 * axis[k]);
         }
         (position, (0..n - 1).map(|j| (0.6 * axis[j], 0.6 * axis[j + 1])).collect())
+    }
+
+    /// G's columns by the fields of two beads are C M Cᵀ with the dense grand mobility: unbounded,
+    /// above the wall, and with the lowest bead through the wall's plane (raised and damped).
+    #[test]
+    fn g_is_the_constrained_grand_mobility() {
+        use crate::physics::mobility;
+        use crate::solve::mobility::add_hinge_loads;
+        for (n, lowest, hydrodynamics) in [(13, 0.0, Hydrodynamics::Rpy), (20, 0.8, Hydrodynamics::RpyWall), (20, 0.3, Hydrodynamics::RpyWall)] {
+            let (mut position, levers) = chain(n);
+            // The wall 0.5 below y = 0 at height 1: the chain lifted so its lowest centre is `lowest` above it.
+            let low = position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+            position.iter_mut().for_each(|p| p.y += lowest - 0.5 - low);
+            let (dim, hinges) = (6 * n, 3 * (n - 1));
+            let mut m = vec![0.0; dim * dim];
+            mobility::grand(&position, hydrodynamics, 1.0, &mut m);
+            let mut components = Components::new(n);
+            components.set_positions(&position, Some(1.0));
+            let mut reference = Reference::new(hinges);
+            assert!(reference.factor(&components, &levers, hydrodynamics));
+            let mut largest: f64 = 0.0;
+            let mut error: f64 = 0.0;
+            for column in 0..hinges {
+                let (mut f, mut x, mut want) = (vec![0.0; hinges], vec![0.0; dim], vec![0.0; hinges]);
+                f[column] = 1.0;
+                add_hinge_loads(&levers, &f, &mut x);
+                let v: Vec<f64> = (0..dim).map(|r| (0..dim).map(|c| m[c * dim + r] * x[c]).sum()).collect();
+                hinge_mismatches(&levers, &v, 0, &mut want);
+                for (row, want) in want.iter().enumerate().skip(column / 3 * 3) {
+                    largest = largest.max(want.abs());
+                    error = error.max((reference.g[column * hinges + row] - want).abs());
+                }
+            }
+            assert!(error < 1e-13 * largest, "N = {n}, {hydrodynamics:?}, lowest {lowest}: {error:e} of {largest}");
+        }
     }
 
     /// The refactoring rule's constants: a factorisation's time over an iteration's (one product
@@ -193,7 +216,7 @@ mod tests {
                 }
                 start.elapsed().as_secs_f64() / repeats as f64
             };
-            let factor = time(&mut || assert!(reference.factor(&position, &levers, Hydrodynamics::Rpy, 25.0)));
+            let factor = time(&mut || assert!(reference.factor(&components, &levers, Hydrodynamics::Rpy)));
             let iteration = time(&mut || {
                 crate::physics::summation::apply(&mut components, Hydrodynamics::Rpy, &x, &mut out);
                 reference.solve(&mut z);
