@@ -1,8 +1,11 @@
-//! The grand mobility applied by direct summation, M x without M ([`apply`]). Its hot loop, the
-//! unbounded RPY mobility's, has the pair formulas of [`super::mobility::rpy`] (its coefficients,
-//! [`rpy_coefficients`]) written out on coordinates held by component, four pairs at a time so that the compiler keeps them in one vector register
-//! (AVX2 where the processor has it, chosen at run time; the numbers are the same either way: no
-//! fused multiply–add, the same order).
+//! The grand mobility applied by direct summation, M x without M ([`apply`]), and the field of a
+//! few loaded beads ([`field`]: the preconditioner's columns). Its hot loop, the unbounded RPY
+//! mobility's, has the pair formulas of [`super::mobility::rpy`] (its coefficients,
+//! [`rpy_coefficients`]) written out on coordinates held by component, eight pairs at a time so
+//! that the compiler keeps them in vector registers (AVX-512 or AVX2 where the processor has it,
+//! chosen at run time; the numbers are the same either way: no fused multiply–add, the same order,
+//! eight lanes on each). Above the wall the Rotne–Prager–Blake correction is added the same way
+//! ([`blake_lanes`]).
 //!
 //! Each pair is evaluated once and acts both ways (M_ji = M_ijᵀ: the rotlets change sign). The
 //! beads are taken in tiles of [`BLOCK`]: tile (I, J > I) adds to I's rows at once and leaves its
@@ -104,7 +107,7 @@ fn field_portable(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sour
                 (0..3).for_each(|c| x[c][s - at] = 1e6 * (c + 1) as f64);
             }
             let (mut own, mut theirs) = (zero, zero);
-            kernel.pairs::<false>(&bead, &Four { at, x, f: zero }, &mut own, &mut theirs);
+            kernel.pairs::<false>(&bead, &Others { at, x, f: zero }, &mut own, &mut theirs);
             for p in (at..(at + LANES).min(n)).filter(|&p| p >= from && p != s) {
                 (0..6).for_each(|c| out[6 * p + c] += theirs[c][p - at]);
             }
@@ -129,7 +132,7 @@ const TT: f64 = 1.0 / 4.0;
 const TR: f64 = 1.0 / 2.0;
 const RR: f64 = 1.0;
 
-/// Four lanes of the six components (U, Ω or F, T) of some beads.
+/// The lanes of the six components (U, Ω or F, T) of some beads.
 type Lanes = [[f64; LANES]; 6];
 
 /// Positions and loads by component, padded to whole tiles with far, unloaded beads, and the
@@ -273,15 +276,15 @@ fn tiles_portable(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f6
         let both = other > block;
         for chunk in 0..BLOCK / LANES {
             let at = other * BLOCK + chunk * LANES;
-            let four = Four { at, x: std::array::from_fn(|c| lane(&position[c], at)), f: std::array::from_fn(|c| lane(&load[c], at)) };
+            let others = Others { at, x: std::array::from_fn(|c| lane(&position[c], at)), f: std::array::from_fn(|c| lane(&load[c], at)) };
             let mut theirs: Lanes = [[0.0; LANES]; 6];
             for (k, own) in own.iter_mut().enumerate() {
                 let i = block * BLOCK + k;
                 let bead = Bead { index: i, x: std::array::from_fn(|c| position[c][i]), f: std::array::from_fn(|c| load[c][i]) };
                 if both {
-                    kernel.pairs::<false>(&bead, &four, own, &mut theirs);
+                    kernel.pairs::<false>(&bead, &others, own, &mut theirs);
                 } else {
-                    kernel.pairs::<true>(&bead, &four, own, &mut theirs);
+                    kernel.pairs::<true>(&bead, &others, own, &mut theirs);
                 }
             }
             if both {
@@ -306,7 +309,7 @@ trait Kernel: Sync {
     fn positions<'a>(&'a self, beads: &'a [Vec<f64>; 3]) -> &'a [Vec<f64>; 3] {
         beads
     }
-    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes);
+    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, others: &Others, own: &mut Lanes, theirs: &mut Lanes);
     /// Bead j's velocity and spin under its own loads `load` (6).
     fn own(&self, j: usize, load: [f64; 6]) -> [f64; 6];
     /// The factor bead j's loads are taken at (its rows' [`Kernel::finish`] the other half).
@@ -325,8 +328,8 @@ struct Unbounded;
 
 impl Kernel for Unbounded {
     #[inline(always)]
-    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes) {
-        pair_lanes::<DIAGONAL>(i, four, own, theirs)
+    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, others: &Others, own: &mut Lanes, theirs: &mut Lanes) {
+        pair_lanes::<DIAGONAL>(i, others, own, theirs)
     }
 
     fn own(&self, _: usize, load: [f64; 6]) -> [f64; 6] {
@@ -343,9 +346,9 @@ impl Kernel for Wall {
     }
 
     #[inline(always)]
-    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes) {
-        pair_lanes::<DIAGONAL>(i, four, own, theirs);
-        blake_lanes::<DIAGONAL>(0.5 * self.height, i, four, own, theirs);
+    fn pairs<const DIAGONAL: bool>(&self, i: &Bead, others: &Others, own: &mut Lanes, theirs: &mut Lanes) {
+        pair_lanes::<DIAGONAL>(i, others, own, theirs);
+        blake_lanes::<DIAGONAL>(0.5 * self.height, i, others, own, theirs);
     }
 
     fn own(&self, j: usize, load: [f64; 6]) -> [f64; 6] {
@@ -368,20 +371,20 @@ impl Kernel for Wall {
 /// x, 2: the normal, lab y), and back.
 const WALL: [usize; 3] = [2, 0, 1];
 
-/// The Rotne–Prager–Blake correction of bead i against four beads, both ways: the formulas of
+/// The Rotne–Prager–Blake correction of bead i against a lane's beads, both ways: the formulas of
 /// `mobility::blake_tt`, `blake_rt` and `blake_rr` written out lane by lane (M_ij's tt, rt from
 /// them at (i, j), tr from rt at (j, i) transposed, rr; M_ji = M_ijᵀ), in the wall's frame and in
 /// radii, the wall at y = −`offset`. In the diagonal tile the lane that is i adds nothing.
 #[inline(always)]
-fn blake_lanes<const DIAGONAL: bool>(offset: f64, i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes) {
+fn blake_lanes<const DIAGONAL: bool>(offset: f64, i: &Bead, others: &Others, own: &mut Lanes, theirs: &mut Lanes) {
     const R: f64 = 0.5;
     let wall = |v: &[f64], c: usize| v[WALL[c]];
     let (fi, ti) = (std::array::from_fn::<f64, 3, _>(|c| wall(&i.f[..3], c)), std::array::from_fn::<f64, 3, _>(|c| wall(&i.f[3..], c)));
     let hi = (i.x[1] + offset) / R;
     for l in 0..LANES {
-        let keep = if DIAGONAL && four.at + l == i.index { 0.0 } else { 1.0 };
-        let (a0, a1) = ((i.x[2] - four.x[2][l]) / R, (i.x[0] - four.x[0][l]) / R);
-        let hj = (four.x[1][l] + offset) / R;
+        let keep = if DIAGONAL && others.at + l == i.index { 0.0 } else { 1.0 };
+        let (a0, a1) = ((i.x[2] - others.x[2][l]) / R, (i.x[0] - others.x[0][l]) / R);
+        let hj = (others.x[1][l] + offset) / R;
         let rz = hi + hj;
         let inv = 1.0 / (a0 * a0 + a1 * a1 + rz * rz).sqrt();
         let (ex, ey, ez) = (a0 * inv, a1 * inv, rz * inv);
@@ -434,7 +437,7 @@ fn blake_lanes<const DIAGONAL: bool>(offset: f64, i: &Bead, four: &Four, own: &m
             u[2] += f4 * ev + f5 * v[2];
             u
         };
-        let (fj, tj): ([f64; 3], [f64; 3]) = (std::array::from_fn(|c| four.f[WALL[c]][l]), std::array::from_fn(|c| four.f[3 + WALL[c]][l]));
+        let (fj, tj): ([f64; 3], [f64; 3]) = (std::array::from_fn(|c| others.f[WALL[c]][l]), std::array::from_fn(|c| others.f[3 + WALL[c]][l]));
         // Bead i: U += tt F_j + Bᵀ T_j, Ω += A F_j + C T_j.
         let (u, bt, af, ct) = (tt(&fj, (f3, f4)), times_t(&b, &tj), times(&a, &fj), times(&c, &tj));
         for w in 0..3 {
@@ -459,25 +462,25 @@ struct Bead {
     f: [f64; 6],
 }
 
-/// Four beads from index `at`, by component.
-struct Four {
+/// A lane's beads from index `at`, by component.
+struct Others {
     at: usize,
     x: [[f64; LANES]; 3],
     f: Lanes,
 }
 
-/// Bead i against four beads: i's side into `own`, theirs (off the diagonal tile) into `theirs`;
+/// Bead i against a lane's beads: i's side into `own`, theirs (off the diagonal tile) into `theirs`;
 /// in the diagonal tile (`DIAGONAL`), where each pair is met twice, i's side only, and a lane that
-/// is i itself adds nothing. Four beads all clear of i (s ≥ 2, nearly always) take the far-field
+/// is i itself adds nothing. A lane's beads all clear of i (s ≥ 2, nearly always) take the far-field
 /// coefficients alone.
 #[inline(always)]
-fn pair_lanes<const DIAGONAL: bool>(i: &Bead, four: &Four, own: &mut Lanes, theirs: &mut Lanes) {
-    let (xi, x, f) = (i.x, &four.x, &four.f);
+fn pair_lanes<const DIAGONAL: bool>(i: &Bead, others: &Others, own: &mut Lanes, theirs: &mut Lanes) {
+    let (xi, x, f) = (i.x, &others.x, &others.f);
     let (mut e, mut inv, mut s, mut keep) = ([[0.0; LANES]; 3], [0.0; LANES], [0.0; LANES], [1.0; LANES]);
     for l in 0..LANES {
         let (dx, dy, dz) = (xi[0] - x[0][l], xi[1] - x[1][l], xi[2] - x[2][l]);
         let d2 = dx * dx + dy * dy + dz * dz;
-        let me = DIAGONAL && four.at + l == i.index;
+        let me = DIAGONAL && others.at + l == i.index;
         let inv_d = 1.0 / if me { 1.0 } else { d2 }.sqrt();
         (e[0][l], e[1][l], e[2][l]) = (dx * inv_d, dy * inv_d, dz * inv_d);
         // s = r/a = 2r.
