@@ -3,8 +3,10 @@
 children's rusage). Writes docs/long_fibers.csv and docs/long_fibers.png (per-solve cost against N,
 log–log) and prints the tables docs/hydrodynamics.md shows.
 
-Run: python3 scripts/bench_long_fibers.py            (about 4 minutes on the 2-core machine)
-     python3 scripts/bench_long_fibers.py --quick    (the per-solve table only, a few minutes)
+Run: python3 scripts/bench_long_fibers.py              (about 4 minutes on the 2-core machine)
+     python3 scripts/bench_long_fibers.py --quick      (the per-solve table only, a few minutes)
+     python3 scripts/bench_long_fibers.py --crossover  (where `solver = "auto"` should switch to
+                                                        krylov, unbounded and above the wall; 1 min)
 """
 
 import argparse
@@ -95,10 +97,32 @@ def figure(rows, path):
     fig.savefig(path, dpi=120)
 
 
+def crossover():
+    """krylov's wall time over lu's on one thread, each twice, alternating: unbounded (k(B)* = 100,
+    four rotations) and 4σ above the wall (one rotation, the pole-vault's fiber and k(B)* = 100),
+    the runs `krylov::FROM_BEADS` and `FROM_BEADS_ABOVE_WALL` were chosen by."""
+    scenes = [("rpy, k(B)* = 100", ["--k-bend", "100", "--c0", "inf", "--periods", "4", "--hydrodynamics", "rpy"])]
+    wall = ["--c0", "inf", "--height", "150", "--d-cm0", "4", "--wall", "repulsion", "--hydrodynamics", "rpy-wall", "--periods", "1"]
+    scenes += [("rpy-wall, the pole-vault's fiber", ["--k1", "0", "--k2", "0.1", "--k-bend", "2500", *wall]),
+               ("rpy-wall, k(B)* = 100", ["--k-bend", "100", *wall])]
+    for label, args in scenes:
+        for n in [15, 20, 25, 30]:
+            times = {"lu": [], "krylov": []}
+            for _ in range(2):
+                for solver in times:
+                    result, _ = one(["--n-beads", str(n), *args, "--solver", solver])
+                    times[solver].append(result["wall_time"])
+            ratios = [k / l for k, l in zip(times["krylov"], times["lu"])]
+            print(f"{label}, N = {n}: krylov/lu {min(ratios):.2f}–{max(ratios):.2f} (lu {min(times['lu']):.3f} s)", flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="only the per-solve table, over a shorter stretch")
+    parser.add_argument("--crossover", action="store_true", help="only krylov against lu at N = 15–30, for auto's bounds")
     args = parser.parse_args()
+    if args.crossover:
+        return crossover()
     sizes = [60, 120, 240, 480]
     rows = per_solve(sizes, 5 if args.quick else 20)
     exponent = math.log(rows[-1]["krylov_per_solve_ms"] / rows[0]["krylov_per_solve_ms"]) / math.log(sizes[-1] / sizes[0])

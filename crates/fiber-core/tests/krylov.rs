@@ -219,8 +219,8 @@ fn auto_chooses_by_the_beads() {
         |n, hydrodynamics, wall| RunSpec { wall, ..run_of(n, 100.0, hydrodynamics, Solver::Auto, Integrator::Auto, None, 1.0) }.validate().unwrap().solver;
     assert_eq!(chosen(24, Hydrodynamics::Rpy, Wall::None), Solver::Lu);
     assert_eq!(chosen(25, Hydrodynamics::Rpy, Wall::None), Solver::Krylov);
-    assert_eq!(chosen(29, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Lu);
-    assert_eq!(chosen(30, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Krylov);
+    assert_eq!(chosen(24, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Lu);
+    assert_eq!(chosen(25, Hydrodynamics::RpyWall, Wall::Repulsion), Solver::Krylov);
     assert_eq!(chosen(200, Hydrodynamics::FreeDraining, Wall::None), Solver::Chain);
     assert_eq!(chosen(5, Hydrodynamics::FreeDraining, Wall::Hydro), Solver::Chain);
     let refused = run_of(60, 100.0, Hydrodynamics::FreeDraining, Solver::Krylov, Integrator::Auto, None, 1.0).validate().unwrap_err();

@@ -281,7 +281,7 @@ pub const PARAMS: &[Param] = &[
         is(Value::Choice("auto")),
         Range::Named,
         "",
-        "How Z ω = t is solved: lu (dense, O(N³), the reference; with interactions the dense hinge forces), chain (hinge forces, O(N), the same ω to round-off; free-draining only), krylov (with interactions: conjugate gradients, the mobility applied in O(N²), to a tenth of `tol`) or auto (chain without interactions; with them lu, and krylov for rpy from 25 beads and for rpy-wall from 30; stored as the way chosen).",
+        "How Z ω = t is solved: lu (dense, O(N³), the reference; with interactions the dense hinge forces), chain (hinge forces, O(N), the same ω to round-off; free-draining only), krylov (with interactions: conjugate gradients, the mobility applied in O(N²), to a tenth of `tol`) or auto (chain without interactions; with them lu, and krylov from 25 beads; stored as the way chosen).",
     ),
     param(
         "twist_reading",

@@ -39,15 +39,12 @@ use crate::physics::{joints, mobility};
 /// Iterations a solve may take. Measured: 4–12 at tolerances 10⁻⁶–10⁻¹² for N = 15–480
 /// (docs/hydrodynamics.md); conjugate gradients that have not converged by here are not going to.
 pub const MAX_ITERATIONS: usize = 200;
-/// From this many beads interacting in an unbounded fluid on, `solver` = auto takes this way:
-/// measured on four rotations of k(B)* = 100 (bdf, wall time, one thread, two runs each), it takes
-/// 0.78–1.03× the dense solve's time at N = 15, 1.19× at 20, 0.90× at 25, 0.76–0.77× at 30
-/// (docs/hydrodynamics.md; at N ≤ 24 its tiles of 16 beads are mostly padding).
+/// From this many interacting beads on, `solver` = auto takes this way, unbounded and above the
+/// wall: krylov's time over lu's (`python3 scripts/bench_long_fibers.py --crossover`: one thread,
+/// two runs each; k(B)* = 100 over four rotations, and 4σ above the wall the pole-vault's fiber and
+/// k(B)* = 100 over one): N = 15 0.95–1.03, N = 20 1.06–1.38, N = 25 0.79–0.96, N = 30 0.64–0.91
+/// (docs/hydrodynamics.md; below 25 the tiles of 16 beads are mostly padding).
 pub const FROM_BEADS: usize = 25;
-/// The same above the wall (rpy-wall), measured on one rotation 4σ from it (bdf, the pole-vault's
-/// stiff fiber and k(B)* = 100): 0.94–1.02× the dense solve's time at N = 15, 1.16–1.19× at 20,
-/// 0.77–0.78× at 30, 0.64× at 60 (docs/hydrodynamics.md).
-pub const FROM_BEADS_ABOVE_WALL: usize = 30;
 /// The tolerance of a model that names none, and of a run with fixed steps.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 

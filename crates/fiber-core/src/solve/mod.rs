@@ -31,14 +31,12 @@ use mobility::{MobilitySystem, Motion, ShiftedMobility};
 
 /// The way `solver` names, `auto` resolved: free-draining, the chain's O(N) elimination (the same
 /// ω as the dense LU to round-off, 2× its speed at N = 10 and 6× at 30 on whole runs:
-/// docs/accuracy.md); with interactions the dense way, but the iterative way where it is faster:
-/// for beads in an unbounded fluid from [`krylov::FROM_BEADS`] on, above the wall (rpy-wall) from
-/// [`krylov::FROM_BEADS_ABOVE_WALL`] (docs/hydrodynamics.md).
+/// docs/accuracy.md); with interactions the dense way, but the iterative way where it is faster,
+/// from [`krylov::FROM_BEADS`] on, unbounded and above the wall (docs/hydrodynamics.md).
 pub(crate) fn resolved(solver: Solver, hydrodynamics: Hydrodynamics, n_beads: usize) -> Solver {
     match solver {
         Solver::Auto if hydrodynamics == Hydrodynamics::FreeDraining => Solver::Chain,
-        Solver::Auto if hydrodynamics == Hydrodynamics::Rpy && n_beads >= krylov::FROM_BEADS => Solver::Krylov,
-        Solver::Auto if hydrodynamics == Hydrodynamics::RpyWall && n_beads >= krylov::FROM_BEADS_ABOVE_WALL => Solver::Krylov,
+        Solver::Auto if n_beads >= krylov::FROM_BEADS => Solver::Krylov,
         Solver::Auto => Solver::Lu,
         chosen => chosen,
     }
