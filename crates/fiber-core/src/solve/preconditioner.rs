@@ -23,6 +23,7 @@ use crate::physics::summation::{self, Components};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::{MatMut, MatRef, Par};
+use std::sync::Mutex;
 
 /// A factorisation's cost in iterations, as the refactoring rule counts it: G from the pairs costs
 /// a fixed number of products M x, the Cholesky factorisation grows with N. A factorisation takes
@@ -41,8 +42,9 @@ pub(super) struct Reference {
     l: Vec<f32>,
     /// A solve's right-hand side in single precision.
     z: Vec<f32>,
-    /// A column's beads' velocities (6N).
-    velocity: Vec<f64>,
+    /// A column's beads' velocities (6N), one buffer per thread of the pool (made again only if
+    /// the pool grew), so that the columns allocate nothing.
+    velocity: Vec<Mutex<Vec<f64>>>,
     scratch: MemBuffer,
     scratch_bytes: usize,
     /// Whether the next solve factors it afresh.
@@ -69,7 +71,7 @@ impl Reference {
             g: vec![0.0; hinges * hinges],
             l: vec![0.0; hinges * hinges],
             z: vec![0.0; hinges],
-            velocity: vec![0.0; 2 * hinges + 6],
+            velocity: Vec::new(),
             scratch: MemBuffer::new(scratch),
             scratch_bytes: scratch.unaligned_bytes_required(),
             stale: true,
@@ -88,7 +90,14 @@ impl Reference {
         // Column 3k + d, its rows j ≥ k (the lower triangle the factorisation reads): C M Cᵀ of a
         // unit force along d at hinge k, whose loads are on beads k and k + 1 alone: the field of
         // those two beads at the beads from k on, then C.
-        let column = |velocity: &mut Vec<f64>, (column, out): (usize, &mut [f64])| {
+        if self.velocity.len() < rayon::current_num_threads() {
+            self.velocity.resize_with(rayon::current_num_threads(), || Mutex::new(vec![0.0; 6 * n]));
+        }
+        let velocity = &self.velocity;
+        // Each task takes its thread's buffer (uncontended); a column is one task's, so its
+        // numbers do not depend on the thread.
+        let column = |(column, out): (usize, &mut [f64])| {
+            let mut velocity = velocity[rayon::current_thread_index().unwrap_or(0)].lock().expect("a column's buffer");
             let (k, mut unit) = (column / 3, [0.0; 3]);
             unit[column % 3] = 1.0;
             let (f, (inboard, outboard)) = (Vec3::new(unit[0], unit[1], unit[2]), levers[k]);
@@ -97,16 +106,15 @@ impl Reference {
                 [force[0], force[1], force[2], torque[0], torque[1], torque[2]]
             };
             let sources = [(k, load(-f, -inboard.cross(f))), (k + 1, load(f, -outboard.cross(f)))];
-            summation::field(components, hydrodynamics, &sources, k, velocity);
-            hinge_mismatches(levers, velocity, k, out);
+            summation::field(components, hydrodynamics, &sources, k, &mut velocity);
+            hinge_mismatches(levers, &velocity, k, out);
         };
         let par = spare_threads();
         if par == Par::Seq {
-            let velocity = &mut self.velocity;
-            self.g.chunks_mut(hinges).enumerate().for_each(|c| column(velocity, c));
+            self.g.chunks_mut(hinges).enumerate().for_each(column);
         } else {
             use rayon::prelude::*;
-            self.g.par_chunks_mut(hinges).enumerate().for_each_init(|| vec![0.0; 6 * n], column);
+            self.g.par_chunks_mut(hinges).enumerate().for_each(column);
         }
         (self.stale, self.solves, self.iterations) = (false, 0, 0);
         self.factorizations += 1;
