@@ -17,7 +17,7 @@ use crate::physics::stress::Stresslet;
 use crate::physics::{continuum, excluded_volume, joints, wall};
 use crate::solve::block_tridiagonal::Block;
 use crate::solve::dense::{AngularVelocitySystem, ResistanceSums};
-use crate::solve::{Instant, Loads, Unconverged};
+use crate::solve::{Factored, Instant, Loads, Unconverged};
 
 /// Gaps (σ) below which a step's relative gap error is controlled: the near-field range of the
 /// wall's resistance (ε < 1) and of its repulsion (F0·e⁻¹⁰ at 1σ).
@@ -210,13 +210,16 @@ impl Model {
 
     /// For a Newton iteration from `y` (bdf's): the factors of Z + γhK, `gamma_h` = γh, at `y` and
     /// its orientations for [`Self::shifted_correction`], without the rate where the way can make
-    /// them without a solve.
-    pub fn factor_shifted(&mut self, y: &[f64], gamma_h: f64) {
+    /// them without a solve; if `reuse`, Z may be the one last formed, where the way keeps one.
+    /// Whether Z is `y`'s (false: it was kept).
+    pub fn factor_shifted(&mut self, y: &[f64], gamma_h: f64, reuse: bool) -> bool {
         let mut shift = self.shifted(y, gamma_h);
-        if self.instant.factor_shifted(&self.topology, &self.config, &self.loads, &shift.stiffness, &mut shift.omega) {
+        let factored = self.instant.factor_shifted(&self.topology, &self.config, &self.loads, &shift.stiffness, &mut shift.omega, reuse);
+        if factored == Factored::Solved {
             self.solves += 1;
         }
         self.shift = Some(shift);
+        factored != Factored::Kept
     }
 
     /// The state `y` assembled, and the joints' γhK and the orientations there kept for a step with

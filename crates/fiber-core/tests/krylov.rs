@@ -162,7 +162,8 @@ fn krylov_follows_the_dense_orbit_with_bdf() {
 /// A stiff fiber (N = 40 at the chain's μ̄ = 1500, below krylov::DENSE_NEWTON_MU_BAR) takes the
 /// interacting chain's Newton matrix, so bdf steps as on the dense way: about its steps (the
 /// free-draining chain's matrix took 3.3× them, 4 356 against 1 316 with 570 rejected), and its
-/// crossings to the integrator's error.
+/// crossings to the integrator's error. A refactorisation for a new step alone keeps the mobility
+/// it was formed from (each formed one costs a solve; 36 of 88 refactorisations here).
 #[test]
 fn a_stiff_fiber_on_krylov_steps_as_the_dense_way_does() {
     let k_bend = 3.0 * 40f64.powi(4) * 1.2f64.powi(2) / 1500.0;
@@ -172,6 +173,8 @@ fn a_stiff_fiber_on_krylov_steps_as_the_dense_way_does() {
     assert_eq!((dense.stop, krylov.stop), (Stop::Rotations, Stop::Rotations));
     let ratio = krylov.stats.steps as f64 / dense.stats.steps as f64;
     assert!((0.8..1.25).contains(&ratio) && krylov.stats.rejected < 3 * dense.stats.rejected.max(10), "{:?} against {:?}", krylov.stats, dense.stats);
+    let formed = krylov.stats.solves - krylov.stats.evaluations;
+    assert!(formed > 0 && 2 * formed < krylov.stats.factorizations, "{:?}", krylov.stats);
     for (d, k) in dense.crossings.iter().zip(&krylov.crossings).skip(1) {
         assert!((k.t / d.t - 1.0).abs() < 1e-5, "crossing at {} against {}", k.t, d.t);
     }

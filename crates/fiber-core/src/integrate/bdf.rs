@@ -11,7 +11,9 @@
 //! with γ_j = Σ_{i≤j} 1/i and α_k = (1 − κ_k) γ_k (κ_k the NDF's, 0 for plain BDF), by a
 //! simplified Newton iteration whose matrix W = I − c A takes for A the joints' stiffness alone,
 //! the Jacobian the Rosenbrock-W methods use ([`Model::shifted_rates`], factored at one state and
-//! kept over many steps). An approximate A changes how many iterations a step takes, not the
+//! kept over many steps; as in CVODE, a refactorisation for a new c keeps the Jacobian where the
+//! model keeps one, the interacting chain's mobility, until it is old or failed). An approximate A
+//! changes how many iterations a step takes, not the
 //! order: the method is the implicit formula, and the iteration only has to converge to it. The
 //! local error is (κ_k γ_k + 1/(k+1)) d; after k + 1 steps at one order the neighbouring orders'
 //! errors (from D_k and D_{k+2}) choose the next order and step.
@@ -53,6 +55,11 @@ const MIN_INCREASE: f64 = 1.2;
 /// factored (CVODE's DGMAX), or after this many steps (CVODE's MSBP), or when the iteration fails.
 const MAX_C_CHANGE: f64 = 0.3;
 const MAX_STEPS_PER_FACTOR: u32 = 20;
+/// A refactorisation keeps the Jacobian A (where the model keeps one: the interacting chain's
+/// mobility) until it is this many steps old, or a Newton iteration with it failed (CVODE's rule;
+/// its MSBJ is 51: on the pole-vault at N = 60, 20, 51 and 100 took the same time, and 20 keeps
+/// the steps of a Jacobian formed at every refactorisation, docs/hydrodynamics.md).
+const MAX_STEPS_PER_JACOBIAN: u32 = 20;
 
 /// Whether the variable-order method uses the NDF's κ or plain BDF.
 const USE_NDF: bool = true;
@@ -96,8 +103,9 @@ struct Newton {
     c: f64,
     /// The (normalised) state it was factored at: the stage correction reads the orientations there.
     at: Vec<f64>,
-    /// Steps taken with it.
+    /// Steps taken with it, and with its Jacobian.
     steps: u32,
+    jacobian_steps: u32,
     /// The last observed contraction of the iteration (CVODE's crate), 1 after a factorisation.
     rate: f64,
 }
@@ -235,13 +243,16 @@ impl Bdf {
     }
 
     /// Factor W = I − c A at the last accepted state (a state of the model, where the prediction
-    /// of a first step far beyond 1/ρ need not be one).
-    fn factor(&mut self, model: &mut Model, c: f64) {
-        let mut at = self.newton.take().map(|n| n.at).unwrap_or_default();
+    /// of a first step far beyond 1/ρ need not be one), A evaluated there unless `reuse` and the
+    /// model keeps the one it last formed; whether A is this state's.
+    fn factor(&mut self, model: &mut Model, c: f64, reuse: bool) -> bool {
+        let (mut at, jacobian_steps) = self.newton.take().map_or((Vec::new(), 0), |n| (n.at, n.jacobian_steps));
         at.clear();
         at.extend_from_slice(&self.handed);
-        model.factor_shifted(&at, c);
-        self.newton = Some(Newton { c, at, steps: 0, rate: 1.0 });
+        let current = model.factor_shifted(&at, c, reuse);
+        let jacobian_steps = if current { 0 } else { jacobian_steps };
+        self.newton = Some(Newton { c, at, steps: 0, jacobian_steps, rate: 1.0 });
+        current
     }
 
     /// The Newton iteration from the prediction for the correction `self.correction`, with the
@@ -322,19 +333,21 @@ impl Bdf {
             }
             let c = h / co.alpha[k];
             let stale = |n: &Newton| (c / n.c - 1.0).abs() > MAX_C_CHANGE || n.steps >= MAX_STEPS_PER_FACTOR;
-            let mut fresh = false;
+            // Whether the matrix was factored at this step, and with a fresh Jacobian.
+            let (mut fresh, mut current) = (false, false);
             if self.newton.as_ref().is_none_or(stale) {
-                self.factor(model, c);
+                let reuse = self.newton.as_ref().is_some_and(|n| n.jacobian_steps < MAX_STEPS_PER_JACOBIAN);
+                current = self.factor(model, c, reuse);
                 fresh = true;
             }
             let (converged, iterations) = loop {
                 let (converged, iterations) = self.iterate(model, c);
-                if converged || fresh {
+                if converged || (fresh && current) {
                     break (converged, iterations);
                 }
-                // A stale matrix failed: refactor and try again.
-                self.factor(model, c);
-                fresh = true;
+                // A stale matrix failed: refactor from a fresh Jacobian and try again.
+                self.factor(model, c, false);
+                (fresh, current) = (true, true);
             };
             if !converged {
                 if self.control == Control::Fixed {
@@ -397,6 +410,7 @@ impl Bdf {
         stats.steps += 1;
         if let Some(newton) = &mut self.newton {
             newton.steps += 1;
+            newton.jacobian_steps += 1;
         }
         self.equal_steps += 1;
         if let Control::Adaptive(tol) = self.control {

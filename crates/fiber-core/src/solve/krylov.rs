@@ -132,7 +132,8 @@ impl ShiftedChain {
 
 /// The Newton matrix (Z + γhK) of the iterative way. For a stiff fiber ([`dense_newton`]) the
 /// interacting chain's own: the grand mobility formed and factored when the stepper refactors
-/// (O(N³), but only then; [`super::mobility::MobilitySystem::solve_shifted`]), so that its Newton
+/// with a fresh Jacobian (O(N³), but only then; [`super::mobility::MobilitySystem::solve_shifted`];
+/// a refactorisation for a new step keeps its P, [`super::mobility::ShiftedMobility::factor`]), so that its Newton
 /// iteration converges as the dense way's does. Otherwise the free-draining chain's (Z̃ + γhK), O(N).
 pub enum Newton {
     /// The free-draining chain's.

@@ -97,9 +97,13 @@ pub struct ShiftedMobility {
     y_centre: Vec<f64>,
     q: Vec<f64>,
     lu: DenseLu,
-    /// Scratch: the joints' torques K ω, and a torque vector τ as 3N numbers.
+    /// Whether P and Q have been formed.
+    formed: bool,
+    /// 3N.
+    spins: usize,
+    /// Scratch: the joints' torques K ω, and one joint's three columns of P K.
     torque: Vec<Vec3>,
-    flat: Vec<f64>,
+    joint: Vec<f64>,
 }
 
 #[inline]
@@ -239,21 +243,32 @@ impl MobilitySystem {
     /// solved), `stiffness[j]` being γhK of joint j: ω into `omega`, the centre's velocity returned.
     pub fn solve_shifted(&mut self, stiffness: &[[[f64; 3]; 3]], shifted: &mut ShiftedMobility, omega: &mut [f64]) -> Vec3 {
         self.solve();
+        self.torque_mobility(shifted);
+        shifted.factor(stiffness);
+        omega.copy_from_slice(&self.motion.omega);
+        shifted.lu.solve(omega);
+        // The centre under the shift's extra torques −γhK ω.
+        crate::physics::joints::apply_stiffness(stiffness, omega, &mut shifted.torque);
+        let mut centre = self.motion.centre;
+        for (s, t) in shifted.torque.iter().flat_map(|t| t.to_array()).enumerate() {
+            centre -= t * vec_at(&shifted.q, 3 * s);
+        }
+        centre
+    }
+
+    /// P and Q of the configuration last solved into `shifted`.
+    fn torque_mobility(&self, shifted: &mut ShiftedMobility) {
         let (n, dim, hinges, spins) = (self.n, 6 * self.n, 3 * (self.n - 1), 3 * self.n);
         // Y = L⁻¹ X_Ωᵀ: X_Ωᵀ's columns are C M's spin columns; ȳ likewise from the mean of the
         // velocity columns.
         for k in 0..n {
-            for m in 0..3 {
-                let col = 6 * k + 3 + m;
-                shifted.y[(3 * k + m) * hinges..(3 * k + m + 1) * hinges].copy_from_slice(&self.cm[col * hinges..(col + 1) * hinges]);
-            }
+            let spin_columns = (6 * k + 3) * hinges..(6 * k + 6) * hinges;
+            shifted.y[3 * k * hinges..(3 * k + 3) * hinges].copy_from_slice(&self.cm[spin_columns]);
         }
         shifted.y_centre.fill(0.0);
         for k in 0..n {
-            for c in 0..3 {
-                let col = &self.cm[(6 * k + c) * hinges..(6 * k + c + 1) * hinges];
-                shifted.y_centre[c * hinges..(c + 1) * hinges].iter_mut().zip(col).for_each(|(y, x)| *y += x / n as f64);
-            }
+            let velocity_columns = &self.cm[6 * k * hinges..(6 * k + 3) * hinges];
+            shifted.y_centre.iter_mut().zip(velocity_columns).for_each(|(y, x)| *y += x / n as f64);
         }
         let l = MatRef::from_column_major_slice(&self.g, hinges, hinges);
         solve_lower_triangular_in_place(l, MatMut::from_column_major_slice_mut(&mut shifted.y, hinges, spins), Par::Seq);
@@ -264,45 +279,15 @@ impl MobilitySystem {
         let y_centre = MatRef::from_column_major_slice(&shifted.y_centre, hinges, 3);
         matmul(MatMut::from_column_major_slice_mut(&mut shifted.q, 3, spins), Accum::Replace, y_centre.transpose(), y, -1.0, Par::Seq);
         for s in 0..spins {
-            let col = 6 * (s / 3) + 3 + s % 3;
-            for r in 0..spins {
-                shifted.p[s * spins + r] += self.m[col * dim + 6 * (r / 3) + 3 + r % 3];
+            let column = &self.m[(6 * (s / 3) + 3 + s % 3) * dim..][..dim];
+            let mut velocity = [0.0; 3];
+            for (p, m) in shifted.p[s * spins..(s + 1) * spins].chunks_exact_mut(3).zip(column.chunks_exact(6)) {
+                p.iter_mut().zip(&m[3..]).for_each(|(p, m)| *p += m);
+                velocity.iter_mut().zip(&m[..3]).for_each(|(v, m)| *v += m);
             }
-            for c in 0..3 {
-                shifted.q[s * 3 + c] += (0..n).map(|k| self.m[col * dim + 6 * k + c]).sum::<f64>() / n as f64;
-            }
+            shifted.q[3 * s..3 * s + 3].iter_mut().zip(velocity).for_each(|(q, v)| *q += v / n as f64);
         }
-        // I + P γhK, K block-tridiagonal: column block m of P K is
-        // (P_m − P_{m−1}) K_{m−1} + (P_m − P_{m+1}) K_m.
-        let a = &mut shifted.lu.a;
-        a.fill(0.0);
-        for (j, k) in stiffness.iter().enumerate() {
-            for (bead, other) in [(j, j + 1), (j + 1, j)] {
-                for s in 0..3 {
-                    let out = &mut a[(3 * bead + s) * spins..(3 * bead + s + 1) * spins];
-                    for (t, row) in k.iter().enumerate() {
-                        let kts = row[s];
-                        let (p, q) = (&shifted.p[(3 * bead + t) * spins..], &shifted.p[(3 * other + t) * spins..]);
-                        for r in 0..spins {
-                            out[r] += (p[r] - q[r]) * kts;
-                        }
-                    }
-                }
-            }
-        }
-        for s in 0..spins {
-            a[s * spins + s] += 1.0;
-        }
-        shifted.lu.factor();
-        omega.copy_from_slice(&self.motion.omega);
-        shifted.lu.solve(omega);
-        // The centre under the shift's extra torques −γhK ω.
-        crate::physics::joints::apply_stiffness(stiffness, omega, &mut shifted.torque);
-        let mut centre = self.motion.centre;
-        for (s, t) in shifted.torque.iter().flat_map(|t| t.to_array()).enumerate() {
-            centre -= t * vec_at(&shifted.q, 3 * s);
-        }
-        centre
+        shifted.formed = true;
     }
 }
 
@@ -316,20 +301,56 @@ impl ShiftedMobility {
             y_centre: vec![0.0; hinges * 3],
             q: vec![0.0; 3 * spins],
             lu: DenseLu::new(spins),
+            formed: false,
+            spins,
             torque: vec![Vec3::ZERO; n],
-            flat: vec![0.0; spins],
+            joint: vec![0.0; 3 * spins],
         }
     }
 
-    /// (Z + γhK) ω = τ for bead torques τ alone, with the factors of the last
-    /// [`MobilitySystem::solve_shifted`]: ω = (I + P γhK)⁻¹ P τ.
-    pub fn solve_torques(&mut self, torque: &[Vec3], omega: &mut [f64]) {
-        let spins = self.flat.len();
-        for (s, t) in torque.iter().flat_map(|t| t.to_array()).enumerate() {
-            self.flat[s] = t;
+    /// Whether P has been formed, by a [`MobilitySystem::solve_shifted`].
+    pub fn formed(&self) -> bool {
+        self.formed
+    }
+
+    /// Factor I + P γhK with the P last formed, `stiffness[j]` being γhK of joint j.
+    pub fn factor(&mut self, stiffness: &[[[f64; 3]; 3]]) {
+        let spins = self.spins;
+        // K block-tridiagonal: column block m of P K is (P_m − P_{m−1}) K_{m−1} + (P_m − P_{m+1}) K_m,
+        // so joint j adds E_j = (P_{j+1} − P_j) K_j to block j + 1 and takes it from block j.
+        let (a, e) = (&mut self.lu.a, &mut self.joint);
+        a.fill(0.0);
+        for (j, k) in stiffness.iter().enumerate() {
+            e.fill(0.0);
+            for (t, row) in k.iter().enumerate() {
+                let (next, this) = (&self.p[(3 * j + 3 + t) * spins..][..spins], &self.p[(3 * j + t) * spins..][..spins]);
+                let [e0, e1, e2] = e.as_mut_slice().get_disjoint_mut([0..spins, spins..2 * spins, 2 * spins..3 * spins]).expect("three columns");
+                for r in 0..spins {
+                    let d = next[r] - this[r];
+                    (e0[r], e1[r], e2[r]) = (e0[r] + d * row[0], e1[r] + d * row[1], e2[r] + d * row[2]);
+                }
+            }
+            let (before, after) = a.split_at_mut((3 * j + 3) * spins);
+            let (this, next) = (&mut before[3 * j * spins..], &mut after[..3 * spins]);
+            for ((t, n), e) in this.iter_mut().zip(next.iter_mut()).zip(e.iter()) {
+                *t -= e;
+                *n += e;
+            }
         }
-        for (r, w) in omega.iter_mut().enumerate() {
-            *w = (0..spins).map(|s| self.p[s * spins + r] * self.flat[s]).sum();
+        for s in 0..spins {
+            a[s * spins + s] += 1.0;
+        }
+        self.lu.factor();
+    }
+
+    /// (Z + γhK) ω = τ for bead torques τ alone, with the factors of the last [`Self::factor`]:
+    /// ω = (I + P γhK)⁻¹ P τ.
+    pub fn solve_torques(&mut self, torque: &[Vec3], omega: &mut [f64]) {
+        let spins = self.spins;
+        omega.fill(0.0);
+        // P τ column by column (each row summed in the same order as row by row).
+        for (s, t) in torque.iter().flat_map(|t| t.to_array()).enumerate() {
+            omega.iter_mut().zip(&self.p[s * spins..(s + 1) * spins]).for_each(|(w, p)| *w += p * t);
         }
         self.lu.solve(omega);
     }
@@ -420,6 +441,34 @@ mod tests {
         let expected = shifted_z.partial_piv_lu().solve(&tau);
         shifted.solve_torques(&torque, &mut omega);
         assert!(largest(&omega, &column(&expected)) < 1e-12);
+    }
+
+    /// bdf's refactorisation with the mobility P kept: I + P γhK at a new γh, factored from the P
+    /// formed at another, is the shifted system formed afresh at the new one.
+    #[test]
+    fn a_kept_mobility_refactors_to_the_fresh_shifted_system() {
+        let (mut model, y) = bent_model();
+        model.assemble(&y);
+        let axis = model.config().axis.clone();
+        let stiffness_at = |gamma_h| -> Vec<_> { (0..model.n_beads() - 1).map(|j| joints::stiffness_block(model.fiber(), &axis, j, gamma_h)).collect() };
+        let torque: Vec<Vec3> = (0..model.n_beads()).map(|k| Vec3::new((k as f64).sin(), 0.3, (k as f64 * 0.4).cos())).collect();
+        let dim = 3 * model.n_beads();
+        let solve = |first: f64, then: Option<f64>| {
+            let mut system = system_for(&model, Hydrodynamics::RpyWall);
+            let mut shifted = ShiftedMobility::new(model.n_beads());
+            let mut omega = vec![0.0; dim];
+            system.solve_shifted(&stiffness_at(first), &mut shifted, &mut omega);
+            if let Some(gamma_h) = then {
+                assert!(shifted.formed());
+                shifted.factor(&stiffness_at(gamma_h));
+            }
+            shifted.solve_torques(&torque, &mut omega);
+            omega
+        };
+        let (fresh, kept, other) = (solve(0.2, None), solve(0.7, Some(0.2)), solve(0.7, None));
+        let scale = fresh.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(largest(&fresh, &kept) < 1e-13 * scale, "{}", largest(&fresh, &kept) / scale);
+        assert!(largest(&fresh, &other) > 1e-3 * scale, "γh matters");
     }
 
     /// The shifted instant with interactions, without the algebra of P: its ω and centre velocity

@@ -77,6 +77,17 @@ pub(crate) enum Instant {
     Krylov { z: Box<KrylovSystem>, shifted: Option<Newton>, dense_newton: bool },
 }
 
+/// How [`Instant::factor_shifted`] made Z + γhK.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Factored {
+    /// From this configuration, by a solve.
+    Solved,
+    /// From this configuration, without a solve.
+    Unsolved,
+    /// With the mobility formed at an earlier one (only γhK is this configuration's).
+    Kept,
+}
+
 impl Instant {
     /// The storage of `solver` (resolved: [`resolved`]; with interactions in `scene`, of the
     /// mobility) for the chain `topology` with the bead resistances of `loads`; `mu_bar`, the
@@ -262,9 +273,10 @@ impl Instant {
         }
     }
 
-    /// Factor Z + γhK as [`Self::solve_shifted`] does, for the configuration last assembled: the
-    /// iterative way's free-draining chain without a solve (false), the others by that solve into
-    /// `omega` (true).
+    /// Factor Z + γhK as [`Self::solve_shifted`] does, for the configuration last assembled: by
+    /// that solve into `omega`, or without one where the way can (the iterative way's free-draining
+    /// chain; if `reuse`, its interacting chain's with the mobility P last formed: a Newton
+    /// matrix's Jacobian kept over steps, bdf's rule).
     pub(crate) fn factor_shifted(
         &mut self,
         topology: &ChainTopology,
@@ -272,16 +284,23 @@ impl Instant {
         loads: &Loads,
         stiffness: &[Block<3>],
         omega: &mut [f64],
-    ) -> bool {
-        if let Instant::Krylov { z, shifted, dense_newton: false } = self {
-            let w = shifted.get_or_insert_with(|| Newton::new(topology.n, topology.half_ball, topology.half_socket, z.hydrodynamics(), false));
-            if let Newton::Chain(w) = w {
-                z.factor_shifted(&config.axis, stiffness, w);
-                return false;
+        reuse: bool,
+    ) -> Factored {
+        if let Instant::Krylov { z, shifted, dense_newton } = self {
+            match shifted.get_or_insert_with(|| Newton::new(topology.n, topology.half_ball, topology.half_socket, z.hydrodynamics(), *dense_newton)) {
+                Newton::Chain(w) => {
+                    z.factor_shifted(&config.axis, stiffness, w);
+                    return Factored::Unsolved;
+                }
+                Newton::Dense(dense) if reuse && dense.1.formed() => {
+                    dense.1.factor(stiffness);
+                    return Factored::Kept;
+                }
+                Newton::Dense(_) => {}
             }
         }
         self.solve_shifted(topology, config, loads, stiffness, omega);
-        true
+        Factored::Solved
     }
 
     /// Solve (Z + γhK) ω = τ into `omega` with the factors of the last [`Self::solve_shifted`] or
