@@ -7,6 +7,11 @@ Run: python3 scripts/bench_long_fibers.py              (about 4 minutes on the 2
      python3 scripts/bench_long_fibers.py --quick      (the per-solve table only, a few minutes)
      python3 scripts/bench_long_fibers.py --crossover  (where `solver = "auto"` should switch to
                                                         krylov, unbounded and above the wall; 1 min)
+     python3 scripts/bench_long_fibers.py --baseline ec44e73
+                                                       (issue 41's targets against the code it was
+                                                        filed on: that commit built in a worktree
+                                                        under target/, then each run of the issue
+                                                        on both binaries, alternating, twice; 6 min)
 """
 
 import argparse
@@ -28,9 +33,9 @@ POLE_VAULT = ["--n-beads", "60", "--k1", "0", "--k2", "0.1", "--k-bend", "2500",
               "--d-cm0", "4", "--wall", "repulsion", "--hydrodynamics", "rpy-wall", "--periods", "1"]
 
 
-def one(args, threads=1):
-    """CPU and wall seconds of `fibersweep one ARGS --json`, and its JSON."""
-    command = [str(BINARY), "one", "--threads", str(threads), "--json", *args]
+def one(args, threads=1, binary=BINARY):
+    """`fibersweep one ARGS --json`'s JSON and wall seconds."""
+    command = [str(binary), "one", "--threads", str(threads), "--json", *args]
     start = time.perf_counter()
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     out, err = process.communicate()
@@ -40,10 +45,10 @@ def one(args, threads=1):
     return json.loads(out), wall
 
 
-def cpu_of(args, threads=1):
+def cpu_of(args, threads=1, binary=BINARY):
     """(CPU seconds, wall seconds, JSON) of one run, CPU from the children's rusage."""
     before = os.times()
-    result, wall = one(args, threads)
+    result, wall = one(args, threads, binary)
     after = os.times()
     cpu = (after.children_user - before.children_user) + (after.children_system - before.children_system)
     return cpu, wall, result
@@ -116,13 +121,46 @@ def crossover():
             print(f"{label}, N = {n}: krylov/lu {min(ratios):.2f}–{max(ratios):.2f} (lu {min(times['lu']):.3f} s)", flush=True)
 
 
+def built_at(commit):
+    """The release binary of `commit`, built once in a worktree under target/."""
+    tree = ROOT / "target" / f"baseline-{commit}"
+    if not tree.exists():
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), commit], check=True)
+    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "sweep-runner"], cwd=tree, check=True)
+    return tree / "target" / "release" / "fibersweep"
+
+
+def baseline(commit):
+    """Issue 41's runs on the code it was filed on (its default solver, lu) and on this build (its
+    default, auto), alternating, twice each: CPU seconds and the ratio's range."""
+    old = built_at(commit)
+    runs = [("N = 120, one rotation", ["--n-beads", "120", *FIBER, "--periods", "1"]),
+            ("pole-vault N = 60, rpy-wall", POLE_VAULT),
+            ("N = 240, the first 40 time units", ["--n-beads", "240", *FIBER, "--periods", "1", "--t-max", "40"])]
+    for label, args in runs:
+        cpu = {"old": [], "new": []}
+        for _ in range(2):
+            old_cpu, _, before = cpu_of(args, binary=old)
+            new_cpu, _, after = cpu_of(args)
+            cpu["old"].append(old_cpu)
+            cpu["new"].append(new_cpu)
+        ratios = [n / o for n, o in zip(cpu["new"], cpu["old"])]
+        times, lambdas, same = crossings_agree(after, before) if len(before["t_cross"]) > 1 else (math.nan, math.nan, True)
+        print(f"{label}: {commit} {' '.join(f'{c:.2f}' for c in cpu['old'])} CPU s, this build ({after['solver']})"
+              f" {' '.join(f'{c:.2f}' for c in cpu['new'])}: {min(ratios):.3f}–{max(ratios):.3f};"
+              f" crossings {'same count' if same else 'DIFFERENT COUNT'}, times within {times:.1e}, λxz within {lambdas:.1e}°", flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="only the per-solve table, over a shorter stretch")
     parser.add_argument("--crossover", action="store_true", help="only krylov against lu at N = 15–30, for auto's bounds")
+    parser.add_argument("--baseline", metavar="COMMIT", help="only the issue's runs against COMMIT's build")
     args = parser.parse_args()
     if args.crossover:
         return crossover()
+    if args.baseline:
+        return baseline(args.baseline)
     sizes = [60, 120, 240, 480]
     rows = per_solve(sizes, 5 if args.quick else 20)
     exponent = math.log(rows[-1]["krylov_per_solve_ms"] / rows[0]["krylov_per_solve_ms"]) / math.log(sizes[-1] / sizes[0])
