@@ -6,7 +6,7 @@
 //! from, so that a reader refuses it once the sweep has changed under it (a resume, a grown sweep).
 //! Python's `fibersweep.average` is the same computation, written again (the tests hold them equal).
 
-use super::row::{json_of, JobRow};
+use super::row::{json_of, text, JobRow};
 use crate::job::Status;
 use anyhow::{bail, Context, Result};
 use fiber_core::params::Value;
@@ -184,10 +184,6 @@ pub fn average(rows: &[JobRow], axes: &[String], over: &str, weights: Weights) -
     }
     let last_finished = rows.iter().map(|r| r.outcome.finished_at).fold(f64::NEG_INFINITY, f64::max);
     Ok(Average { over: over.into(), axes: others, weights, groups, jobs: rows.len(), last_finished })
-}
-
-fn text(s: &str) -> VarLenUnicode {
-    s.replace('\0', " ").parse().unwrap_or_default()
 }
 
 /// Store `average` in the results file at `path` as `/averages/<name>` (replacing one of that name).

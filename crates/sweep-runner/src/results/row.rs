@@ -8,7 +8,7 @@
 use super::outcome::JobOutcome;
 use crate::job::Status;
 use fiber_core::params::{Kind, Value, PARAMS};
-use hdf5::types::{CompoundField, CompoundType, FloatSize, IntSize, TypeDescriptor};
+use hdf5::types::{CompoundField, CompoundType, FloatSize, IntSize, TypeDescriptor, VarLenUnicode};
 use hdf5::H5Type;
 use std::mem::{align_of, size_of, MaybeUninit};
 
@@ -203,6 +203,12 @@ impl JobRow {
         let outcome = unsafe { row.0.as_ptr().add(OUTCOME_OFFSET).cast::<JobOutcome>().read() };
         Ok(JobRow { job_id, params, outcome })
     }
+}
+
+/// A string as the file's variable-length text (attributes, messages, labels).
+pub fn text(s: &str) -> VarLenUnicode {
+    // Only NUL is rejected; our messages and sweep files never contain one, but never panic.
+    s.replace('\0', " ").parse().unwrap_or_default()
 }
 
 /// The row as JSON, an entry per column under its `/jobs` name: numbers as numbers (NaN, "not

@@ -4,7 +4,7 @@
 use super::ensemble::summarise;
 use super::outcome::{ClassCode, Per, ShapeCode};
 use super::provenance::RunRecord;
-use super::row::{read_rows, JobRow, RowBytes};
+use super::row::{read_rows, text, JobRow, RowBytes};
 use super::series::{Element, Record, SERIES};
 use crate::sweep::rules::THRESHOLDS;
 use crate::sweep::Sweep;
@@ -27,11 +27,6 @@ pub struct Writer {
     rows: usize,
     /// Entries written so far in each [`Per`] group.
     written: [usize; 4],
-}
-
-fn text(s: &str) -> VarLenUnicode {
-    // Only NUL is rejected; our messages and sweep files never contain one, but never panic.
-    s.replace('\0', " ").parse().unwrap_or_default()
 }
 
 fn attr_text(file: &File, name: &str, value: &str) -> hdf5::Result<()> {
