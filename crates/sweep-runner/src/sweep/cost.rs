@@ -47,7 +47,11 @@ fn orbit_weight(c0: f64, n: f64) -> f64 {
 }
 
 /// Near a wall the fiber can touch (its centre of mass within half its length and a diameter of
-/// the wall), the repulsion's contacts double the solves; the per-bead wall resistance's
+/// the wall), the repulsion's contacts double the solves at N = 15 (sweeps/polevault.toml, ROS2 at
+/// tol 10⁻⁵), and more for longer fibers, as (N/15)^0.65: the pole-vault's fiber (k(B)* = 2500,
+/// d_cm0 = 4σ, H = 150σ, rpy-wall against rpy unbounded, one rotation) took 2.4, 3.7 and 5.9× the
+/// unbounded run's solves at N = 15, 30 and 60 with bdf at tol 10⁻⁸ (its steps a third rejected at
+/// N = 60), and 2.8, 8.4 and 8.8× with ROS2 at tol 10⁻⁵. The per-bead wall resistance's
 /// lubrication multiplies them again by 1 + 0.114 ε_min^−0.41 (measured on the pole-vault,
 /// sweeps/polevault.toml, ROS2 at tol 10⁻⁵: 1.1× at ε_min = 0.1 to 33× at 10⁻⁶, where most steps
 /// are rejected).
@@ -55,8 +59,9 @@ fn wall_factor(run: &Run) -> f64 {
     if run.wall == Wall::None || run.d_cm0 > 0.5 * run.fiber.aspect_ratio() + 1.0 {
         return 1.0;
     }
+    let contacts = 2.0 * (run.fiber.n_beads as f64 / 15.0).max(1.0).powf(0.65);
     let lubrication = if run.wall == Wall::Hydro { 1.0 + 0.114 * run.eps_min.powf(-0.407) } else { 1.0 };
-    2.0 * lubrication
+    contacts * lubrication
 }
 
 /// The printed readings of the twisting torque (unsigned: they drive one sense of twist) make a
@@ -203,4 +208,31 @@ pub fn job_seconds(run: &Run, converge: bool) -> f64 {
     let unbounded = if run.wall == Wall::None { 0.0 } else { run_seconds(&unbounded_twin(run)) };
     let check = if converge { run_seconds(&Run { stress: Switch::Off, ..refined(run) }) } else { 0.0 };
     run_seconds(run) + unbounded + check
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fiber_core::{simulate, FiberSpec, Recording, RunSpec};
+
+    /// The wall's extra solves against runs: the pole-vault's fiber 4σ above the wall, with its
+    /// hydrodynamics, against the same fiber unbounded, bdf at its default tol, one rotation: the
+    /// estimate's ratio within 1.5× of the runs' at N = 15 and 30 (2.4× and 3.7× measured; a
+    /// factor that did not grow with N would miss N = 30's by 1.9×).
+    #[test]
+    fn the_wall_s_extra_solves_are_the_runs() {
+        for n in [15, 30] {
+            let fiber = FiberSpec::uniform(n, 0.0, 0.1, 2500.0);
+            let unbounded = RunSpec { periods: 1.0, hydrodynamics: Hydrodynamics::Rpy, ..RunSpec::new(fiber.clone(), Flow::Simple, f64::INFINITY) };
+            let wall = RunSpec { height: 150.0, d_cm0: Some(4.0), wall: Wall::Repulsion, hydrodynamics: Hydrodynamics::RpyWall, ..unbounded.clone() };
+            let (unbounded, wall) = (unbounded.validate().unwrap(), wall.validate().unwrap());
+            let solves = |run: &Run| simulate(run, Recording::default()).stats.solves as f64;
+            let measured = solves(&wall) / solves(&unbounded);
+            let estimated = estimated_solves(&wall) / estimated_solves(&unbounded);
+            assert!(
+                (1.0 / 1.5..1.5).contains(&(estimated / measured)),
+                "N = {n}: estimated {estimated:.2}× the unbounded run's solves, measured {measured:.2}×"
+            );
+        }
+    }
 }
