@@ -9,7 +9,7 @@ mod common;
 
 use common::orientation_distance;
 use fiber_core::physics::rigid::RigidChain;
-use fiber_core::{fixed_order_bdf, simulate, FiberSpec, Flow, Integrator, Model, Recording, RunSpec, Solver, Stepper, Stop};
+use fiber_core::{fixed_order_bdf, simulate, FiberSpec, Flow, Hydrodynamics, Integrator, Model, Recording, RunSpec, Solver, Stepper, Stop, Wall};
 
 /// States of a fine RK4 run (step `dt`) at `T0` and every `every` after it, `count` of them, and at
 /// `t_end`: the exact starting values and the reference of a fixed-step BDF run. From T0 on the
@@ -86,4 +86,29 @@ fn the_default_gives_the_stiff_period_to_five_parts_in_a_million() {
     assert!(residual.abs() < 5e-6, "rotation 2: T γ̇ = {} ({residual:e})", out.periods[1]);
     assert!(out.stats.newton_iterations >= out.stats.steps && out.stats.factorizations > 0, "{:?}", out.stats);
     assert_eq!(out.stats.solves, out.stats.evaluations + out.stats.factorizations);
+}
+
+/// Near a wall the order and step bdf chooses answer to the gaps' error too, as its error test
+/// does: the pole-vault's fiber 4σ above the wall (N = 15, rpy-wall, one rotation) has fewer than
+/// one step in seven rejected (155 of 1358; 331 of 1448 when the neighbouring orders' errors left
+/// the gaps out and the step grew into rejections), and pole-vaults as before (d_cm at the second
+/// crossing 7.28σ).
+#[test]
+fn at_a_wall_the_steps_chosen_keep_the_gaps_error() {
+    let fiber = FiberSpec::uniform(15, 0.0, 0.1, 2500.0);
+    let spec = RunSpec {
+        periods: 1.0,
+        height: 150.0,
+        d_cm0: Some(4.0),
+        wall: Wall::Repulsion,
+        hydrodynamics: Hydrodynamics::RpyWall,
+        ..RunSpec::new(fiber, Flow::Simple, f64::INFINITY)
+    };
+    let run = spec.validate().unwrap();
+    assert_eq!(run.integrator, Integrator::Bdf);
+    let out = simulate(&run, Recording::default());
+    assert_eq!(out.stop, Stop::Rotations, "{:?}", out.stop);
+    assert!(7 * out.stats.rejected < out.stats.steps, "{:?}", out.stats);
+    let vaulted = out.d_cm[1];
+    assert!((vaulted - 7.28).abs() < 0.01, "d_cm at the second crossing {vaulted}");
 }

@@ -423,11 +423,17 @@ impl Bdf {
 
     /// After k + 1 equal steps: the order among k − 1, k, k + 1 that allows the longest step, and
     /// that step (SciPy's rule).
-    fn choose_order_and_step(&mut self, model: &Model, tol: f64, safety: f64, size: f64) {
+    fn choose_order_and_step(&mut self, model: &mut Model, tol: f64, safety: f64, size: f64) {
         let k = self.order;
         let error = &self.coefficients.error;
-        let lower = if k > 1 { scaled_norm(model, &self.d[k], error[k - 1], &self.d[0], tol, &mut self.error) } else { f64::INFINITY };
-        let higher = if k < MAX_ORDER { scaled_norm(model, &self.d[k + 2], error[k + 1], &self.d[0], tol, &mut self.error) } else { f64::INFINITY };
+        let mut size_of = |row: usize, constant: f64| {
+            let state = scaled_norm(model, &self.d[row], constant, &self.d[0], tol, &mut self.error);
+            // Near a wall the gaps' error, as the step's own test takes it.
+            let gaps = model.wall_check(&self.handed, Some(&self.error)).map_or(f64::INFINITY, |gaps| gaps / tol);
+            state.max(gaps)
+        };
+        let lower = if k > 1 { size_of(k, error[k - 1]) } else { f64::INFINITY };
+        let higher = if k < MAX_ORDER { size_of(k + 2, error[k + 1]) } else { f64::INFINITY };
         let factor_of = |size: f64, order: usize| if size == 0.0 { f64::INFINITY } else { size.powf(-1.0 / (order as f64 + 1.0)) };
         let candidates = [(k - 1, factor_of(lower, k - 1)), (k, factor_of(size, k)), (k + 1, factor_of(higher, k + 1))];
         let (order, best) = candidates.into_iter().fold((k, 0.0), |best, c| if c.1 > best.1 { c } else { best });

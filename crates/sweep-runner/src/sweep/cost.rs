@@ -49,9 +49,9 @@ fn orbit_weight(c0: f64, n: f64) -> f64 {
 /// Near a wall the fiber can touch (its centre of mass within half its length and a diameter of
 /// the wall), the repulsion's contacts double the solves at N = 15 (sweeps/polevault.toml, ROS2 at
 /// tol 10⁻⁵), and more for longer fibers, as (N/15)^0.65: the pole-vault's fiber (k(B)* = 2500,
-/// d_cm0 = 4σ, H = 150σ, rpy-wall against rpy unbounded, one rotation) took 2.4, 3.7 and 5.9× the
-/// unbounded run's solves at N = 15, 30 and 60 with bdf at tol 10⁻⁸ (its steps a third rejected at
-/// N = 60), and 2.8, 8.4 and 8.8× with ROS2 at tol 10⁻⁵. The per-bead wall resistance's
+/// d_cm0 = 4σ, H = 150σ, rpy-wall against rpy unbounded, one rotation) took 1.9, 3.2 and 5.0× the
+/// unbounded run's solves at N = 15, 30 and 60 with bdf at tol 10⁻⁸, and 2.8, 8.4 and 8.8× with
+/// ROS2 at tol 10⁻⁵. The per-bead wall resistance's
 /// lubrication multiplies them again by 1 + 0.114 ε_min^−0.41 (measured on the pole-vault,
 /// sweeps/polevault.toml, ROS2 at tol 10⁻⁵: 1.1× at ε_min = 0.1 to 33× at 10⁻⁶, where most steps
 /// are rejected).
@@ -217,8 +217,8 @@ mod tests {
 
     /// The wall's extra solves against runs: the pole-vault's fiber 4σ above the wall, with its
     /// hydrodynamics, against the same fiber unbounded, bdf at its default tol, one rotation: the
-    /// estimate's ratio within 1.5× of the runs' at N = 15 and 30 (2.4× and 3.7× measured; a
-    /// factor that did not grow with N would miss N = 30's by 1.9×).
+    /// estimate's ratio within 1.25× of the runs' at N = 15 and 30 (1.9× and 3.2× measured; a
+    /// factor that did not grow with N would miss N = 30's by 1.6×).
     #[test]
     fn the_wall_s_extra_solves_are_the_runs() {
         for n in [15, 30] {
