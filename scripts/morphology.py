@@ -15,6 +15,7 @@ import sys
 import numpy as np
 
 import fibersweep
+import fibersweep.plot
 
 # The tumbling fiber's onsets measured by bisection (compression 1 %, unseeded, free-draining;
 # docs/buckling.md, "In shear") and the frozen-orientation estimates.
@@ -102,18 +103,12 @@ def main():
     for s, c in COLOURS.items():
         axes[0][0].scatter([], [], color=c, label=s)
     axes[0][0].legend(loc="lower right")
-    for hydro, ls in (("free-draining", "-"), ("rpy", "--")):
-        for n, marker in zip(ns, "osv"):
-            line = sorted((r for r in rows if r["hydrodynamics"] == hydro and r["n_beads"] == n), key=lambda r: r["mu_bar"])
-            x = [r["mu_bar"] for r in line]
-            axes[1][0].semilogx(x, [r["intrinsic_viscosity"] / line[0]["intrinsic_viscosity"] for r in line], marker + ls, mfc="none", label=f"N = {n}, {hydro}")
-            axes[1][1].loglog(x, [abs(r["n1"]) for r in line], marker + ls, mfc="none", label=f"N = {n}, {hydro}")
-    axes[1][0].set(xlabel="μ̄", ylabel="[η] / [η] at the least μ̄ (rigid)", title="shear thinning across the onset")
-    axes[1][1].set(xlabel="μ̄", ylabel="|N1| per fiber (πησ³)", title="first normal stress difference (positive where buckled)")
-    for ax in axes[1]:
-        for x in FROZEN.values():
-            ax.axvline(x, color="gray", ls="--", lw=1)
-        ax.legend(fontsize=7)
+    import pandas as pd
+
+    means = pd.DataFrame(rows).rename(columns={"n1": "n1_mean", "n2": "n2_mean"})
+    fibersweep.plot.rheology(means, ax=axes[1], by=("hydrodynamics", "n_beads"), n2=False, marks=FROZEN.values())
+    axes[1][0].set_title("shear thinning across the onset")
+    axes[1][1].set_title("first normal stress difference (positive where buckled)")
     fig.tight_layout()
     fig.savefig(figure, dpi=90)
     print(figure)

@@ -10,11 +10,13 @@ import pathlib
 import sys
 
 import fibersweep
+import fibersweep.plot
+from morphology import FROZEN
+from morphology import ONSET as MORPHOLOGY_ONSET
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-# The tumbling fiber's onsets (end-to-end length down 1 %, unseeded; docs/buckling.md, "In shear").
-ONSET = {20: 1608.0, 40: 1916.0}
-FROZEN = {"C": 247.0, "S": 1020.3}
+# The tumbling fiber's onsets and the frozen-orientation estimates (docs/buckling.md, "In shear").
+ONSET = {n: MORPHOLOGY_ONSET[n] for n in (20, 40)}
 
 
 def main():
@@ -33,23 +35,15 @@ def main():
         import matplotlib.pyplot as plt
 
         fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
-        for (n, cell), marker in zip(jobs.groupby("n_beads"), ["o", "s"]):
-            left.semilogx(cell.mu_bar, cell.intrinsic_viscosity / cell.intrinsic_viscosity.iloc[0], marker + "-", mfc="none", label=f"N = {n}")
-            right.loglog(cell.mu_bar, cell.n1_mean, marker + "-", mfc="none", label=f"N1, N = {n}")
-            right.loglog(cell.mu_bar, cell.n2_mean.abs(), marker + ":", mfc="none", color=right.lines[-1].get_color(), label=f"|N2|, N = {n}")
+        fibersweep.plot.rheology(jobs, ax=(left, right), marks=FROZEN.values())
+        for x in ONSET.values():
             for ax in (left, right):
-                ax.axvline(ONSET[n], color=right.lines[-1].get_color(), lw=0.8, ls="--")
-        for ax in (left, right):
-            for name, x in FROZEN.items():
-                ax.axvline(x, color="gray", lw=0.6, ls=":")
-        left.set(xlabel="μ̄ (the chain's)", ylabel="[η] / its rigid limit (μ̄ = 10)", title="Shear thinning by buckling (c0 = ∞)")
-        right.set(xlabel="μ̄", ylabel="per fiber, πησ³", title="N1, |N2| (dashed: onsets; dotted: frozen C, S)")
-        left.legend()
-        right.legend(fontsize=8)
+                ax.axvline(x, color="k", lw=0.8, ls="--")
+        left.set_title("Shear thinning by buckling (c0 = ∞)")
+        right.set_title("N1, |N2| (dashed: onsets; dotted: frozen C, S)")
         fig.tight_layout()
         fig.savefig(figure, dpi=100)
         print(figure)
-
 
 if __name__ == "__main__":
     main()

@@ -6,6 +6,7 @@ fibersweep[plot]`); each draws on `ax` (a new figure's when None) and returns th
     fibersweep.plot.table2("results/table2-quick.h5")            # Table II: drift rate, arrows
     fibersweep.plot.column("results/table2-stress.h5", "eta_p_mean", "k_bend")   # ± eta_p_stderr
     fibersweep.plot.members("results/table2-chaos.h5")           # an ensemble's members per cell
+    fibersweep.plot.rheology(fibersweep.jobs("results/rheology-mu.h5"))  # [η], N1, N2 across μ̄
 """
 import numpy as np
 
@@ -106,3 +107,27 @@ def members(path, ax=None, flow="simple"):
     ax.set_ylabel("drift of λxz (°/rotation)")
     ax.set_title(f"members (grey) and each cell's mean ± error, {flow} shear")
     return ax
+
+
+def rheology(frame, ax=None, by=("n_beads",), n2=True, marks=()):
+    """A tumbling fiber's rheology against the elastoviscous number, a curve per group of `by`:
+    [η] over its value at the group's least μ̄ (the rigid limit) on the left, N1 (and |N2| dotted
+    with `n2`) per fiber, πησ³, on the right; `frame` has the columns mu_bar, intrinsic_viscosity,
+    n1_mean, n2_mean (a sweep's jobs, or their members' means). `marks`: μ̄ values drawn on both as
+    dotted lines. Returns the two axes."""
+    left, right = ax if ax is not None else _axes(None, ncols=2, figsize=(11, 4))
+    for (key, curve), marker in zip(frame.groupby(list(by), observed=True), "osv^<>"):
+        curve = curve.sort_values("mu_bar")
+        name = ", ".join(f"N = {v}" if k == "n_beads" else str(v) for k, v in zip(by, key if isinstance(key, tuple) else (key,)))
+        left.semilogx(curve.mu_bar, curve.intrinsic_viscosity / curve.intrinsic_viscosity.iloc[0], marker + "-", mfc="none", label=name)
+        right.loglog(curve.mu_bar, curve.n1_mean.abs(), marker + "-", mfc="none", label=f"|N1|, {name}")
+        if n2:
+            right.loglog(curve.mu_bar, curve.n2_mean.abs(), marker + ":", mfc="none", color=right.lines[-1].get_color(), label=f"|N2|, {name}")
+    for axis in (left, right):
+        for x in marks:
+            axis.axvline(x, color="gray", lw=0.6, ls=":")
+    left.set(xlabel="μ̄ (the chain's)", ylabel="[η] / its value at the least μ̄ (rigid)")
+    right.set(xlabel="μ̄ (the chain's)", ylabel="per fiber, πησ³")
+    left.legend(fontsize=8)
+    right.legend(fontsize=7)
+    return left, right

@@ -292,3 +292,22 @@ def test_the_plots_draw_what_the_file_holds(tiny, members, stress):
     r = fibersweep.one(n_beads=5, k_bend=10, c0=0.3, periods=1, last_rotation=True)
     left, right = fibersweep.plot.run(r)
     assert np.array_equal(left.get_lines()[0].get_ydata(), r.lambda_xz) and len(right.get_lines()[0].get_xdata()) == 5
+
+
+def test_the_rheology_plot_draws_each_curve_against_its_rigid_limit():
+    """fibersweep.plot.rheology: per group, [η] over its value at the group's least μ̄ (rows given
+    out of order), |N1| and |N2|, and the marks on both axes."""
+    import matplotlib
+    import pandas as pd
+
+    matplotlib.use("Agg")
+    frame = pd.DataFrame(dict(n_beads=[20, 20, 20, 40, 40], mu_bar=[1e3, 10.0, 1e5, 10.0, 1e5],
+                              intrinsic_viscosity=[3.0, 4.0, 1.0, 8.0, 2.0], n1_mean=[-0.5, 0.01, 100.0, 0.02, 300.0],
+                              n2_mean=[0.1, -0.001, -2.0, 0.0, -5.0]))
+    left, right = fibersweep.plot.rheology(frame, marks=[247.0])
+    curves = [line for line in left.get_lines() if line.get_marker() != "None"]
+    assert [list(c.get_ydata()) for c in curves] == [[1.0, 0.75, 0.25], [1.0, 0.25]]
+    assert [list(c.get_xdata()) for c in curves] == [[10.0, 1e3, 1e5], [10.0, 1e5]]
+    n1_20, n2_20 = [line for line in right.get_lines() if line.get_marker() != "None"][:2]
+    assert list(n1_20.get_ydata()) == [0.01, 0.5, 100.0] and list(n2_20.get_ydata()) == [0.001, 0.1, 2.0]
+    assert [line.get_xdata()[0] for ax in (left, right) for line in ax.get_lines() if line.get_marker() == "None"] == [247.0, 247.0]
