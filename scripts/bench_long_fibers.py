@@ -62,17 +62,19 @@ def crossings_agree(a, b):
 
 
 def per_solve(sizes, t_max):
-    """Seconds per solve of each way at each N over the same stretch of the first rotation."""
+    """Seconds per solve of each way at each N over the same stretch of the first rotation: the
+    run's own clock on one thread (its JSON's wall_time; rusage counts in 10 ms, too coarse for the
+    shorter runs)."""
     rows = []
     for n in sizes:
         row = {"n_beads": n}
         for solver in ["lu", "krylov"]:
             if solver == "lu" and n > 240:
                 continue
-            cpu, _, result = cpu_of(["--n-beads", str(n), *FIBER, "--periods", "1", "--t-max", str(t_max), "--solver", solver])
-            row[f"{solver}_cpu"] = cpu
+            result, _ = one(["--n-beads", str(n), *FIBER, "--periods", "1", "--t-max", str(t_max), "--solver", solver])
+            row[f"{solver}_seconds"] = result["wall_time"]
             row[f"{solver}_solves"] = result["solves"]
-            row[f"{solver}_per_solve_ms"] = 1e3 * cpu / result["solves"]
+            row[f"{solver}_per_solve_ms"] = 1e3 * result["wall_time"] / result["solves"]
             if solver == "krylov":
                 row["iterations_per_solve"] = result["krylov_iterations"] / result["solves"]
                 row["preconditioner_factorizations"] = result["preconditioner_factorizations"]
