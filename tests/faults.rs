@@ -330,16 +330,20 @@ fn status_names_the_jobs_in_flight_soon_after_the_start() {
 }
 
 /// Twenty kill -9s of a sweep of 6000 tiny jobs, each followed by a resume that rebuilds the file
-/// from a growing journal: every other kill at a seeded random moment, the others a seeded few
-/// milliseconds after the rebuild's new file (OUT.h5.new) appears, so that some land in a
-/// rebuild (its new file still there at the kill). The file the last resume completes equals an
+/// from a growing journal: every other kill at a seeded random moment, 3–8 % of the uninterrupted
+/// run's time after the start (so that the kills land while the sweep runs on a machine of any
+/// speed: fixed delays of 20–420 ms outlasted the sweep where it took a second), the others a
+/// seeded few milliseconds after the rebuild's new file (OUT.h5.new) appears, so that some land in
+/// a rebuild (its new file still there at the kill). The file the last resume completes equals an
 /// uninterrupted run, every job once.
 #[test]
 fn twenty_kills_some_during_the_rebuild_resume_to_the_uninterrupted_file() {
     let dir = scratch("kill-rebuild");
     let sweep = tiny_jobs(&dir, 6000, 0);
     let (reference, out) = (dir.join("reference.h5"), dir.join("killed.h5"));
+    let started = std::time::Instant::now();
     assert!(run_sweep(&sweep.display().to_string(), &reference, &["--threads", "2"]).status.success());
+    let whole = started.elapsed().as_millis() as u64;
     let staged = sweep_runner::results::output::Files::of(&out).results_new;
     let (mut seed, mut in_rebuild, mut running) = (0x5eed_f00du64, 0, 0);
     for cycle in 0..20 {
@@ -349,7 +353,7 @@ fn twenty_kills_some_during_the_rebuild_resume_to_the_uninterrupted_file() {
             .spawn()
             .unwrap();
         let delay = if cycle % 2 == 0 {
-            20 + (seed >> 33) % 400
+            whole * (3 + (seed >> 33) % 6) / 100
         } else {
             let started = std::time::Instant::now();
             while !staged.exists() && child.try_wait().unwrap().is_none() && started.elapsed().as_secs() < 5 {
@@ -366,7 +370,7 @@ fn twenty_kills_some_during_the_rebuild_resume_to_the_uninterrupted_file() {
         child.wait().unwrap();
     }
     eprintln!("20 kills: {running} while the sweep ran, {in_rebuild} of them in a rebuild");
-    assert!(running >= 15 && in_rebuild >= 3, "{running} kills while running, {in_rebuild} in a rebuild");
+    assert!(running >= 15 && in_rebuild >= 3 && running - in_rebuild >= 3, "{running} kills while running, {in_rebuild} in a rebuild");
     let done = run_sweep(&sweep.display().to_string(), &out, &["--threads", "2"]);
     assert!(done.status.success(), "{}", stderr_of(&done));
     assert!(!staged.exists(), "no new file left behind");
