@@ -17,6 +17,39 @@ use super::resistance::{ZETA_R, ZETA_T};
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
 
+/// `fn NAME(ARGS) => BODY`: NAME runs the `#[inline(always)]` BODY compiled for AVX-512, for AVX2
+/// or for neither, whichever the processor has (chosen at run time). The lanes' loops are written
+/// for eight, so the numbers are the same on each. Each variant is a function of its own with the
+/// feature enabled: a dispatcher taking the body as a closure compiled it without the vector
+/// instructions (the product 1.3× slower).
+macro_rules! on_the_processor_s_vectors {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) => $body:ident) => {
+        $(#[$doc])*
+        fn $name($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f")]
+                fn avx512($($arg: $ty),*) {
+                    $body($($arg),*)
+                }
+                #[target_feature(enable = "avx2")]
+                fn avx2($($arg: $ty),*) {
+                    $body($($arg),*)
+                }
+                if std::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the processor has AVX-512.
+                    return unsafe { avx512($($arg),*) };
+                }
+                if std::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the processor has AVX2.
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            $body($($arg),*)
+        }
+    };
+}
+
 /// M x without M (`hydrodynamics` = rpy or rpy-wall): bead i's velocity and spin in `out` (6N, as
 /// the rows of [`mobility::grand`]) from every bead's force and torque in `x`, by direct summation
 /// over the pairs, O(N²), each pair's blocks made where they are used, by the tiles below on
@@ -65,32 +98,8 @@ pub fn field(components: &Components, hydrodynamics: Hydrodynamics, sources: &[(
     }
 }
 
-fn field_of(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx512f") {
-        // SAFETY: the processor has AVX-512.
-        return unsafe { field_avx512(kernel, position, n, sources, from, out) };
-    }
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2.
-        return unsafe { field_avx2(kernel, position, n, sources, from, out) };
-    }
-    field_portable(kernel, position, n, sources, from, out)
-}
-
-// The same body compiled for each processor's vectors (as [`tiles`]); the lanes' loops are
-// written for eight, so the numbers are the same on each.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn field_avx512(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) {
-    field_portable(kernel, position, n, sources, from, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn field_avx2(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) {
-    field_portable(kernel, position, n, sources, from, out)
+on_the_processor_s_vectors! {
+    fn field_of(kernel: &impl Kernel, position: &[Vec<f64>; 3], n: usize, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) => field_portable
 }
 
 #[inline(always)]
@@ -237,33 +246,11 @@ impl Components {
     }
 }
 
-/// Tile side I = `block`: its rows' sums over the beads of every tile J ≥ I into `rows`, and each
-/// J > I's part from I's beads into `parts` (J's SIDE numbers at J·SIDE; the tiles are owned by
-/// I, so each task writes only its own).
-fn tiles(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx512f") {
-        // SAFETY: the processor has AVX-512.
-        return unsafe { tiles_avx512(kernel, position, load, block, rows, parts) };
-    }
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2.
-        return unsafe { tiles_avx2(kernel, position, load, block, rows, parts) };
-    }
-    tiles_portable(kernel, position, load, block, rows, parts)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn tiles_avx512(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
-    tiles_portable(kernel, position, load, block, rows, parts)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn tiles_avx2(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) {
-    tiles_portable(kernel, position, load, block, rows, parts)
+on_the_processor_s_vectors! {
+    /// Tile side I = `block`: its rows' sums over the beads of every tile J ≥ I into `rows`, and each
+    /// J > I's part from I's beads into `parts` (J's SIDE numbers at J·SIDE; the tiles are owned by
+    /// I, so each task writes only its own).
+    fn tiles(kernel: &impl Kernel, position: &[Vec<f64>; 3], load: &[Vec<f64>; 6], block: usize, rows: &mut [f64], parts: &mut [f64]) => tiles_portable
 }
 
 #[inline(always)]
