@@ -8,6 +8,8 @@ fibersweep[plot]`); each draws on `ax` (a new figure's when None) and returns th
     fibersweep.plot.members("results/table2-chaos.h5")           # an ensemble's members per cell
     fibersweep.plot.rheology(fibersweep.jobs("results/rheology-mu.h5"))  # [η], N1, N2 across μ̄
 """
+import itertools
+
 import numpy as np
 
 from . import ARROWS, axes, ensembles, jobs
@@ -116,7 +118,7 @@ def rheology(frame, ax=None, by=("n_beads",), n2=True, marks=()):
     n1_mean, n2_mean (a sweep's jobs, or their members' means). `marks`: μ̄ values drawn on both as
     dotted lines. Returns the two axes."""
     left, right = ax if ax is not None else _axes(None, ncols=2, figsize=(11, 4))
-    for (key, curve), marker in zip(frame.groupby(list(by), observed=True), "osv^<>"):
+    for (key, curve), marker in zip(frame.groupby(list(by), observed=True), itertools.cycle("osv^<>")):
         curve = curve.sort_values("mu_bar")
         name = ", ".join(f"N = {v}" if k == "n_beads" else str(v) for k, v in zip(by, key if isinstance(key, tuple) else (key,)))
         left.semilogx(curve.mu_bar, curve.intrinsic_viscosity / curve.intrinsic_viscosity.iloc[0], marker + "-", mfc="none", label=name)

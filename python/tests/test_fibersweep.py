@@ -311,3 +311,7 @@ def test_the_rheology_plot_draws_each_curve_against_its_rigid_limit():
     n1_20, n2_20 = [line for line in right.get_lines() if line.get_marker() != "None"][:2]
     assert list(n1_20.get_ydata()) == [0.01, 0.5, 100.0] and list(n2_20.get_ydata()) == [0.001, 0.1, 2.0]
     assert [line.get_xdata()[0] for ax in (left, right) for line in ax.get_lines() if line.get_marker() == "None"] == [247.0, 247.0]
+    # More groups than markers: every group still drawn.
+    many = pd.DataFrame(dict(n_beads=list(range(8)) * 2, mu_bar=[10.0] * 8 + [100.0] * 8, intrinsic_viscosity=1.0, n1_mean=1.0, n2_mean=1.0))
+    left, _ = fibersweep.plot.rheology(many)
+    assert len(left.get_lines()) == 8
