@@ -71,10 +71,15 @@ pub(crate) enum Instant {
     /// The hinge forces against the grand mobility (Cholesky); for Z + γhK, the LU of I + P γhK.
     Interacting { z: MobilitySystem, shifted: Option<ShiftedMobility> },
     /// The hinge forces by conjugate gradients, the grand mobility applied; for Z + γhK, the
-    /// interacting chain's formed at each refactorisation for a stiff fiber
-    /// ([`krylov::dense_newton`]), else the free-draining chain's (ω, f) system of the beads' own
-    /// mobilities.
+    /// interacting chain's for a stiff fiber ([`krylov::dense_newton`]: its mobility formed when
+    /// the stepper asks for a fresh Jacobian), else the free-draining chain's (ω, f) system of the
+    /// beads' own mobilities.
     Krylov { z: Box<KrylovSystem>, shifted: Option<Newton>, dense_newton: bool },
+}
+
+/// The iterative way's Newton matrix, its storage made at the first stiffness-aware step.
+fn newton_of<'a>(shifted: &'a mut Option<Newton>, z: &KrylovSystem, topology: &ChainTopology, dense: bool) -> &'a mut Newton {
+    shifted.get_or_insert_with(|| Newton::new(topology.n, topology.half_ball, topology.half_socket, z.hydrodynamics(), dense))
 }
 
 /// How [`Instant::factor_shifted`] made Z + γhK.
@@ -260,16 +265,14 @@ impl Instant {
                 let w = shifted.get_or_insert_with(|| ShiftedMobility::new(topology.n));
                 Some(z.solve_shifted(stiffness, w, omega))
             }
-            Instant::Krylov { z, shifted, dense_newton } => {
-                match shifted.get_or_insert_with(|| Newton::new(topology.n, topology.half_ball, topology.half_socket, z.hydrodynamics(), *dense_newton)) {
-                    Newton::Chain(w) => Some(z.solve_shifted(axis, stiffness, w, omega)),
-                    Newton::Dense(dense) => {
-                        let (system, w) = &mut **dense;
-                        system.assemble(&config.position, axis, z.height(), &loads.velocity, &loads.spin, &loads.force, &loads.moment);
-                        Some(system.solve_shifted(stiffness, w, omega))
-                    }
+            Instant::Krylov { z, shifted, dense_newton } => match newton_of(shifted, z, topology, *dense_newton) {
+                Newton::Chain(w) => Some(z.solve_shifted(axis, stiffness, w, omega)),
+                Newton::Dense(dense) => {
+                    let (system, w) = &mut **dense;
+                    system.assemble(&config.position, axis, z.height(), &loads.velocity, &loads.spin, &loads.force, &loads.moment);
+                    Some(system.solve_shifted(stiffness, w, omega))
                 }
-            }
+            },
         }
     }
 
@@ -287,7 +290,7 @@ impl Instant {
         reuse: bool,
     ) -> Factored {
         if let Instant::Krylov { z, shifted, dense_newton } = self {
-            match shifted.get_or_insert_with(|| Newton::new(topology.n, topology.half_ball, topology.half_socket, z.hydrodynamics(), *dense_newton)) {
+            match newton_of(shifted, z, topology, *dense_newton) {
                 Newton::Chain(w) => {
                     z.factor_shifted(&config.axis, stiffness, w);
                     return Factored::Unsolved;
