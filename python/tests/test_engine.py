@@ -102,7 +102,7 @@ def test_the_gil_is_released_while_the_engine_computes():
     t = threading.Thread(target=counting)
     t.start()
     started = time.perf_counter()
-    fibersweep.one(n_beads=30, k_bend=10, c0=0.2, periods=3, hydrodynamics="rpy")
+    fibersweep.one(n_beads=30, k_bend=10, c0=0.2, periods=8, hydrodynamics="rpy")
     seconds = time.perf_counter() - started
     stop.set()
     t.join()
