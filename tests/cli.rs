@@ -536,9 +536,10 @@ fn spawn_writer(sweep: &Path, out: &Path, extra: &[&str]) -> std::process::Child
 fn a_second_writer_is_refused_and_a_dead_one_s_lock_is_taken_over() {
     let dir = scratch("lock");
     let sweep = dir.join("slow.toml");
-    // Twelve jobs of about a second each (0.8 s on a fast day): the first run, on one thread,
-    // outlives a heartbeat (5 s) by twice.
-    std::fs::write(&sweep, SLOW_SWEEP.replace("periods = 2", "periods = 8")).unwrap();
+    // Twelve jobs of about a second each (0.33 s at 8 rotations on a fast day, when the run
+    // finished before the heartbeat this waits for): the first run, on one thread, outlives a
+    // heartbeat (5 s) by twice.
+    std::fs::write(&sweep, SLOW_SWEEP.replace("periods = 2", "periods = 24")).unwrap();
     let reference = dir.join("reference.h5");
     assert!(run_sweep(&sweep.display().to_string(), &reference, &[]).status.success());
     let out = dir.join("slow.h5");

@@ -59,4 +59,4 @@ pub use run::converge::{refined, ConvergenceRule, Verdict};
 pub use run::setup::{fastest_joint_rate, Run};
 pub use run::simulate::{initial_state, period_ratio, simulate, simulate_from, unbounded_twin, Outcome, Recording, Snapshot, Snapshots, Stop};
 pub use solve::dense::AngularVelocitySystem;
-pub use solve::Unconverged;
+pub use solve::{KrylovWork, Unconverged};

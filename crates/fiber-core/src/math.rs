@@ -1,7 +1,7 @@
 //! Small fixed-size vector and quaternion algebra. The model only needs 3-vectors and unit
 //! quaternions (Euler parameters); a dependency for that would be heavier than these lines.
 
-use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 
 /// A 3-vector in the laboratory (or a body) frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -149,6 +149,25 @@ impl Quat {
     /// The quaternion of four components (w, x, y, z).
     pub fn from_slice(s: &[f64]) -> Quat {
         Quat { w: s[0], v: Vec3::new(s[1], s[2], s[3]) }
+    }
+}
+
+/// The floating-point types formulas shared by the double- and single-precision products are
+/// written for ([`crate::physics::summation`]).
+pub trait Real: Copy + PartialOrd + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> {
+    /// The constant `x` in this type.
+    fn of(x: f64) -> Self;
+}
+
+impl Real for f64 {
+    fn of(x: f64) -> f64 {
+        x
+    }
+}
+
+impl Real for f32 {
+    fn of(x: f64) -> f32 {
+        x as f32
     }
 }
 

@@ -17,7 +17,7 @@ use crate::physics::stress::Stresslet;
 use crate::physics::{continuum, excluded_volume, joints, wall};
 use crate::solve::block_tridiagonal::Block;
 use crate::solve::dense::{AngularVelocitySystem, ResistanceSums};
-use crate::solve::{Factored, Instant, Loads, Unconverged};
+use crate::solve::{Factored, Instant, KrylovWork, Loads, Unconverged};
 
 /// Gaps (σ) below which a step's relative gap error is controlled: the near-field range of the
 /// wall's resistance (ε < 1) and of its repulsion (F0·e⁻¹⁰ at 1σ).
@@ -403,7 +403,7 @@ impl Model {
     }
     /// The iterative way's work so far: its iterations (each one product M x) and the
     /// factorisations of its preconditioner; zeros for the direct ways.
-    pub fn krylov_work(&self) -> (u64, u64) {
+    pub fn krylov_work(&self) -> KrylovWork {
         self.instant.krylov_work()
     }
     /// The fiber.

@@ -10,11 +10,12 @@ use fiber_core::math::Vec3;
 use fiber_core::params::Hydrodynamics;
 use fiber_core::physics::geometry::state_len;
 use fiber_core::physics::mobility;
-use fiber_core::physics::summation::{self, Components};
+use fiber_core::physics::summation::{self, Components, Precision};
 use fiber_core::{initial_state, simulate, Error, FiberSpec, Flow, Integrator, Model, Recording, RunSpec, Scene, Solver, Stepper, Stop, Wall};
 
+/// The largest difference, NaN if any is (a failed solve's ω).
 fn largest(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, |m, d| if d.is_nan() { f64::NAN } else { m.max(d) })
 }
 
 fn size(a: &[f64]) -> f64 {
@@ -38,15 +39,15 @@ fn the_summed_product_is_the_grand_mobility_s() {
             let lowest = *model.config().position.iter().min_by(|a, b| a.y.total_cmp(&b.y)).unwrap();
             let position: Vec<Vec3> = model.config().position.iter().map(|p| lowest + (bond / 1.2) * (*p - lowest)).collect();
             let x: Vec<f64> = (0..6 * n).map(|k| ((k * 7 + 3) as f64).sin()).collect();
-            let mut components = Components::new(n);
-            components.set_positions(&position, Some(height));
             for hydrodynamics in [Hydrodynamics::Rpy, Hydrodynamics::RpyWall] {
+                let mut components = Components::new(n);
+                components.set_positions(&position, (hydrodynamics == Hydrodynamics::RpyWall).then_some(height));
                 let dim = 6 * n;
                 let mut m = vec![0.0; dim * dim];
                 mobility::grand(&position, hydrodynamics, height, &mut m);
                 let dense: Vec<f64> = (0..dim).map(|r| (0..dim).map(|c| m[c * dim + r] * x[c]).sum()).collect();
                 let mut summed = vec![0.0; dim];
-                summation::apply(&mut components, hydrodynamics, &x, &mut summed);
+                summation::apply(&mut components, hydrodynamics, Precision::Double, &x, &mut summed);
                 let error = largest(&summed, &dense);
                 assert!(error < 1e-13 * size(&dense), "N = {n}, bond {bond}, gap {gap}, {hydrodynamics:?}: differs by {error:e} of {}", size(&dense));
             }
@@ -55,10 +56,12 @@ fn the_summed_product_is_the_grand_mobility_s() {
 }
 
 /// The same ω as the dense solve to the iteration's tolerance, and the same centre velocity, on
-/// bent fibers of 15 to 120 beads, unbounded and with the wall in the mobility 0.2σ below them.
+/// bent fibers of 15 to 120 beads, unbounded and with the wall in the mobility 0.2σ below them;
+/// and so at a state nearby, whose solve starts from the last and sums in single precision.
 #[test]
 fn krylov_gives_the_dense_instant_to_its_tolerance() {
     let mut rng = rng(42);
+    let mut singles = Vec::new();
     for n in [15, 60, 120] {
         for hydrodynamics in [Hydrodynamics::Rpy, Hydrodynamics::RpyWall] {
             let fiber = FiberSpec::uniform(n, 0.1, 0.1, 30.0).validate().unwrap();
@@ -67,22 +70,36 @@ fn krylov_gives_the_dense_instant_to_its_tolerance() {
                 wall: if hydrodynamics == Hydrodynamics::RpyWall { Wall::Repulsion } else { Wall::None },
                 ..Scene::unbounded(Flow::Simple, 25.0)
             };
-            let (mut dense, mut krylov) = (Model::with_solver(fiber.clone(), scene, Solver::Lu), Model::with_solver(fiber, scene, Solver::Krylov));
             for tolerance in [1e-6, 1e-10] {
+                // A model of its own for each shape: a preconditioner from another would need more
+                // iterations at 10⁻¹⁰ than a solve is allowed.
+                let (mut dense, mut krylov) = (Model::with_solver(fiber.clone(), scene, Solver::Lu), Model::with_solver(fiber.clone(), scene, Solver::Krylov));
                 krylov.set_solve_limits(tolerance, 200);
                 let y = random_bent_state(&mut rng, n, 0.5);
                 near_the_wall(&mut dense, &y, 0.2);
                 near_the_wall(&mut krylov, &y, 0.2);
-                let (mut exact, mut iterated) = (vec![0.0; state_len(n)], vec![0.0; state_len(n)]);
-                dense.rates(&y, &mut exact);
-                krylov.rates(&y, &mut iterated);
-                let error = largest(krylov.solution(), dense.solution()) / size(dense.solution());
-                eprintln!("N = {n}, {hydrodynamics:?}, tolerance {tolerance:e}: ω within {error:.1e} (relative), {:?} iterations", krylov.krylov_work());
-                assert!(error < 10.0 * tolerance, "N = {n}, {hydrodynamics:?}: ω differs by {error:e} at tolerance {tolerance:e}");
-                assert!(largest(&iterated[4 * n..], &exact[4 * n..]) < 10.0 * tolerance * size(&exact[4 * n..]).max(1.0));
+                // Then a state 10⁻⁸ away, as a Newton iterate's: its solve starts from the last and
+                // iterates in single precision.
+                let nearby: Vec<f64> = y.iter().enumerate().map(|(k, x)| x + 1e-8 * (k as f64).sin()).collect();
+                for y in [y, nearby] {
+                    let (mut exact, mut iterated) = (vec![0.0; state_len(n)], vec![0.0; state_len(n)]);
+                    dense.rates(&y, &mut exact);
+                    let before = krylov.krylov_work();
+                    krylov.rates(&y, &mut iterated);
+                    let work = krylov.krylov_work();
+                    assert_eq!(krylov.solve_failure(), None, "N = {n}, {hydrodynamics:?}, tolerance {tolerance:e}");
+                    let error = largest(krylov.solution(), dense.solution()) / size(dense.solution());
+                    eprintln!("N = {n}, {hydrodynamics:?}, tolerance {tolerance:e}: ω within {error:.1e} (relative), {work:?}");
+                    assert!(error < 10.0 * tolerance, "N = {n}, {hydrodynamics:?}: ω differs by {error:e} at tolerance {tolerance:e}");
+                    assert!(largest(&iterated[4 * n..], &exact[4 * n..]) < 10.0 * tolerance * size(&exact[4 * n..]).max(1.0));
+                    singles.push(work.single - before.single);
+                }
             }
         }
     }
+    // At tolerance 10⁻¹⁰ the nearby state's solve iterated in single precision (the first, from
+    // nothing, may not have).
+    assert!(singles.chunks(4).all(|solves| solves[3] > 0), "{singles:?}");
 }
 
 /// Free-draining, the iteration's shifted system, (Z̃ + γhK)⁻¹ applied to this instant's ω, is

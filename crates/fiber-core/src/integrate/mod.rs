@@ -233,7 +233,8 @@ fn count(stats: &mut StepStats, model: &Model) {
     stats.solves = model.solves();
     stats.factorizations = model.factorizations();
     stats.evaluations = model.evaluations();
-    (stats.krylov_iterations, stats.preconditioner_factorizations) = model.krylov_work();
+    let krylov = model.krylov_work();
+    (stats.krylov_iterations, stats.preconditioner_factorizations) = (krylov.iterations, krylov.factorizations);
 }
 
 /// The trajectory through the last accepted step, between its two end states.

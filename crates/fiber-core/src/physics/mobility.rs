@@ -21,7 +21,7 @@
 //! Units are the paper's (a = σ/2, ζt = 6πηa = 3, ζr = 8πηa³ = 1, so 8πη = 8); the kernels work in
 //! lengths of a, as the printed formulas do, and scale by 1/(8πη aᵏ) at the end.
 
-use crate::math::Vec3;
+use crate::math::{Real, Vec3};
 use crate::params::Hydrodynamics;
 use crate::physics::resistance::{ZETA_R, ZETA_T};
 
@@ -88,27 +88,28 @@ pub fn rpy(r: Vec3) -> Pair {
 
 /// The unbounded pair's coefficients at `s` radii apart (`inv` = 1/s), in units of 1/(8πηa),
 /// 1/(8πηa²), 1/(8πηa³): tt = c1 I + c2 êê, rr = d1 I + d2 êê, and the rotlet U_i = f T_j × ê,
-/// Ω_i = f F_j × ê. Chosen without a branch, so that [`summation`]'s lanes stay together.
+/// Ω_i = f F_j × ê. Chosen without a branch, so that [`super::summation`]'s lanes stay together;
+/// in f64 here and there, in f32 in its single-precision products.
 #[inline(always)]
-pub(super) fn rpy_coefficients(s: f64, inv: f64) -> (f64, f64, f64, f64, f64) {
+pub(super) fn rpy_coefficients<R: Real>(s: R, inv: R) -> (R, R, R, R, R) {
     let far = rpy_far(inv);
-    let s3 = s * s * s;
+    let (s3, c) = (s * s * s, R::of);
     let near = (
-        4.0 / 3.0 * (1.0 - 9.0 * s / 32.0),
-        4.0 / 3.0 * (3.0 * s / 32.0),
-        0.5 * s * (1.0 - 3.0 * s / 8.0),
-        1.0 - 27.0 * s / 32.0 + 5.0 * s3 / 64.0,
-        9.0 * s / 32.0 - 3.0 * s3 / 64.0,
+        c(4.0 / 3.0) * (c(1.0) - c(9.0) * s / c(32.0)),
+        c(4.0 / 3.0) * (c(3.0) * s / c(32.0)),
+        c(0.5) * s * (c(1.0) - c(3.0) * s / c(8.0)),
+        c(1.0) - c(27.0) * s / c(32.0) + c(5.0) * s3 / c(64.0),
+        c(9.0) * s / c(32.0) - c(3.0) * s3 / c(64.0),
     );
-    let pick = |a: f64, b: f64| if s >= 2.0 { a } else { b };
+    let pick = |a: R, b: R| if s >= c(2.0) { a } else { b };
     (pick(far.0, near.0), pick(far.1, near.1), pick(far.2, near.2), pick(far.3, near.3), pick(far.4, near.4))
 }
 
 /// [`rpy_coefficients`] of beads that do not overlap (s ≥ 2), from `inv` = 1/s alone.
 #[inline(always)]
-pub(super) fn rpy_far(inv: f64) -> (f64, f64, f64, f64, f64) {
-    let (inv2, inv3) = (inv * inv, inv * inv * inv);
-    (inv + 2.0 / 3.0 * inv3, inv - 2.0 * inv3, inv2, -0.5 * inv3, 1.5 * inv3)
+pub(super) fn rpy_far<R: Real>(inv: R) -> (R, R, R, R, R) {
+    let (inv2, inv3, c) = (inv * inv, inv * inv * inv, R::of);
+    (inv + c(2.0 / 3.0) * inv3, inv - c(2.0) * inv3, inv2, c(-0.5) * inv3, c(1.5) * inv3)
 }
 
 /// 1/(8πηa), 1/(8πηa²), 1/(8πηa³).

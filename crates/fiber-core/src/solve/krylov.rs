@@ -18,6 +18,16 @@
 //! An iteration that does not get there in [`MAX_ITERATIONS`] leaves ω NaN and says why
 //! ([`Unconverged`], a job's failure): never a silently wrong ω.
 //!
+//! Mixed precision: the start's residual b − G f₀ is taken in double precision, and an
+//! iteration's product G p has its pairs summed in single ([`Precision::Single`], half the time)
+//! while the error that may add stays within half the tolerance: each such product may leave the
+//! recursively updated residual r off the true b − G f by [`SINGLE_ERROR`] of the step it takes,
+//! ‖α G p‖, and the iteration stops only when √(rᵀ P⁻¹ r) and that drift together are within the
+//! tolerance. A solve that starts near its answer (a Newton iterate's, a step's extrapolated start:
+//! nearly all) iterates in single precision throughout; one from far does so in its last
+//! iterations. Measured, N = 120, one rotation: the whole run 15 % faster, the same iterations
+//! (docs/hydrodynamics.md).
+//!
 //! With the joints' stiffness taken implicitly (Z + γhK), the interacting chain's mobility would
 //! have to be factored; the stiffness-aware methods take the free-draining chain's instead,
 //! (Z̃ + γhK) in O(N) ([`super::chain::StiffChainSystem`]), as the W of a Rosenbrock-W method and
@@ -33,7 +43,7 @@ use super::preconditioner::Reference;
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
 use crate::physics::resistance::{ZETA_R, ZETA_T};
-use crate::physics::summation::{self, Components};
+use crate::physics::summation::{self, Components, Precision, SINGLE_ERROR};
 use crate::physics::{joints, mobility};
 
 /// Iterations a solve may take. Measured: 4–12 at tolerances 10⁻⁶–10⁻¹² for N = 15–480
@@ -54,6 +64,17 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 /// crossings are as near the tol-10⁻¹⁰ reference as the dense solver's (docs/hydrodynamics.md).
 pub fn tolerance_for(tol: Option<f64>) -> f64 {
     tol.map_or(DEFAULT_TOLERANCE, |tol| 0.1 * tol)
+}
+
+/// The iterative way's work so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct KrylovWork {
+    /// Iterations, each one product M x.
+    pub iterations: u64,
+    /// Of them, those whose product's pairs were summed in single precision.
+    pub single: u64,
+    /// Factorisations of the preconditioner.
+    pub factorizations: u64,
 }
 
 /// A solve that did not reach its tolerance.
@@ -98,8 +119,9 @@ pub struct KrylovSystem {
     v: Vec<f64>,
     /// What the last solve found.
     motion: Motion,
-    /// Iterations so far.
-    pub total_iterations: u64,
+    /// Iterations so far, and of them those whose product was summed in single precision.
+    total_iterations: u64,
+    single_iterations: u64,
     failure: Option<Unconverged>,
     // Scratch: hinge-space r, z, p, G p; bead-space loads and M applied to them.
     r: Vec<f64>,
@@ -207,6 +229,7 @@ impl KrylovSystem {
             v: vec![0.0; dim],
             motion: Motion::new(n),
             total_iterations: 0,
+            single_iterations: 0,
             failure: None,
             r: vec![0.0; hinges],
             z: vec![0.0; hinges],
@@ -227,9 +250,9 @@ impl KrylovSystem {
         self.hydrodynamics
     }
 
-    /// Preconditioner factorisations so far.
-    pub fn factorizations(&self) -> u64 {
-        self.reference.factorizations
+    /// The work so far.
+    pub fn work(&self) -> KrylovWork {
+        KrylovWork { iterations: self.total_iterations, single: self.single_iterations, factorizations: self.reference.factorizations }
     }
 
     /// Solve to the relative `tolerance` in at most `max_iterations` from now on.
@@ -265,9 +288,24 @@ impl KrylovSystem {
         }
     }
 
-    /// `mx` = M `x`.
-    fn mobility_times(&mut self) {
-        summation::apply(&mut self.components, self.hydrodynamics, &self.x, &mut self.mx);
+    /// `mx` = M `x`, the pairs in `precision`.
+    fn mobility_times(&mut self, precision: Precision) {
+        summation::apply(&mut self.components, self.hydrodynamics, precision, &self.x, &mut self.mx);
+    }
+
+    /// The residual r = b − G f of the forces `f` (in double precision), z = P⁻¹ r, V of f and the
+    /// search direction p = z; rᵀz returned.
+    fn start_residual(&mut self) -> f64 {
+        // r = −C (V^∞ + M (L + Cᵀ f)), V^∞ + M (L + Cᵀ f) being V.
+        self.x.copy_from_slice(&self.loads);
+        add_hinge_loads(&self.levers, &self.f, &mut self.x);
+        self.mobility_times(Precision::Double);
+        self.v.iter_mut().zip(self.ambient.iter().zip(&self.mx)).for_each(|(v, (u, m))| *v = u + m);
+        hinge_mismatches(&self.levers, &self.v, 0, &mut self.r);
+        self.r.iter_mut().for_each(|r| *r = -*r);
+        self.precondition();
+        self.p.copy_from_slice(&self.z);
+        dot(&self.r, &self.z)
     }
 
     /// Solve for the hinge forces, then every bead's motion; ω NaN and [`Self::failure`] set if the
@@ -278,33 +316,32 @@ impl KrylovSystem {
             return;
         }
         self.path.start(&self.position, &mut self.f);
-        // r = b − G f = −C (V^∞ + M (L + Cᵀ f)), V^∞ + M (L + Cᵀ f) being V at the start.
-        self.x.copy_from_slice(&self.loads);
-        add_hinge_loads(&self.levers, &self.f, &mut self.x);
-        self.mobility_times();
-        self.v.iter_mut().zip(self.ambient.iter().zip(&self.mx)).for_each(|(v, (u, m))| *v = u + m);
-        hinge_mismatches(&self.levers, &self.v, 0, &mut self.r);
-        self.r.iter_mut().for_each(|r| *r = -*r);
-        self.precondition();
-        let mut rz = dot(&self.r, &self.z);
-        self.p.copy_from_slice(&self.z);
+        let mut rz = self.start_residual();
         let (tolerance, start) = (self.tolerance, rz.sqrt());
+        // How far the residual r may have drifted from the true b − G f through single-precision
+        // products: each adds at most SINGLE_ERROR of its step's size, ‖α G p‖ in the
+        // preconditioned norm, which is √(rᵀz + r'ᵀz') (r'ᵀz = 0, the residuals' conjugacy).
+        let mut drift = 0.0;
         let mut iterations = 0;
         loop {
             let size = self.size_of_forces();
-            if rz.sqrt() <= tolerance * size {
+            let allowed = tolerance * size;
+            if rz.sqrt() + drift <= allowed {
                 break;
             }
             if iterations == self.max_iterations || !rz.is_finite() {
                 // Relative to the forces' size; to the start's residual while the forces are zero.
-                self.fail(iterations, rz.sqrt() / if size > 0.0 { size } else { start });
+                self.fail(iterations, (rz.sqrt() + drift) / if size > 0.0 { size } else { start });
                 return;
             }
             iterations += 1;
+            // Single precision while the drift it may add stays within half the tolerance (the
+            // rest is the residual's, which the iterations in double precision after it reduce).
+            let precision = if drift + SINGLE_ERROR * (2.0 * rz).sqrt() <= 0.5 * allowed { Precision::Single } else { Precision::Double };
             // G p = C M Cᵀ p, keeping M Cᵀ p to move V with f.
             self.x.fill(0.0);
             add_hinge_loads(&self.levers, &self.p, &mut self.x);
-            self.mobility_times();
+            self.mobility_times(precision);
             hinge_mismatches(&self.levers, &self.mx, 0, &mut self.gp);
             let alpha = rz / dot(&self.p, &self.gp);
             for ((f, r), (p, gp)) in self.f.iter_mut().zip(&mut self.r).zip(self.p.iter().zip(&self.gp)) {
@@ -314,6 +351,10 @@ impl KrylovSystem {
             self.v.iter_mut().zip(&self.mx).for_each(|(v, m)| *v += alpha * m);
             self.precondition();
             let next = dot(&self.r, &self.z);
+            if precision == Precision::Single {
+                self.single_iterations += 1;
+                drift += SINGLE_ERROR * (rz + next).sqrt();
+            }
             let beta = next / rz;
             rz = next;
             self.p.iter_mut().zip(&self.z).for_each(|(p, z)| *p = z + beta * *p);
@@ -395,6 +436,72 @@ impl KrylovSystem {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A chain of `n` touching beads bent along a helix of `turns`, its lowest bead `gap` above the
+    /// wall at y = −height/2 (its axes, positions).
+    fn bent_chain(n: usize, turns: f64, height: f64, gap: f64) -> (Vec<Vec3>, Vec<Vec3>) {
+        let axis: Vec<Vec3> = (0..n)
+            .map(|k| {
+                let phase = 2.0 * std::f64::consts::PI * turns * k as f64 / n as f64;
+                Vec3::new(1.0, 0.6 * phase.sin(), 0.6 * phase.cos()).normalized()
+            })
+            .collect();
+        let mut position = vec![Vec3::new(3.0, 0.0, -2.0)];
+        for k in 1..n {
+            position.push(position[k - 1] + 0.5 * axis[k - 1] + 0.5 * axis[k]);
+        }
+        let lowest = position.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+        let lift = -0.5 * height + 0.5 + gap - lowest;
+        (axis, position.iter().map(|p| *p + Vec3::new(0.0, lift, 0.0)).collect())
+    }
+
+    /// [`SINGLE_ERROR`] bounds the single-precision product's error: ‖(G₃₂ − G) p‖ against ‖G p‖ in
+    /// the preconditioned norm, for rough, smooth and preconditioned hinge forces p on bent chains
+    /// of 15–480 beads, unbounded and 0.05σ above the wall, with a tenfold margin. A kernel that
+    /// rounded its positions before taking their differences (1.4·10⁻⁵ at N = 480), or summed a
+    /// pair's blocks wrongly, fails it.
+    #[test]
+    fn the_single_product_s_error_is_within_its_bound() {
+        let mut largest = 0.0f64;
+        for n in [15, 60, 120, 480] {
+            for hydrodynamics in [Hydrodynamics::Rpy, Hydrodynamics::RpyWall] {
+                let height = 40.0;
+                let (axis, position) = bent_chain(n, 1.5, height, 0.05);
+                let mut system = KrylovSystem::new(n, 0.5, 0.5, hydrodynamics, 1e-10);
+                let zero = vec![Vec3::ZERO; n];
+                system.assemble(&position, &axis, height, &zero, &zero, &zero, &zero);
+                assert!(system.reference.factor(&system.components, &system.levers, hydrodynamics));
+                let hinges = 3 * (n - 1);
+                let rough: Vec<f64> = (0..hinges).map(|k| (k * 7919 % 101) as f64 / 50.0 - 1.0).collect();
+                let smooth: Vec<f64> = (0..hinges).map(|k| if k % 3 == 0 { 1.0 } else { 0.1 * (k as f64 / hinges as f64) }).collect();
+                let mut preconditioned = rough.clone();
+                system.reference.solve(&mut preconditioned);
+                for p in [rough, smooth, preconditioned] {
+                    let mut product = |precision| {
+                        system.x.fill(0.0);
+                        add_hinge_loads(&system.levers, &p, &mut system.x);
+                        system.mobility_times(precision);
+                        let mut gp = vec![0.0; hinges];
+                        hinge_mismatches(&system.levers, &system.mx, 0, &mut gp);
+                        gp
+                    };
+                    let (double, single) = (product(Precision::Double), product(Precision::Single));
+                    let mut norm = |v: &[f64]| {
+                        let mut z = v.to_vec();
+                        system.reference.solve(&mut z);
+                        dot(v, &z).sqrt()
+                    };
+                    let difference: Vec<f64> = single.iter().zip(&double).map(|(a, b)| a - b).collect();
+                    let error = norm(&difference) / norm(&double);
+                    largest = largest.max(error);
+                    eprintln!("N = {n} {hydrodynamics:?}: {error:.2e}");
+                    assert!(error > 0.0, "N = {n}, {hydrodynamics:?}: the single product is not single");
+                }
+            }
+        }
+        eprintln!("largest relative error of the single product: {largest:.2e}");
+        assert!(largest < SINGLE_ERROR / 10.0, "{largest:e}");
+    }
 
     #[test]
     fn a_stiff_fiber_not_too_long_takes_the_interacting_newton_matrix() {

@@ -25,8 +25,8 @@ use crate::physics::scene::Scene;
 use block_tridiagonal::Block;
 use chain::{ChainSystem, StiffChainSystem};
 use dense::{AngularVelocitySystem, DenseLu, ResistanceSums};
-pub use krylov::Unconverged;
 use krylov::{KrylovSystem, Newton};
+pub use krylov::{KrylovWork, Unconverged};
 use mobility::{MobilitySystem, Motion, ShiftedMobility};
 
 /// The way `solver` names, `auto` resolved: free-draining, the chain's O(N) elimination (the same
@@ -184,11 +184,11 @@ impl Instant {
         }
     }
 
-    /// The iterative way's iterations and preconditioner factorisations so far.
-    pub(crate) fn krylov_work(&self) -> (u64, u64) {
+    /// The iterative way's work so far (none for the direct ways).
+    pub(crate) fn krylov_work(&self) -> KrylovWork {
         match self {
-            Instant::Krylov { z, .. } => (z.total_iterations, z.factorizations()),
-            _ => (0, 0),
+            Instant::Krylov { z, .. } => z.work(),
+            _ => KrylovWork::default(),
         }
     }
 

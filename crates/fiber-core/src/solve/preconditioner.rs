@@ -19,7 +19,7 @@
 use super::mobility::hinge_mismatches;
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
-use crate::physics::summation::{self, Components};
+use crate::physics::summation::{self, Components, Precision};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::{MatMut, MatRef, Par};
@@ -106,7 +106,7 @@ impl Reference {
                 [force[0], force[1], force[2], torque[0], torque[1], torque[2]]
             };
             let sources = [(k, load(-f, -inboard.cross(f))), (k + 1, load(f, -outboard.cross(f)))];
-            summation::field(components, hydrodynamics, &sources, k, &mut velocity);
+            summation::field(components, hydrodynamics, Precision::Single, &sources, k, &mut velocity);
             hinge_mismatches(levers, &velocity, k, out);
         };
         let par = spare_threads();
@@ -168,7 +168,8 @@ mod tests {
     }
 
     /// G's columns by the fields of two beads are C M Cᵀ with the dense grand mobility: unbounded,
-    /// above the wall, and with the lowest bead through the wall's plane (raised and damped).
+    /// above the wall, and with the lowest bead through the wall's plane (raised and damped); to
+    /// round-off in double precision, to single's in the preconditioner.
     #[test]
     fn g_is_the_constrained_grand_mobility() {
         use crate::physics::mobility;
@@ -182,23 +183,31 @@ mod tests {
             let mut m = vec![0.0; dim * dim];
             mobility::grand(&position, hydrodynamics, 1.0, &mut m);
             let mut components = Components::new(n);
-            components.set_positions(&position, Some(1.0));
+            components.set_positions(&position, (hydrodynamics == Hydrodynamics::RpyWall).then_some(1.0));
             let mut reference = Reference::new(hinges);
             assert!(reference.factor(&components, &levers, hydrodynamics));
-            let mut largest: f64 = 0.0;
-            let mut error: f64 = 0.0;
+            let (mut largest, mut single, mut double) = (0.0f64, 0.0f64, 0.0f64);
             for column in 0..hinges {
                 let (mut f, mut x, mut want) = (vec![0.0; hinges], vec![0.0; dim], vec![0.0; hinges]);
                 f[column] = 1.0;
                 add_hinge_loads(&levers, &f, &mut x);
                 let v: Vec<f64> = (0..dim).map(|r| (0..dim).map(|c| m[c * dim + r] * x[c]).sum()).collect();
                 hinge_mismatches(&levers, &v, 0, &mut want);
+                // The same column from the field in double precision.
+                let sources: Vec<(usize, [f64; 6])> =
+                    (0..n).filter(|k| x[6 * k..6 * k + 6].iter().any(|x| *x != 0.0)).map(|k| (k, x[6 * k..6 * k + 6].try_into().unwrap())).collect();
+                let (mut field, mut exact) = (vec![0.0; dim], vec![0.0; hinges]);
+                summation::field(&components, hydrodynamics, Precision::Double, &sources, 0, &mut field);
+                hinge_mismatches(&levers, &field, 0, &mut exact);
                 for (row, want) in want.iter().enumerate().skip(column / 3 * 3) {
                     largest = largest.max(want.abs());
-                    error = error.max((reference.g[column * hinges + row] - want).abs());
+                    single = single.max((reference.g[column * hinges + row] - want).abs());
+                    double = double.max((exact[row] - want).abs());
                 }
             }
-            assert!(error < 1e-13 * largest, "N = {n}, {hydrodynamics:?}, lowest {lowest}: {error:e} of {largest}");
+            assert!(double < 1e-13 * largest, "N = {n}, {hydrodynamics:?}, lowest {lowest}: {double:e} of {largest}");
+            // Its pairs in single precision (the preconditioner's own precision).
+            assert!(single < 1e-6 * largest && single > 1e-10 * largest, "N = {n}, {hydrodynamics:?}, lowest {lowest}: {single:e} of {largest}");
         }
     }
 
@@ -226,10 +235,10 @@ mod tests {
             };
             let factor = time(&mut || assert!(reference.factor(&components, &levers, Hydrodynamics::Rpy)));
             let iteration = time(&mut || {
-                crate::physics::summation::apply(&mut components, Hydrodynamics::Rpy, &x, &mut out);
+                crate::physics::summation::apply(&mut components, Hydrodynamics::Rpy, Precision::Double, &x, &mut out);
                 reference.solve(&mut z);
             });
-            let product = time(&mut || crate::physics::summation::apply(&mut components, Hydrodynamics::Rpy, &x, &mut out));
+            let product = time(&mut || crate::physics::summation::apply(&mut components, Hydrodynamics::Rpy, Precision::Double, &x, &mut out));
             println!(
                 "{n:>5} {:>12.3} {:>12.4} {:>10.4} {:>10.1} {:>10.1}",
                 1e3 * factor,
