@@ -2,8 +2,10 @@
 //! few loaded beads ([`field`]: the preconditioner's columns). Its hot loop, the unbounded RPY
 //! mobility's, has the pair formulas of [`super::mobility::rpy`] written out on coordinates held by
 //! component, a lane's pairs at a time so that the compiler keeps them in vector registers
-//! (AVX-512 or AVX2 where the processor has it, chosen at run time; the numbers are the same
-//! either way: no fused multiply–add, the same order, the same lanes on each). Above the wall the
+//! (AVX-512 or AVX2 with FMA where the processor has them, chosen at run time; the numbers are
+//! the same either way: the same order, the same lanes, and the pairs' fused multiply–adds
+//! rounded once on each, by the instruction or without it by libm's, exact
+//! but slow). Above the wall the
 //! Rotne–Prager–Blake correction is added the same way. The pairs ([`lanes`]) run in double
 //! precision, or in single for a conjugate-gradient iteration whose correction is small enough for
 //! single precision's error not to matter ([`Precision`]); the beads' own terms, the largest, and
@@ -15,8 +17,8 @@ use crate::math::Vec3;
 use crate::params::Hydrodynamics;
 
 /// `fn NAME(ARGS) => BODY`: NAME runs the `#[inline(always)]` BODY compiled for AVX-512, for AVX2
-/// or for neither, whichever the processor has (chosen at run time). The lanes' loops are written
-/// for eight, so the numbers are the same on each. Each variant is a function of its own with the
+/// with FMA or for neither, whichever the processor has (chosen at run time). The lanes' loops are
+/// written for a fixed width, so the numbers are the same on each. Each variant is a function of its own with the
 /// feature enabled: a dispatcher taking the body as a closure compiled it without the vector
 /// instructions (the product 1.3× slower).
 macro_rules! on_the_processor_s_vectors {
@@ -25,11 +27,11 @@ macro_rules! on_the_processor_s_vectors {
         $vis fn $name($($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
             {
-                #[target_feature(enable = "avx512f")]
+                #[target_feature(enable = "avx512f,fma")]
                 fn avx512($($arg: $ty),*) {
                     $body($($arg),*)
                 }
-                #[target_feature(enable = "avx2")]
+                #[target_feature(enable = "avx2,fma")]
                 fn avx2($($arg: $ty),*) {
                     $body($($arg),*)
                 }
@@ -37,8 +39,8 @@ macro_rules! on_the_processor_s_vectors {
                     // SAFETY: the processor has AVX-512.
                     return unsafe { avx512($($arg),*) };
                 }
-                if std::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the processor has AVX2.
+                if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                    // SAFETY: the processor has AVX2 and FMA.
                     return unsafe { avx2($($arg),*) };
                 }
             }
@@ -59,12 +61,12 @@ pub enum Precision {
 
 /// A bound on the relative error of a conjugate-gradient iteration's product G p = C M Cᵀ p with
 /// the pairs of M in [`Precision::Single`], in the preconditioned norm. The largest measured is
-/// 3.4·10⁻⁷, for rough, smooth and preconditioned p on bent chains of 15–480 beads, unbounded and
+/// 4.1·10⁻⁷, for rough, smooth and preconditioned p on bent chains of 15–480 beads, unbounded and
 /// 0.05σ above the wall (`solve::krylov`'s `the_single_product_s_error_is_within_its_bound`); this
 /// is a tenfold margin over it. It does not grow with N: the single copy's positions are held in
 /// two parts (`LOW_PARTS`), without which the nearest pairs' separations lost
 /// 1.5·10⁻⁸ N to the coordinates' size.
-pub const SINGLE_ERROR: f64 = 4e-6;
+pub const SINGLE_ERROR: f64 = 5e-6;
 
 /// The pairs in double precision: the product, and the preconditioner's columns.
 #[allow(clippy::duplicate_mod)] // `lanes` is compiled once for each precision.
@@ -108,12 +110,12 @@ pub fn apply(components: &mut Components, hydrodynamics: Hydrodynamics, precisio
     }
     assert_eq!(components.wall.is_some(), hydrodynamics == Hydrodynamics::RpyWall, "the positions were set with the wall if and only if it is in the mobility");
     components.set_loads(x, precision);
-    let Components { n, double, single, wall, .. } = components;
+    let Components { n, load, double, single, wall, .. } = components;
     // A bead crossing the wall's plane has its rows and columns damped: its loads in `set_loads`,
     // its rows here.
     let damping = |j: usize| Wall::damping(wall, j);
     for (j, out) in out[..6 * *n].chunks_exact_mut(6).enumerate() {
-        out.copy_from_slice(&own(wall, j, std::array::from_fn(|c| double.load[c][j])));
+        out.copy_from_slice(&own(wall, j, std::array::from_fn(|c| load[c][j])));
     }
     let finish = |j: usize, sum: f64| damping(j) * sum;
     match precision {
@@ -175,6 +177,8 @@ pub fn field(components: &Components, hydrodynamics: Hydrodynamics, precision: P
 /// The beads' positions and loads for the pairs in each precision, and the wall's data.
 pub struct Components {
     n: usize,
+    /// The loads of the last product, damped (F, T by component).
+    load: [Vec<f64>; 6],
     /// In double precision: the positions the pairs are made at (raised clear of the wall's plane
     /// above it, [`mobility::raised`]) and the loads as given.
     double: double::Sums,
@@ -214,7 +218,14 @@ impl Wall {
 impl Components {
     /// Storage for `n` beads.
     pub fn new(n: usize) -> Self {
-        Components { n, double: double::Sums::new(n), single: single::Sums::new(n), pairs_at: Vec::with_capacity(n), wall: None }
+        Components {
+            n,
+            load: std::array::from_fn(|_| vec![0.0; n]),
+            double: double::Sums::new(n),
+            single: single::Sums::new(n),
+            pairs_at: Vec::with_capacity(n),
+            wall: None,
+        }
     }
 
     /// Take the beads' positions, and the wall at y = −height/2 if `wall` = Some(height).
@@ -246,17 +257,18 @@ impl Components {
         self.wall = wall.map(|_| data);
     }
 
-    /// Take the loads (F, T: 6 per bead), damped by the wall's factor, and their single copy if the
-    /// pairs take that.
+    /// Take the loads (F, T: 6 per bead), damped by the wall's factor, and give them to the pairs
+    /// of `precision`.
     fn set_loads(&mut self, x: &[f64], precision: Precision) {
         for (k, load) in x.chunks_exact(6).enumerate() {
             let damping = Wall::damping(&self.wall, k);
             for (c, value) in load.iter().enumerate() {
-                self.double.set_load(k, c, value * damping);
-                if precision == Precision::Single {
-                    self.single.set_load(k, c, value * damping);
-                }
+                self.load[c][k] = value * damping;
             }
+        }
+        match precision {
+            Precision::Double => self.double.set_loads(&self.load),
+            Precision::Single => self.single.set_loads(&self.load),
         }
     }
 }

@@ -91,8 +91,11 @@ pub struct Sums {
     /// pairs' separations keep the precision's relative accuracy however far from the origin.
     pub position: [Vec<Real>; 3],
     low: [Vec<Real>; 3],
-    /// F and T of every bead.
-    pub load: [Vec<Real>; 6],
+    /// F and T of every bead, scaled by a power of two that brings the largest near one, and its
+    /// inverse. Single precision's range is narrow: a correction's loads (10⁻⁹–10⁻⁴ at N = 240)
+    /// made the far padding beads' terms subnormal numbers, and N = 240's run took 1.2× the time.
+    load: [Vec<Real>; 6],
+    unscale: f64,
     /// Per tile side I, its rows' sums (6 × BLOCK, component-major) and then, per J, its part of
     /// J's rows.
     rows: Vec<Real>,
@@ -112,6 +115,7 @@ impl Sums {
             position: [far(0), far(1), far(2)],
             low: std::array::from_fn(|_| vec![0.0; padded]),
             load: std::array::from_fn(|_| vec![0.0; padded]),
+            unscale: 1.0,
             rows: vec![0.0; blocks * SIDE],
             parts: vec![0.0; blocks * blocks * SIDE],
         }
@@ -130,9 +134,15 @@ impl Sums {
         }
     }
 
-    /// Bead k's component c (F, T) of the loads.
-    pub fn set_load(&mut self, k: usize, c: usize, value: f64) {
-        self.load[c][k] = value as Real;
+    /// The beads' loads (F, T by component). The scale is a power of two, so that it changes no
+    /// digit of the sums in double precision.
+    pub fn set_loads(&mut self, load: &[Vec<f64>; 6]) {
+        let largest = load.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        let scale = if largest > 0.0 && largest.is_finite() { (-largest.log2().floor()).exp2() } else { 1.0 };
+        for (to, from) in self.load.iter_mut().zip(load) {
+            to.iter_mut().zip(from).for_each(|(to, from)| *to = (from * scale) as Real);
+        }
+        self.unscale = 1.0 / scale;
     }
 
     /// The pairs' part of M x added to `out` (6N, as [`super::apply`]'s; it holds the beads' own
@@ -140,7 +150,8 @@ impl Sums {
     pub fn add_to(&mut self, pairs: Pairs, out: &mut [f64], finish: &(impl Fn(usize, f64) -> f64 + Sync)) {
         let (n, blocks) = (self.n, self.blocks);
         let parallel = n >= PARALLEL_FROM && rayon::current_num_threads() > 1;
-        let Sums { position, low, load, rows, parts, .. } = self;
+        let Sums { position, low, load, rows, parts, unscale, .. } = self;
+        let unscale = *unscale;
         let first = |(block, (rows, parts)): (usize, (&mut [Real], &mut [Real]))| tiles(pairs, [&*position, &*low], load, block, rows, parts);
         if parallel {
             use rayon::prelude::*;
@@ -149,7 +160,7 @@ impl Sums {
             rows.chunks_mut(SIDE).zip(parts.chunks_mut(blocks * SIDE)).enumerate().for_each(first);
         }
         let (rows, parts) = (&*rows, &*parts);
-        let second = |(block, out): (usize, &mut [f64])| gather(rows, parts, blocks, block, out, finish);
+        let second = |(block, out): (usize, &mut [f64])| gather(rows, parts, unscale, blocks, block, out, finish);
         if parallel {
             use rayon::prelude::*;
             out[..6 * n].par_chunks_mut(SIDE).enumerate().for_each(second);
@@ -243,15 +254,15 @@ fn field_portable(pairs: Pairs, sums: &Sums, damping: &impl Fn(usize) -> f64, so
 }
 
 /// Tile side J = `block`'s beads into `out` (6 each, holding their own terms): their rows' sums
-/// and the parts of every I < J, in the order of I, summed in f64.
+/// and the parts of every I < J, in the order of I, summed in f64 at the loads' own scale.
 #[allow(clippy::useless_conversion)] // f64 from f64 in the double instance.
-fn gather(rows: &[Real], parts: &[Real], blocks: usize, block: usize, out: &mut [f64], finish: &impl Fn(usize, f64) -> f64) {
+fn gather(rows: &[Real], parts: &[Real], unscale: f64, blocks: usize, block: usize, out: &mut [f64], finish: &impl Fn(usize, f64) -> f64) {
     for (k, out) in out.chunks_exact_mut(6).enumerate() {
         let j = block * BLOCK + k;
         for (c, o) in out.iter_mut().enumerate() {
-            let mut sum = *o + f64::from(rows[block * SIDE + c * BLOCK + k]);
+            let mut sum = *o + f64::from(rows[block * SIDE + c * BLOCK + k]) * unscale;
             for other in 0..block {
-                sum += f64::from(parts[(other * blocks + block) * SIDE + c * BLOCK + k]);
+                sum += f64::from(parts[(other * blocks + block) * SIDE + c * BLOCK + k]) * unscale;
             }
             *o = finish(j, sum);
         }
@@ -321,12 +332,14 @@ fn blake_lanes<const DIAGONAL: bool>(offset: Real, i: &Bead, others: &Others, ow
             [q2 * ez * ex + q3 * ex, q2 * ez * ey + q3 * ey, q1 + q2 * ez * ez + q3 * ez],
         ];
         let e = [ex, ey, ez];
-        let times = |m: &[[Real; 3]; 3], v: &[Real; 3]| -> [Real; 3] { std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2]) };
-        let times_t = |m: &[[Real; 3]; 3], v: &[Real; 3]| -> [Real; 3] { std::array::from_fn(|r| m[0][r] * v[0] + m[1][r] * v[1] + m[2][r] * v[2]) };
+        // a b + c rounded once, as in the unbounded pairs.
+        let fma = |a: Real, b: Real, c: Real| a.mul_add(b, c);
+        let times = |m: &[[Real; 3]; 3], v: &[Real; 3]| -> [Real; 3] { std::array::from_fn(|r| fma(m[r][0], v[0], fma(m[r][1], v[1], m[r][2] * v[2]))) };
+        let times_t = |m: &[[Real; 3]; 3], v: &[Real; 3]| -> [Real; 3] { std::array::from_fn(|r| fma(m[0][r], v[0], fma(m[1][r], v[1], m[2][r] * v[2]))) };
         let tt = |v: &[Real; 3], (f3, f4): (Real, Real)| -> [Real; 3] {
-            let ev = e[0] * v[0] + e[1] * v[1] + e[2] * v[2];
-            let mut u: [Real; 3] = std::array::from_fn(|a| f1 * v[a] + f2 * e[a] * ev + f3 * e[a] * v[2]);
-            u[2] += f4 * ev + f5 * v[2];
+            let ev = fma(e[0], v[0], fma(e[1], v[1], e[2] * v[2]));
+            let mut u: [Real; 3] = std::array::from_fn(|a| fma(f1, v[a], fma(f2 * ev, e[a], f3 * v[2] * e[a])));
+            u[2] = fma(f4, ev, fma(f5, v[2], u[2]));
             u
         };
         let (fj, tj): ([Real; 3], [Real; 3]) = (std::array::from_fn(|c| others.f[WALL[c]][l]), std::array::from_fn(|c| others.f[3 + WALL[c]][l]));
@@ -382,24 +395,27 @@ fn pair_lanes<const DIAGONAL: bool>(i: &Bead, others: &Others, own: &mut Lanes, 
         let (ex, ey, ez) = (e[0][l], e[1][l], e[2][l]);
         let (c1, c2, g, d1, d2c) = (c[0][l], c[1][l], c[2][l], c[3][l], c[4][l]);
         let (fx, fy, fz, tx, ty, tz) = (f[0][l], f[1][l], f[2][l], f[3][l], f[4][l], f[5][l]);
-        let (ef, et) = (ex * fx + ey * fy + ez * fz, ex * tx + ey * ty + ez * tz);
+        // a b + c, rounded once (the same on every processor: its instruction or libm's).
+        let m = |a: Real, b: Real, c: Real| a.mul_add(b, c);
+        let along = |x: Real, y: Real, z: Real| m(ex, x, m(ey, y, ez * z));
+        let (cf, dt) = (c2 * along(fx, fy, fz), d2c * along(tx, ty, tz));
         // U_i += c1 F + c2 (ê·F) ê + g T × ê;  Ω_i += g F × ê + d1 T + d2 (ê·T) ê.
-        own[0][l] += c1 * fx + c2 * ef * ex + g * (ty * ez - tz * ey);
-        own[1][l] += c1 * fy + c2 * ef * ey + g * (tz * ex - tx * ez);
-        own[2][l] += c1 * fz + c2 * ef * ez + g * (tx * ey - ty * ex);
-        own[3][l] += g * (fy * ez - fz * ey) + d1 * tx + d2c * et * ex;
-        own[4][l] += g * (fz * ex - fx * ez) + d1 * ty + d2c * et * ey;
-        own[5][l] += g * (fx * ey - fy * ex) + d1 * tz + d2c * et * ez;
+        own[0][l] = m(c1, fx, m(cf, ex, m(g, m(ty, ez, -tz * ey), own[0][l])));
+        own[1][l] = m(c1, fy, m(cf, ey, m(g, m(tz, ex, -tx * ez), own[1][l])));
+        own[2][l] = m(c1, fz, m(cf, ez, m(g, m(tx, ey, -ty * ex), own[2][l])));
+        own[3][l] = m(d1, tx, m(dt, ex, m(g, m(fy, ez, -fz * ey), own[3][l])));
+        own[4][l] = m(d1, ty, m(dt, ey, m(g, m(fz, ex, -fx * ez), own[4][l])));
+        own[5][l] = m(d1, tz, m(dt, ez, m(g, m(fx, ey, -fy * ex), own[5][l])));
         if !DIAGONAL {
             // Seen from j, ê is reversed: the rotlets change sign.
             let [gx, gy, gz, sx, sy, sz] = i.f;
-            let (eg, es) = (ex * gx + ey * gy + ez * gz, ex * sx + ey * sy + ez * sz);
-            theirs[0][l] += c1 * gx + c2 * eg * ex - g * (sy * ez - sz * ey);
-            theirs[1][l] += c1 * gy + c2 * eg * ey - g * (sz * ex - sx * ez);
-            theirs[2][l] += c1 * gz + c2 * eg * ez - g * (sx * ey - sy * ex);
-            theirs[3][l] += -g * (gy * ez - gz * ey) + d1 * sx + d2c * es * ex;
-            theirs[4][l] += -g * (gz * ex - gx * ez) + d1 * sy + d2c * es * ey;
-            theirs[5][l] += -g * (gx * ey - gy * ex) + d1 * sz + d2c * es * ez;
+            let (cg, ds, h) = (c2 * along(gx, gy, gz), d2c * along(sx, sy, sz), -g);
+            theirs[0][l] = m(c1, gx, m(cg, ex, m(h, m(sy, ez, -sz * ey), theirs[0][l])));
+            theirs[1][l] = m(c1, gy, m(cg, ey, m(h, m(sz, ex, -sx * ez), theirs[1][l])));
+            theirs[2][l] = m(c1, gz, m(cg, ez, m(h, m(sx, ey, -sy * ex), theirs[2][l])));
+            theirs[3][l] = m(d1, sx, m(ds, ex, m(h, m(gy, ez, -gz * ey), theirs[3][l])));
+            theirs[4][l] = m(d1, sy, m(ds, ey, m(h, m(gz, ex, -gx * ez), theirs[4][l])));
+            theirs[5][l] = m(d1, sz, m(ds, ez, m(h, m(gx, ey, -gy * ex), theirs[5][l])));
         }
     }
 }
