@@ -93,8 +93,10 @@ const RPY: SolveCost = SolveCost { bdf: [8.577e-6, 0.0, 5.868e-8, 4.034e-10], ro
 /// at tol 10⁻⁸, k(B)* = 100) gives what the runs took at N = 60 and 120 (0.56 and 4.09 CPU-s, at a
 /// machine speed of 1.20): it absorbs the bdf solve count's excess on these fibers (the estimate
 /// counts 1.9× and 1.3× their solves), so its solves are the bench's per-solve CPU within 0.5–0.7×
-/// at N = 60–120 and 1.1× at 240 and 480. Its Rosenbrock stages and explicit steps are costed as the
-/// dense way's (their factors below).
+/// at N = 60–120 and 1.1× at 240 and 480. Since the iterations' pairs run in single precision the
+/// same two runs take 2.58 CPU-s against the dry run's 3.0 (one thread, a sweep of both), so the
+/// fit stands within 1.2×. Its Rosenbrock stages and explicit steps are costed as the dense way's
+/// (their factors below).
 const KRYLOV: SolveCost = SolveCost { bdf: [0.0, 1.5e-7, 1.306e-8, 0.0], rosenbrock: 1.0, explicit: 0.842 };
 /// The iterative way's Newton matrix is the free-draining chain's, so bdf takes more solves: 1.23×
 /// at N = 60 and 1.28× at 120 (one rotation, k(B)* = 100, scripts/bench_long_fibers.py).
