@@ -320,7 +320,8 @@ impl KrylovSystem {
         let (tolerance, start) = (self.tolerance, rz.sqrt());
         // How far the residual r may have drifted from the true b − G f through single-precision
         // products: each adds at most SINGLE_ERROR of its step's size, ‖α G p‖ in the
-        // preconditioned norm, which is √(rᵀz + r'ᵀz') (r'ᵀz = 0, the residuals' conjugacy).
+        // preconditioned norm, which is √(rᵀz + r'ᵀz') (r'ᵀz = 0: the residuals are orthogonal in
+        // P⁻¹'s inner product).
         let mut drift = 0.0;
         let mut iterations = 0;
         loop {
