@@ -76,10 +76,9 @@ pub(crate) mod double {
     pub const LANES: usize = 8;
     /// Whether the positions are held in two parts ([`lanes::Sums`]).
     pub const LOW_PARTS: bool = false;
-    use super::PARALLEL_FROM;
     #[path = "lanes.rs"]
     pub mod lanes;
-    pub use lanes::*;
+    pub use self::lanes::*;
 }
 
 /// The pairs in single precision: a conjugate-gradient iteration's product ([`Precision::Single`]).
@@ -89,10 +88,9 @@ mod single {
     pub type Real = f32;
     pub const LANES: usize = 16;
     pub const LOW_PARTS: bool = true;
-    use super::PARALLEL_FROM;
     #[path = "lanes.rs"]
     pub mod lanes;
-    pub use lanes::*;
+    pub use self::lanes::*;
 }
 
 /// M x without M (`hydrodynamics` = rpy or rpy-wall): bead i's velocity and spin in `out` (6N, as
@@ -272,8 +270,3 @@ impl Components {
         }
     }
 }
-
-/// Below this many beads the product stays on the calling thread: it is a few µs. Above it the
-/// tiles run on the spare threads of the rayon pool it runs in (a sweep's jobs leave none;
-/// `fibersweep one` and a sweep's tail do).
-const PARALLEL_FROM: usize = 48;

@@ -8,9 +8,13 @@
 //! part of J's in a buffer of its own, which J's rows add in the order of I after. Every sum runs
 //! in an order fixed by the beads alone: the same numbers on any thread count.
 
-use super::{Real, LANES, LOW_PARTS, PARALLEL_FROM};
+use super::{Real, LANES, LOW_PARTS};
 use crate::physics::mobility::{rpy_coefficients, rpy_far};
 
+/// Below this many beads the product stays on the calling thread: it is a few µs. Above it the
+/// tiles run on the spare threads of the rayon pool it runs in (a sweep's jobs leave none;
+/// `fibersweep one` and a sweep's tail do).
+const PARALLEL_FROM: usize = 48;
 /// Beads per side of a tile (two lanes' worth).
 pub const BLOCK: usize = 2 * LANES;
 /// Numbers a tile keeps for the beads of one side: 6 per bead.
