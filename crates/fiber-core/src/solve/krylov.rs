@@ -458,16 +458,17 @@ mod tests {
 
     /// [`SINGLE_ERROR`] bounds the single-precision product's error: ‖(G₃₂ − G) p‖ against ‖G p‖ in
     /// the preconditioned norm, for rough, smooth and preconditioned hinge forces p on bent chains
-    /// of 15–480 beads, unbounded and 0.05σ above the wall, with a tenfold margin. A kernel that
+    /// of 15–480 beads, unbounded, 0.05σ above the wall and through its plane, with a tenfold margin. A kernel that
     /// rounded its positions before taking their differences (1.4·10⁻⁵ at N = 480), or summed a
     /// pair's blocks wrongly, fails it.
     #[test]
     fn the_single_product_s_error_is_within_its_bound() {
         let mut largest = 0.0f64;
         for n in [15, 60, 120, 480] {
-            for hydrodynamics in [Hydrodynamics::Rpy, Hydrodynamics::RpyWall] {
+            // Above the wall 0.05σ clear of it, and with the lowest bead 0.2σ through its plane.
+            for (hydrodynamics, gap) in [(Hydrodynamics::Rpy, 0.05), (Hydrodynamics::RpyWall, 0.05), (Hydrodynamics::RpyWall, -0.2)] {
                 let height = 40.0;
-                let (axis, position) = bent_chain(n, 1.5, height, 0.05);
+                let (axis, position) = bent_chain(n, 1.5, height, gap);
                 let mut system = KrylovSystem::new(n, 0.5, 0.5, hydrodynamics, 1e-10);
                 let zero = vec![Vec3::ZERO; n];
                 system.assemble(&position, &axis, height, &zero, &zero, &zero, &zero);
@@ -495,7 +496,6 @@ mod tests {
                     let difference: Vec<f64> = single.iter().zip(&double).map(|(a, b)| a - b).collect();
                     let error = norm(&difference) / norm(&double);
                     largest = largest.max(error);
-                    eprintln!("N = {n} {hydrodynamics:?}: {error:.2e}");
                     assert!(error > 0.0, "N = {n}, {hydrodynamics:?}: the single product is not single");
                 }
             }
