@@ -6,7 +6,7 @@
 //! the same either way: the same order, the same lanes, and the pairs' fused multiply–adds
 //! rounded once on each, by the instruction or without it by libm's, exact
 //! but slow). Above the wall the
-//! Rotne–Prager–Blake correction is added the same way. The pairs ([`lanes`]) run in double
+//! Rotne–Prager–Blake correction is added the same way. The pairs (`summation/lanes.rs`) run in double
 //! precision, or in single for a conjugate-gradient iteration whose correction is small enough for
 //! single precision's error not to matter ([`Precision`]); the beads' own terms, the largest, and
 //! every sum of the pairs' parts stay in double.
@@ -68,7 +68,7 @@ pub enum Precision {
 /// 1.5·10⁻⁸ N to the coordinates' size.
 pub const SINGLE_ERROR: f64 = 5e-6;
 
-/// The pairs in double precision: the product, and the preconditioner's columns.
+/// The pairs in double precision: a solve's start, and the reference the tests hold.
 #[allow(clippy::duplicate_mod)] // `lanes` is compiled once for each precision.
 #[path = "summation"]
 pub(crate) mod double {
@@ -81,7 +81,8 @@ pub(crate) mod double {
     pub use self::lanes::*;
 }
 
-/// The pairs in single precision: a conjugate-gradient iteration's product ([`Precision::Single`]).
+/// The pairs in single precision: a conjugate-gradient iteration's product ([`Precision::Single`])
+/// and the preconditioner's columns.
 #[allow(clippy::duplicate_mod)]
 #[path = "summation"]
 mod single {

@@ -1,7 +1,8 @@
-//! The pairs' part of [`super`]'s product in one precision: `Real` in `LANES` lanes, from the
-//! module that declares this one (f64 in 8 for the product and the preconditioner's columns, f32
-//! in 16 for the iterations [`super::Precision::Single`] allows). The formulas are written once;
-//! their literals take the precision's type.
+//! The pairs' part of [`crate::physics::summation`]'s product in one precision: `Real` in `LANES`
+//! lanes, from the module that declares this one (f64 in 8 for a solve's start and the reference
+//! the tests hold; f32 in 16 for the iterations [`crate::physics::summation::Precision::Single`]
+//! allows and the preconditioner's columns). The formulas are written once; their literals take
+//! the precision's type.
 //!
 //! Each pair is evaluated once and acts both ways (M_ji = M_ijᵀ: the rotlets change sign). The
 //! beads are taken in tiles of [`BLOCK`]: tile (I, J > I) adds to I's rows at once and leaves its
@@ -38,7 +39,7 @@ pub enum Pairs {
 impl Pairs {
     /// Bead i against a lane's beads: i's side into `own`, theirs (off the diagonal tile) into
     /// `theirs`; in the diagonal tile (`DIAGONAL`), where each pair is met twice, i's side only, and
-    /// a lane that is i itself adds nothing (its own blocks are [`super`]'s).
+    /// a lane that is i itself adds nothing (its own blocks are the caller's).
     #[inline(always)]
     pub fn add<const DIAGONAL: bool>(self, i: &Bead, others: &Others, own: &mut Lanes, theirs: &mut Lanes) {
         pair_lanes::<DIAGONAL>(i, others, own, theirs);
@@ -149,7 +150,7 @@ impl Sums {
         self.unscale = 1.0 / scale;
     }
 
-    /// The pairs' part of M x added to `out` (6N, as [`super::apply`]'s; it holds the beads' own
+    /// The pairs' part of M x added to `out` (6N, as [`crate::physics::summation::apply`]'s; it holds the beads' own
     /// terms), bead j's component ending `finish(j, its sum)`.
     pub fn add_to(&mut self, pairs: Pairs, out: &mut [f64], finish: &(impl Fn(usize, f64) -> f64 + Sync)) {
         let (n, blocks) = (self.n, self.blocks);
@@ -228,7 +229,8 @@ fn tiles_portable(pairs: Pairs, [position, low]: [&[Vec<Real>; 3]; 2], load: &[V
 
 on_the_processor_s_vectors! {
     /// The pairs' part of the field of a few loaded `sources` (bead, F and T, each bead's loads
-    /// scaled by `damping`) at the beads from `from` on, added to `out` (6 each; [`super::field`]).
+    /// scaled by `damping`) at the beads from `from` on, added to `out` (6 each;
+    /// [`crate::physics::summation::field`]).
     pub fn field_of(pairs: Pairs, sums: &Sums, damping: &impl Fn(usize) -> f64, sources: &[(usize, [f64; 6])], from: usize, out: &mut [f64]) => field_portable
 }
 
@@ -273,7 +275,7 @@ fn gather(rows: &[Real], parts: &[Real], unscale: f64, blocks: usize, block: usi
     }
 }
 
-/// A lab vector's components in the wall's frame of [`mobility`]'s Blake blocks (0: lab z, 1: lab
+/// A lab vector's components in the wall's frame of [`crate::physics::mobility`]'s Blake blocks (0: lab z, 1: lab
 /// x, 2: the normal, lab y), and back.
 const WALL: [usize; 3] = [2, 0, 1];
 
