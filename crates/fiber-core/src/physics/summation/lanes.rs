@@ -400,28 +400,24 @@ fn pair_lanes<const DIAGONAL: bool>(i: &Bead, others: &Others, own: &mut Lanes, 
     for l in 0..LANES {
         let (ex, ey, ez) = (e[0][l], e[1][l], e[2][l]);
         let (c1, c2, g, d1, d2c) = (c[0][l], c[1][l], c[2][l], c[3][l], c[4][l]);
-        let (fx, fy, fz, tx, ty, tz) = (f[0][l], f[1][l], f[2][l], f[3][l], f[4][l], f[5][l]);
         // a b + c, rounded once (the same on every processor: its instruction or libm's).
         let m = |a: Real, b: Real, c: Real| a.mul_add(b, c);
         let along = |x: Real, y: Real, z: Real| m(ex, x, m(ey, y, ez * z));
-        let (cf, dt) = (c2 * along(fx, fy, fz), d2c * along(tx, ty, tz));
-        // U_i += c1 F + c2 (ê·F) ê + g T × ê;  Ω_i += g F × ê + d1 T + d2 (ê·T) ê.
-        own[0][l] = m(c1, fx, m(cf, ex, m(g, m(ty, ez, -tz * ey), own[0][l])));
-        own[1][l] = m(c1, fy, m(cf, ey, m(g, m(tz, ex, -tx * ez), own[1][l])));
-        own[2][l] = m(c1, fz, m(cf, ez, m(g, m(tx, ey, -ty * ex), own[2][l])));
-        own[3][l] = m(d1, tx, m(dt, ex, m(g, m(fy, ez, -fz * ey), own[3][l])));
-        own[4][l] = m(d1, ty, m(dt, ey, m(g, m(fz, ex, -fx * ez), own[4][l])));
-        own[5][l] = m(d1, tz, m(dt, ez, m(g, m(fx, ey, -fy * ex), own[5][l])));
+        // A bead's U += c1 F + c2 (ê·F) ê + h T × ê and Ω += h F × ê + d1 T + d2 (ê·T) ê under the
+        // other's loads [F, T]: h = g for bead i; seen from j, ê is reversed and the rotlets change
+        // sign, h = −g.
+        let add = |v: &mut Lanes, [fx, fy, fz, tx, ty, tz]: [Real; 6], h: Real| {
+            let (cf, dt) = (c2 * along(fx, fy, fz), d2c * along(tx, ty, tz));
+            v[0][l] = m(c1, fx, m(cf, ex, m(h, m(ty, ez, -tz * ey), v[0][l])));
+            v[1][l] = m(c1, fy, m(cf, ey, m(h, m(tz, ex, -tx * ez), v[1][l])));
+            v[2][l] = m(c1, fz, m(cf, ez, m(h, m(tx, ey, -ty * ex), v[2][l])));
+            v[3][l] = m(d1, tx, m(dt, ex, m(h, m(fy, ez, -fz * ey), v[3][l])));
+            v[4][l] = m(d1, ty, m(dt, ey, m(h, m(fz, ex, -fx * ez), v[4][l])));
+            v[5][l] = m(d1, tz, m(dt, ez, m(h, m(fx, ey, -fy * ex), v[5][l])));
+        };
+        add(own, std::array::from_fn(|c| f[c][l]), g);
         if !DIAGONAL {
-            // Seen from j, ê is reversed: the rotlets change sign.
-            let [gx, gy, gz, sx, sy, sz] = i.f;
-            let (cg, ds, h) = (c2 * along(gx, gy, gz), d2c * along(sx, sy, sz), -g);
-            theirs[0][l] = m(c1, gx, m(cg, ex, m(h, m(sy, ez, -sz * ey), theirs[0][l])));
-            theirs[1][l] = m(c1, gy, m(cg, ey, m(h, m(sz, ex, -sx * ez), theirs[1][l])));
-            theirs[2][l] = m(c1, gz, m(cg, ez, m(h, m(sx, ey, -sy * ex), theirs[2][l])));
-            theirs[3][l] = m(d1, sx, m(ds, ex, m(h, m(gy, ez, -gz * ey), theirs[3][l])));
-            theirs[4][l] = m(d1, sy, m(ds, ey, m(h, m(gz, ex, -gx * ez), theirs[4][l])));
-            theirs[5][l] = m(d1, sz, m(ds, ez, m(h, m(gx, ey, -gy * ex), theirs[5][l])));
+            add(theirs, i.f, -g);
         }
     }
 }
