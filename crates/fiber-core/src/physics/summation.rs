@@ -16,39 +16,6 @@ use super::resistance::{ZETA_R, ZETA_T};
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
 
-/// `fn NAME(ARGS) => BODY`: NAME runs the `#[inline(always)]` BODY compiled for AVX-512, for AVX2
-/// with FMA or for neither, whichever the processor has (chosen at run time). The lanes' loops are
-/// written for a fixed width, so the numbers are the same on each. Each variant is a function of its own with the
-/// feature enabled: a dispatcher taking the body as a closure compiled it without the vector
-/// instructions (the product 1.3× slower).
-macro_rules! on_the_processor_s_vectors {
-    ($(#[$doc:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) => $body:ident) => {
-        $(#[$doc])*
-        $vis fn $name($($arg: $ty),*) {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx512f,fma")]
-                fn avx512($($arg: $ty),*) {
-                    $body($($arg),*)
-                }
-                #[target_feature(enable = "avx2,fma")]
-                fn avx2($($arg: $ty),*) {
-                    $body($($arg),*)
-                }
-                if std::is_x86_feature_detected!("avx512f") {
-                    // SAFETY: the processor has AVX-512.
-                    return unsafe { avx512($($arg),*) };
-                }
-                if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                    // SAFETY: the processor has AVX2 and FMA.
-                    return unsafe { avx2($($arg),*) };
-                }
-            }
-            $body($($arg),*)
-        }
-    };
-}
-
 /// The precision the pairs are summed in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Precision {

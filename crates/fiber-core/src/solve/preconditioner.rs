@@ -15,13 +15,25 @@
 //! the iteration, whose residual stays in double precision, and the stale shape's error is far
 //! above single precision's. Measured, N = 120, one rotation: the whole run 8 % faster, the
 //! iterations per solve the same within 2 % (docs/hydrodynamics.md).
+//!
+//! It is applied as G⁻¹ itself, formed from the factor (L⁻ᵀ L⁻¹, twice a factorisation's
+//! arithmetic again), not by the factor's two triangular solves: a product with the symmetric
+//! G⁻¹'s lower triangle reads the numbers the solves read, once instead of twice, with no chain of
+//! dependences, and its column blocks split among threads (the sums in a fixed order, so the
+//! same bits on any number). Measured, N = 240, the first 40 time units: one thread about as fast
+//! as the solves, two 1.3× faster than one (the solves: 0.96×, the least of five runs each);
+//! N = 120, one rotation, 1.2× faster on one thread (docs/hydrodynamics.md).
 
 use super::mobility::hinge_mismatches;
+use crate::math::on_the_processor_s_vectors;
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
 use crate::physics::summation::{self, Components, Precision};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::matmul::triangular::{self, BlockStructure};
+use faer::linalg::triangular_inverse::invert_lower_triangular;
+use faer::Accum;
 use faer::{MatMut, MatRef, Par};
 use std::sync::Mutex;
 
@@ -34,12 +46,96 @@ use std::sync::Mutex;
 const FACTOR_COST: f64 = 40.0;
 const FACTOR_COST_PER_BEAD: f64 = 0.2;
 
+/// The column blocks of G⁻¹'s lower triangle that the application splits into (each a task's,
+/// with about equal numbers), from 270 unknowns (90 beads) on; one below, where a solve is a few µs
+/// that two threads do no faster (`one_thread_and_two` below: N = 60 1.9 µs on one thread and 2.4 on
+/// two, N = 90 even, N = 120 1.2×, N = 240 1.7×).
+const BLOCKS: usize = 4;
+const BLOCKS_FROM: usize = 270;
+/// The dot products' lanes (a 512-bit register of f32).
+const LANES: usize = 16;
+
+/// The first column of each block and the end (n), fixed by n alone so that the sums are the
+/// same on any number of threads: block b ends where the columns before it hold b/B of the
+/// triangle's numbers.
+fn column_blocks(n: usize) -> Vec<usize> {
+    let blocks = if n >= BLOCKS_FROM { BLOCKS } else { 1 };
+    (0..=blocks).map(|b| (n as f64 * (1.0 - (1.0 - b as f64 / blocks as f64).sqrt())).round() as usize).collect()
+}
+
+on_the_processor_s_vectors! {
+    /// `y[first..] =` the part of G⁻¹ x from the columns `first..end` of G⁻¹'s lower triangle
+    /// `inverse` (column-major, n square; G⁻¹ is symmetric): each column read once, for its dot
+    /// product with x below the diagonal (row j's number) and its multiple of x_j (the rows
+    /// below), four columns at a time so that x and y are loaded once for four.
+    fn block_product(inverse: &[f32], x: &[f32], columns: (usize, usize), y: &mut [f32]) => block_product_portable
+}
+
+#[inline(always)]
+fn block_product_portable(inverse: &[f32], x: &[f32], (first, end): (usize, usize), y: &mut [f32]) {
+    let n = x.len();
+    let column = |j: usize| &inverse[j * n..(j + 1) * n];
+    y[first..].fill(0.0);
+    let mut j = first;
+    while j + 4 <= end {
+        let c = [column(j), column(j + 1), column(j + 2), column(j + 3)];
+        let x_j = [x[j], x[j + 1], x[j + 2], x[j + 3]];
+        // The four columns' corner (rows j + 1 to j + 3), then the rows below it in lanes.
+        let mut dots = [0.0f32; 4];
+        for r in j + 1..j + 4 {
+            for k in 0..r - j {
+                dots[k] += c[k][r] * x[r];
+                y[r] += c[k][r] * x_j[k];
+            }
+        }
+        let (below, mut lanes) = (j + 4, [[0.0f32; LANES]; 4]);
+        let whole = below + (n - below) / LANES * LANES;
+        for at in (below..whole).step_by(LANES) {
+            let (x, y) = (&x[at..at + LANES], &mut y[at..at + LANES]);
+            let l = c.map(|c| &c[at..at + LANES]);
+            for k in 0..LANES {
+                for (lanes, l) in lanes.iter_mut().zip(l) {
+                    lanes[k] += l[k] * x[k];
+                }
+                y[k] += l[0][k] * x_j[0] + l[1][k] * x_j[1] + l[2][k] * x_j[2] + l[3][k] * x_j[3];
+            }
+        }
+        for r in whole..n {
+            (0..4).for_each(|k| dots[k] += c[k][r] * x[r]);
+            y[r] += c[0][r] * x_j[0] + c[1][r] * x_j[1] + c[2][r] * x_j[2] + c[3][r] * x_j[3];
+        }
+        for (k, mut lanes) in lanes.into_iter().enumerate() {
+            let mut width = LANES;
+            while width > 1 {
+                width /= 2;
+                (0..width).for_each(|l| lanes[l] += lanes[l + width]);
+            }
+            y[j + k] += c[k][j + k] * x_j[k] + dots[k] + lanes[0];
+        }
+        j += 4;
+    }
+    for j in j..end {
+        let (c, mut dot) = (column(j), 0.0);
+        for r in j + 1..n {
+            dot += c[r] * x[r];
+            y[r] += c[r] * x[j];
+        }
+        y[j] += c[j] * x[j] + dot;
+    }
+}
+
 /// The interacting chain's G at one configuration, Cholesky-factored: the preconditioner while the
 /// fiber keeps near that shape.
 pub(super) struct Reference {
     /// G (column-major, 3(N−1) square), then its factor in single precision (lower triangle).
     g: Vec<f64>,
-    l: Vec<f32>,
+    /// In single precision, lower triangles: G's Cholesky factor L, then G⁻¹ = L⁻ᵀ L⁻¹ in its
+    /// place; L⁻¹ between the two.
+    inverse: Vec<f32>,
+    l_inverse: Vec<f32>,
+    /// `column_blocks`, and each block's part of a product (n each).
+    blocks: Vec<usize>,
+    parts: Vec<f32>,
     /// A solve's right-hand side in single precision.
     z: Vec<f32>,
     /// A column's beads' velocities (6N), one buffer per thread of the pool (made again only if
@@ -69,7 +165,10 @@ impl Reference {
         let scratch = cholesky_in_place_scratch::<f32>(hinges, spare_threads(), Default::default()).or(StackReq::EMPTY);
         Reference {
             g: vec![0.0; hinges * hinges],
-            l: vec![0.0; hinges * hinges],
+            inverse: vec![0.0; hinges * hinges],
+            l_inverse: vec![0.0; hinges * hinges],
+            blocks: column_blocks(hinges),
+            parts: vec![0.0; (column_blocks(hinges).len() - 1) * hinges],
             z: vec![0.0; hinges],
             velocity: Vec::new(),
             scratch: MemBuffer::new(scratch),
@@ -123,18 +222,46 @@ impl Reference {
         if needed.unaligned_bytes_required() > self.scratch_bytes {
             (self.scratch, self.scratch_bytes) = (MemBuffer::new(needed), needed.unaligned_bytes_required());
         }
-        self.l.iter_mut().zip(&self.g).for_each(|(l, g)| *l = *g as f32);
-        let l = MatMut::from_column_major_slice_mut(&mut self.l, hinges, hinges);
-        cholesky_in_place(l, Default::default(), par, MemStack::new(&mut self.scratch), Default::default()).is_ok()
+        self.inverse.iter_mut().zip(&self.g).for_each(|(l, g)| *l = *g as f32);
+        let l = MatMut::from_column_major_slice_mut(&mut self.inverse, hinges, hinges);
+        if cholesky_in_place(l, Default::default(), par, MemStack::new(&mut self.scratch), Default::default()).is_err() {
+            return false;
+        }
+        let (l, l_inverse) =
+            (MatRef::from_column_major_slice(&self.inverse, hinges, hinges), MatMut::from_column_major_slice_mut(&mut self.l_inverse, hinges, hinges));
+        invert_lower_triangular(l_inverse, l, par);
+        let (lower, l_inverse) = (BlockStructure::TriangularLower, MatRef::from_column_major_slice(&self.l_inverse, hinges, hinges));
+        triangular::matmul(
+            MatMut::from_column_major_slice_mut(&mut self.inverse, hinges, hinges),
+            lower,
+            Accum::Replace,
+            l_inverse.adjoint(),
+            BlockStructure::TriangularUpper,
+            l_inverse,
+            lower,
+            1.0,
+            par,
+        );
+        true
     }
 
-    /// z = G_ref⁻¹ z in place.
+    /// z = G_ref⁻¹ z in place, G_ref⁻¹'s column blocks on the spare threads of the pool.
     pub(super) fn solve(&mut self, z: &mut [f64]) {
         let hinges = z.len();
         self.z.iter_mut().zip(z.iter()).for_each(|(s, z)| *s = *z as f32);
-        let l = MatRef::from_column_major_slice(&self.l, hinges, hinges);
-        faer::linalg::cholesky::llt::solve::solve_in_place(l, MatMut::from_column_major_slice_mut(&mut self.z, hinges, 1), Par::Seq, MemStack::new(&mut []));
-        z.iter_mut().zip(&self.z).for_each(|(z, s)| *z = f64::from(*s));
+        let (inverse, x, blocks) = (&self.inverse, &self.z[..], &self.blocks);
+        let part = |(b, y): (usize, &mut [f32])| block_product(inverse, x, (blocks[b], blocks[b + 1]), y);
+        if blocks.len() > 2 && spare_threads() != Par::Seq {
+            use rayon::prelude::*;
+            self.parts.par_chunks_mut(hinges).enumerate().for_each(part);
+        } else {
+            self.parts.chunks_mut(hinges).enumerate().for_each(part);
+        }
+        // The blocks' parts summed in their order, each from its first column's row on.
+        for (row, z) in z.iter_mut().enumerate() {
+            let parts = self.parts.chunks(hinges).zip(&blocks[..blocks.len() - 1]).filter(|(_, first)| **first <= row);
+            *z = f64::from(parts.fold(0.0f32, |sum, (part, _)| sum + part[row]));
+        }
     }
 
     /// Count a solve of `iterations` for `n` beads, and mark the factor stale when refactoring is
@@ -211,6 +338,53 @@ mod tests {
         }
     }
 
+    /// The solve is G⁻¹ z: against G's own Cholesky solve in double precision, to single
+    /// precision's error times G's condition (measured 2·10⁻⁷ to 6·10⁻⁶; without the corners
+    /// of the four columns' blocks 0.2), in one block of G⁻¹'s columns and in four (270 and
+    /// 297 unknowns, neither a multiple of the four columns taken at a time); and the same bits on
+    /// a pool of one thread and of two.
+    #[test]
+    fn the_solve_is_g_s_inverse_on_any_number_of_threads() {
+        use faer::linalg::cholesky::llt::solve::solve_in_place;
+        for n in [13, 91, 100] {
+            let (position, levers) = chain(n);
+            let hinges = 3 * (n - 1);
+            let mut components = Components::new(n);
+            components.set_positions(&position, None);
+            let z: Vec<f64> = (0..hinges).map(|k| (0.37 * k as f64).sin() + 0.2).collect();
+            let on = |threads| {
+                rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
+                    let mut reference = Reference::new(hinges);
+                    assert!(reference.factor(&components, &levers, Hydrodynamics::Rpy));
+                    let mut x = z.clone();
+                    reference.solve(&mut x);
+                    (x, reference.g)
+                })
+            };
+            let ((one, g), (two, _)) = (on(1), on(2));
+            assert_eq!(one, two, "N = {n}");
+            assert_eq!(column_blocks(hinges).len() - 1, if n > 13 { BLOCKS } else { 1 });
+            let (mut l, mut want) = (g, z.clone());
+            let mut scratch = MemBuffer::new(cholesky_in_place_scratch::<f64>(hinges, Par::Seq, Default::default()));
+            let factor = MatMut::from_column_major_slice_mut(&mut l, hinges, hinges);
+            cholesky_in_place(factor, Default::default(), Par::Seq, MemStack::new(&mut scratch), Default::default()).unwrap();
+            let l = MatRef::from_column_major_slice(&l, hinges, hinges);
+            solve_in_place(l, MatMut::from_column_major_slice_mut(&mut want, hinges, 1), Par::Seq, MemStack::new(&mut []));
+            let norm = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>().sqrt();
+            let error = norm(&mut one.iter().zip(&want).map(|(x, w)| x - w)) / norm(&mut want.iter().copied());
+            assert!(error < 1e-4 && error > 1e-9, "N = {n}: {error:e}");
+        }
+    }
+
+    /// The mean time of `repeats` calls of `f`.
+    fn seconds_a_call(repeats: usize, f: &mut dyn FnMut()) -> f64 {
+        let start = Instant::now();
+        for _ in 0..repeats {
+            f();
+        }
+        start.elapsed().as_secs_f64() / repeats as f64
+    }
+
     /// The refactoring rule's constants: a factorisation's time over an iteration's (one product
     /// M x and one solve with the factor), N = 30 to 480.
     /// Run: `cargo test --release -p fiber-core --lib factor_cost -- --ignored --nocapture`.
@@ -225,14 +399,7 @@ mod tests {
             components.set_positions(&position, None);
             let x: Vec<f64> = (0..6 * n).map(|k| (k as f64).sin()).collect();
             let (mut out, mut z) = (vec![0.0; 6 * n], vec![1.0; 3 * (n - 1)]);
-            let time = |f: &mut dyn FnMut()| {
-                let repeats = (2_000_000 / (n * n)).max(2);
-                let start = Instant::now();
-                for _ in 0..repeats {
-                    f();
-                }
-                start.elapsed().as_secs_f64() / repeats as f64
-            };
+            let time = |f: &mut dyn FnMut()| seconds_a_call((2_000_000 / (n * n)).max(2), f);
             let factor = time(&mut || assert!(reference.factor(&components, &levers, Hydrodynamics::Rpy)));
             let iteration = time(&mut || {
                 crate::physics::summation::apply(&mut components, Hydrodynamics::Rpy, Precision::Double, &x, &mut out);
@@ -247,6 +414,34 @@ mod tests {
                 factor / iteration,
                 FACTOR_COST + FACTOR_COST_PER_BEAD * n as f64
             );
+        }
+    }
+
+    /// What the spare thread gives an iteration's parts: the product in single and in double
+    /// precision and the preconditioner's solve, each on a pool of one thread and of two, twice
+    /// over (the machine's speed moves between runs; compare within one).
+    /// Run: `cargo test --release -p fiber-core --lib one_thread_and_two -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "a measurement: prints a table"]
+    fn one_thread_and_two() {
+        println!("{:>5} {:>8} {:>12} {:>12} {:>12}", "N", "threads", "single (µs)", "double (µs)", "solve (µs)");
+        for n in [60, 120, 240, 480] {
+            let (position, levers) = chain(n);
+            for threads in [1, 2, 1, 2] {
+                rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
+                    let mut reference = Reference::new(3 * (n - 1));
+                    let mut components = Components::new(n);
+                    components.set_positions(&position, None);
+                    assert!(reference.factor(&components, &levers, Hydrodynamics::Rpy));
+                    let x: Vec<f64> = (0..6 * n).map(|k| (k as f64).sin()).collect();
+                    let (mut out, mut z) = (vec![0.0; 6 * n], vec![1.0; 3 * (n - 1)]);
+                    let time = |f: &mut dyn FnMut()| 1e6 * seconds_a_call((20_000_000 / (n * n)).max(2), f);
+                    let single = time(&mut || summation::apply(&mut components, Hydrodynamics::Rpy, Precision::Single, &x, &mut out));
+                    let double = time(&mut || summation::apply(&mut components, Hydrodynamics::Rpy, Precision::Double, &x, &mut out));
+                    let solve = time(&mut || reference.solve(&mut z));
+                    println!("{n:>5} {threads:>8} {single:>12.1} {double:>12.1} {solve:>12.1}");
+                });
+            }
         }
     }
 }

@@ -10,6 +10,7 @@
 //! in an order fixed by the beads alone: the same numbers on any thread count.
 
 use super::{Real, LANES, LOW_PARTS};
+use crate::math::on_the_processor_s_vectors;
 use crate::physics::mobility::{rpy_coefficients, rpy_far};
 
 /// Below this many beads the product stays on the calling thread: it is a few µs. Above it the
