@@ -128,7 +128,7 @@ impl Run {
     /// (a Rosenbrock method keeps one more of that size, its own LU of Z + γhK), the N×N Gram matrix and with wall
     /// resistance two N×N sums; with interactions the 6N×6N mobility, its product with the
     /// constraints (6N×3N) and the hinges' system (3N×3N), and for a Rosenbrock method three more 3N×3N;
-    /// with the Krylov solver its preconditioner's factor (3N×3N) and the product's tiles.
+    /// with the Krylov solver its preconditioner's G, factor and inverse (3N×3N each) and the product's tiles.
     /// Everything else, the chain solver included, is O(N) and left out.
     pub fn memory_bytes(&self) -> f64 {
         let n = self.fiber.n_beads as f64;

@@ -95,9 +95,12 @@ const RPY: SolveCost = SolveCost { bdf: [8.577e-6, 0.0, 5.868e-8, 4.034e-10], ro
 /// counts 1.9× and 1.3× their solves), so its solves are the bench's per-solve CPU within 0.5–0.7×
 /// at N = 60–120 and 1.1× at 240 and 480. Since the iterations' pairs run in single precision the
 /// same two runs take 2.58 CPU-s against the dry run's 3.0 (one thread, a sweep of both), so the
-/// fit stands within 1.2×. Its Rosenbrock stages and explicit steps are costed as the dense way's
-/// (their factors below).
-const KRYLOV: SolveCost = SolveCost { bdf: [0.0, 1.5e-7, 1.306e-8, 0.0], rosenbrock: 1.0, explicit: 0.842 };
+/// fit stood within 1.2×; since the preconditioner is applied as its inverse they took 0.34–0.38
+/// and 2.30–2.36 CPU-s against dry runs of 0.5 and 3.1–3.3 (1.35–1.47× over, each job its own
+/// sweep, the speed calibrated before it), and the fit was scaled by 0.73 (1.5e-7, 1.306e-8
+/// before). Its Rosenbrock stages and explicit steps are costed as the dense way's (their factors
+/// below).
+const KRYLOV: SolveCost = SolveCost { bdf: [0.0, 1.1e-7, 9.5e-9, 0.0], rosenbrock: 1.0, explicit: 0.842 };
 /// The iterative way's Newton matrix is the free-draining chain's, so bdf takes more solves: 1.23×
 /// at N = 60 and 1.28× at 120 (one rotation, k(B)* = 100, scripts/bench_long_fibers.py).
 const KRYLOV_SOLVES: f64 = 1.25;

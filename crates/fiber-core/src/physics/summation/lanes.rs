@@ -160,8 +160,12 @@ impl Sums {
         let unscale = *unscale;
         let first = |(block, (rows, parts)): (usize, (&mut [Real], &mut [Real]))| tiles(pairs, [&*position, &*low], load, block, rows, parts);
         if parallel {
+            // Side I has the tiles from I on: taken 0, B − 1, 1, B − 2, … (B sides), so that the
+            // pool's halves of them have equal work.
             use rayon::prelude::*;
-            rows.par_chunks_mut(SIDE).zip(parts.par_chunks_mut(blocks * SIDE)).enumerate().for_each(first);
+            let mut sides: Vec<_> = rows.chunks_mut(SIDE).zip(parts.chunks_mut(blocks * SIDE)).enumerate().collect();
+            sides.sort_by_key(|(side, _)| if 2 * side < blocks { 2 * side } else { 2 * (blocks - 1 - side) + 1 });
+            sides.into_par_iter().for_each(first);
         } else {
             rows.chunks_mut(SIDE).zip(parts.chunks_mut(blocks * SIDE)).enumerate().for_each(first);
         }
