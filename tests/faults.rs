@@ -25,22 +25,6 @@ fn journal_of(out: &Path) -> PathBuf {
     sweep_runner::results::journal::path_for(out)
 }
 
-/// Peak resident memory (bytes) and exit code of `fibersweep args`, read from the kernel's
-/// accounting of that one child (wait4).
-#[allow(clippy::zombie_processes)] // reaped by wait4, which gives the child's own rusage
-fn peak_memory(args: &[&str]) -> (u64, Option<i32>, String) {
-    let child =
-        Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(args).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap();
-    let pid = child.id() as libc::pid_t;
-    let mut stderr = String::new();
-    std::io::Read::read_to_string(&mut child.stderr.unwrap(), &mut stderr).unwrap();
-    let (mut status, mut usage) = (0, unsafe { std::mem::zeroed::<libc::rusage>() });
-    // SAFETY: waiting for our own child, into locals we own.
-    assert_eq!(unsafe { libc::wait4(pid, &mut status, 0, &mut usage) }, pid);
-    let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
-    (usage.ru_maxrss as u64 * 1024, code, stderr)
-}
-
 /// A reader that opened the results file before a resume (a notebook holding it) reads, after
 /// the resume, exactly what it read before: the resume built its new file beside the old one and
 /// renamed it into place, so the old handle's inode never changed. A new reader sees every job.

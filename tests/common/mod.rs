@@ -71,3 +71,21 @@ pub fn small_tmpfs(dir: &Path, size: &str) -> Option<PathBuf> {
     }
     Some(mount)
 }
+
+/// Peak resident memory (bytes) and exit code of `fibersweep args`, read from the kernel's
+/// accounting of that one child (wait4). Linux carries the spawning process's own peak into the
+/// child's across exec, so the figure is at least this test process's peak: a bound from above
+/// here, a measurement only in a test binary whose process stays small (`tests/memory.rs`).
+#[allow(clippy::zombie_processes)] // reaped by wait4, which gives the child's own rusage
+pub fn peak_memory(args: &[&str]) -> (u64, Option<i32>, String) {
+    let child =
+        Command::new(env!("CARGO_BIN_EXE_fibersweep")).args(args).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let pid = child.id() as libc::pid_t;
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.unwrap(), &mut stderr).unwrap();
+    let (mut status, mut usage) = (0, unsafe { std::mem::zeroed::<libc::rusage>() });
+    // SAFETY: waiting for our own child, into locals we own.
+    assert_eq!(unsafe { libc::wait4(pid, &mut status, 0, &mut usage) }, pid);
+    let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
+    (usage.ru_maxrss as u64 * 1024, code, stderr)
+}

@@ -133,9 +133,9 @@ impl Run {
     pub fn memory_bytes(&self) -> f64 {
         let n = self.fiber.n_beads as f64;
         if self.solver == Solver::Krylov {
-            // Its preconditioner's G, (3N)² doubles, its factor and inverse and the factor's
-            // inverse between them, two (3N)² floats, and the product's tiles, about 3N²/4 doubles.
-            return 8.0 * (9.0 + 9.0 + 0.75) * n * n;
+            // Its preconditioner's G, then its factor and inverse in its place, and the factor's
+            // inverse between them: two (3N)² floats; the product's tiles, about 3N²/4 doubles.
+            return 8.0 * (4.5 + 4.5 + 0.75) * n * n;
         }
         if self.hydrodynamics != Hydrodynamics::FreeDraining {
             let shifted = if self.integrator.is_stiffness_aware() { 27.0 } else { 0.0 };

@@ -10,8 +10,10 @@
 //!
 //! The factor costs what one dense solve's does (G column by column, each the field of the two
 //! beads a unit hinge force loads, by the product's vectorised pairs: O(N²), never M itself;
-//! Cholesky, O(N³)); it is shared among the solves until it is refactored. It is held and applied
-//! in single precision (9N² numbers, beside G's 9N² doubles): a preconditioner's error only slows
+//! Cholesky, O(N³)); it is shared among the solves until it is refactored. G, its factor and its
+//! inverse are held in single precision, one in the other's place (9N² numbers, and 9N² for the
+//! factor's inverse between them; G's columns are summed in double precision and rounded once
+//! stored): a preconditioner's error only slows
 //! the iteration, whose residual stays in double precision, and the stale shape's error is far
 //! above single precision's. Measured, N = 120, one rotation: the whole run 8 % faster, the
 //! iterations per solve the same within 2 % (docs/hydrodynamics.md).
@@ -127,10 +129,8 @@ fn block_product_portable(inverse: &[f32], x: &[f32], (first, end): (usize, usiz
 /// The interacting chain's G at one configuration, Cholesky-factored: the preconditioner while the
 /// fiber keeps near that shape.
 pub(super) struct Reference {
-    /// G (column-major, 3(N−1) square), then its factor in single precision (lower triangle).
-    g: Vec<f64>,
-    /// In single precision, lower triangles: G's Cholesky factor L, then G⁻¹ = L⁻ᵀ L⁻¹ in its
-    /// place; L⁻¹ between the two.
+    /// In single precision, lower triangles (column-major, 3(N−1) square): G, then its Cholesky
+    /// factor L in its place, then G⁻¹ = L⁻ᵀ L⁻¹ in L's; L⁻¹ between the two.
     inverse: Vec<f32>,
     l_inverse: Vec<f32>,
     /// `column_blocks`, and each block's part of a product (n each).
@@ -138,9 +138,10 @@ pub(super) struct Reference {
     parts: Vec<f32>,
     /// A solve's right-hand side in single precision.
     z: Vec<f32>,
-    /// A column's beads' velocities (6N), one buffer per thread of the pool (made again only if
-    /// the pool grew), so that the columns allocate nothing.
-    velocity: Vec<Mutex<Vec<f64>>>,
+    /// A column's beads' velocities (6N) and its hinges' mismatches (3(N−1)) in double precision,
+    /// one pair of buffers per thread of the pool (made again only if the pool grew), so that the
+    /// columns allocate nothing.
+    velocity: Vec<Mutex<(Vec<f64>, Vec<f64>)>>,
     scratch: MemBuffer,
     scratch_bytes: usize,
     /// Whether the next solve factors it afresh.
@@ -164,7 +165,6 @@ impl Reference {
     pub(super) fn new(hinges: usize) -> Self {
         let scratch = cholesky_in_place_scratch::<f32>(hinges, spare_threads(), Default::default()).or(StackReq::EMPTY);
         Reference {
-            g: vec![0.0; hinges * hinges],
             inverse: vec![0.0; hinges * hinges],
             l_inverse: vec![0.0; hinges * hinges],
             blocks: column_blocks(hinges),
@@ -180,23 +180,29 @@ impl Reference {
         }
     }
 
-    /// G = C M Cᵀ of the beads `components` holds, with hinge `levers`, column by column (M itself is
-    /// never stored), then factored. False if it is not positive definite. Both on the spare
-    /// threads of the pool: G's columns each one task's, the Cholesky factorisation faer's (the same
-    /// numbers on one thread and on two).
+    /// G = C M Cᵀ of the beads `components` holds, with hinge `levers`, formed and factored, and
+    /// its inverse formed. False if it is not positive definite.
     pub(super) fn factor(&mut self, components: &Components, levers: &[(Vec3, Vec3)], hydrodynamics: Hydrodynamics) -> bool {
+        self.form(components, levers, hydrodynamics);
+        self.invert()
+    }
+
+    /// G's lower triangle into `inverse`, column by column (M itself is never stored), on the
+    /// spare threads of the pool: each column one task's, so its numbers do not depend on the
+    /// thread.
+    fn form(&mut self, components: &Components, levers: &[(Vec3, Vec3)], hydrodynamics: Hydrodynamics) {
         let (n, hinges) = (levers.len() + 1, 3 * levers.len());
         // Column 3k + d, its rows j ≥ k (the lower triangle the factorisation reads): C M Cᵀ of a
         // unit force along d at hinge k, whose loads are on beads k and k + 1 alone: the field of
         // those two beads at the beads from k on, then C.
         if self.velocity.len() < rayon::current_num_threads() {
-            self.velocity.resize_with(rayon::current_num_threads(), || Mutex::new(vec![0.0; 6 * n]));
+            self.velocity.resize_with(rayon::current_num_threads(), || Mutex::new((vec![0.0; 6 * n], vec![0.0; hinges])));
         }
         let velocity = &self.velocity;
-        // Each task takes its thread's buffer (uncontended); a column is one task's, so its
-        // numbers do not depend on the thread.
-        let column = |(column, out): (usize, &mut [f64])| {
-            let mut velocity = velocity[rayon::current_thread_index().unwrap_or(0)].lock().expect("a column's buffer");
+        // Each task takes its thread's buffers (uncontended).
+        let column = |(column, out): (usize, &mut [f32])| {
+            let mut buffers = velocity[rayon::current_thread_index().unwrap_or(0)].lock().expect("a column's buffers");
+            let (velocity, mismatches) = &mut *buffers;
             let (k, mut unit) = (column / 3, [0.0; 3]);
             unit[column % 3] = 1.0;
             let (f, (inboard, outboard)) = (Vec3::new(unit[0], unit[1], unit[2]), levers[k]);
@@ -205,16 +211,22 @@ impl Reference {
                 [force[0], force[1], force[2], torque[0], torque[1], torque[2]]
             };
             let sources = [(k, load(-f, -inboard.cross(f))), (k + 1, load(f, -outboard.cross(f)))];
-            summation::field(components, hydrodynamics, Precision::Single, &sources, k, &mut velocity);
-            hinge_mismatches(levers, &velocity, k, out);
+            summation::field(components, hydrodynamics, Precision::Single, &sources, k, velocity);
+            hinge_mismatches(levers, velocity, k, mismatches);
+            out[3 * k..].iter_mut().zip(&mismatches[3 * k..]).for_each(|(out, g)| *out = *g as f32);
         };
-        let par = spare_threads();
-        if par == Par::Seq {
-            self.g.chunks_mut(hinges).enumerate().for_each(column);
+        if spare_threads() == Par::Seq {
+            self.inverse.chunks_mut(hinges).enumerate().for_each(column);
         } else {
             use rayon::prelude::*;
-            self.g.par_chunks_mut(hinges).enumerate().for_each(column);
+            self.inverse.par_chunks_mut(hinges).enumerate().for_each(column);
         }
+    }
+
+    /// The formed G factored and inverted in place (faer's, on the spare threads of the pool: the
+    /// same numbers on one thread and on two). False if it is not positive definite.
+    fn invert(&mut self) -> bool {
+        let (hinges, par) = (self.z.len(), spare_threads());
         (self.stale, self.solves, self.iterations) = (false, 0, 0);
         self.factorizations += 1;
         // faer's scratch for the parallelism at hand (made again only if the pool grew).
@@ -222,7 +234,6 @@ impl Reference {
         if needed.unaligned_bytes_required() > self.scratch_bytes {
             (self.scratch, self.scratch_bytes) = (MemBuffer::new(needed), needed.unaligned_bytes_required());
         }
-        self.inverse.iter_mut().zip(&self.g).for_each(|(l, g)| *l = *g as f32);
         let l = MatMut::from_column_major_slice_mut(&mut self.inverse, hinges, hinges);
         if cholesky_in_place(l, Default::default(), par, MemStack::new(&mut self.scratch), Default::default()).is_err() {
             return false;
@@ -312,7 +323,7 @@ mod tests {
             let mut components = Components::new(n);
             components.set_positions(&position, (hydrodynamics == Hydrodynamics::RpyWall).then_some(1.0));
             let mut reference = Reference::new(hinges);
-            assert!(reference.factor(&components, &levers, hydrodynamics));
+            reference.form(&components, &levers, hydrodynamics);
             let (mut largest, mut single, mut double) = (0.0f64, 0.0f64, 0.0f64);
             for column in 0..hinges {
                 let (mut f, mut x, mut want) = (vec![0.0; hinges], vec![0.0; dim], vec![0.0; hinges]);
@@ -328,7 +339,7 @@ mod tests {
                 hinge_mismatches(&levers, &field, 0, &mut exact);
                 for (row, want) in want.iter().enumerate().skip(column / 3 * 3) {
                     largest = largest.max(want.abs());
-                    single = single.max((reference.g[column * hinges + row] - want).abs());
+                    single = single.max((f64::from(reference.inverse[column * hinges + row]) - want).abs());
                     double = double.max((exact[row] - want).abs());
                 }
             }
@@ -338,7 +349,8 @@ mod tests {
         }
     }
 
-    /// The solve is G⁻¹ z: against G's own Cholesky solve in double precision, to single
+    /// The solve is G⁻¹ z: against G's own Cholesky solve in double precision (of G as formed, in
+    /// single precision), to single
     /// precision's error times G's condition (measured 2·10⁻⁷ to 6·10⁻⁶; without the corners
     /// of the four columns' blocks 0.2), in one block of G⁻¹'s columns and in four (270 and
     /// 297 unknowns, neither a multiple of the four columns taken at a time); and the same bits on
@@ -355,10 +367,12 @@ mod tests {
             let on = |threads| {
                 rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
                     let mut reference = Reference::new(hinges);
-                    assert!(reference.factor(&components, &levers, Hydrodynamics::Rpy));
+                    reference.form(&components, &levers, Hydrodynamics::Rpy);
+                    let g: Vec<f64> = reference.inverse.iter().map(|g| f64::from(*g)).collect();
+                    assert!(reference.invert());
                     let mut x = z.clone();
                     reference.solve(&mut x);
-                    (x, reference.g)
+                    (x, g)
                 })
             };
             let ((one, g), (two, _)) = (on(1), on(2));
