@@ -194,6 +194,16 @@ impl Components {
         }
     }
 
+    /// Bead j's own translational and rotational mobilities along the axes with the wall (the
+    /// diagonals of its self mobility, damped as [`mobility::pair`] damps them for a bead through
+    /// the wall's plane: the same numbers); None without a wall.
+    pub fn own_diagonals(&self, j: usize) -> Option<([f64; 3], [f64; 3])> {
+        let wall = self.wall.as_ref()?;
+        let (own, damping) = (&wall.own[j], wall.damping[j] * wall.damping[j]);
+        let damped = |x: f64| if damping < 1.0 { x * damping } else { x };
+        Some((std::array::from_fn(|c| damped(own.tt[c][c])), std::array::from_fn(|c| damped(own.rr[c][c]))))
+    }
+
     /// Take the beads' positions, and the wall at y = −height/2 if `wall` = Some(height).
     pub fn set_positions(&mut self, position: &[Vec3], wall: Option<f64>) {
         let mut data = self.wall.take().unwrap_or_else(|| Wall { height: 0.0, damping: Vec::new(), own: Vec::new() });
@@ -236,5 +246,28 @@ impl Components {
             Precision::Double => self.double.set_loads(&self.load),
             Precision::Single => self.single.set_loads(&self.load),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The beads' own diagonals above the wall are their self mobility's, `mobility::pair(r, r)`,
+    /// to the bit: clear of the wall, near it, touching it and through its plane (raised and
+    /// damped); none without the wall.
+    #[test]
+    fn own_diagonals_are_the_self_mobility_s() {
+        let height = 10.0;
+        let position: Vec<Vec3> = [3.0, 0.6, 0.5, 0.2].iter().map(|h| Vec3::new(0.3 * h, h - 0.5 * height, -0.2 * h)).collect();
+        let mut components = Components::new(position.len());
+        components.set_positions(&position, Some(height));
+        for (j, r) in position.iter().enumerate() {
+            let own = mobility::pair(*r, *r, Some(height));
+            let (tt, rr) = components.own_diagonals(j).expect("the wall's");
+            assert_eq!((tt, rr), (std::array::from_fn(|c| own.tt[c][c]), std::array::from_fn(|c| own.rr[c][c])), "bead {j}");
+        }
+        components.set_positions(&position, None);
+        assert!(components.own_diagonals(0).is_none());
     }
 }

@@ -42,9 +42,9 @@ use super::mobility::{add_hinge_loads, hinge_mismatches, MobilitySystem, Motion,
 use super::preconditioner::Reference;
 use crate::math::Vec3;
 use crate::params::Hydrodynamics;
+use crate::physics::joints;
 use crate::physics::resistance::{ZETA_R, ZETA_T};
 use crate::physics::summation::{self, Components, Precision, SINGLE_ERROR};
-use crate::physics::{joints, mobility};
 
 /// Iterations a solve may take. Measured: 4–12 at tolerances 10⁻⁶–10⁻¹² for N = 15–480
 /// (docs/hydrodynamics.md); conjugate gradients that have not converged by here are not going to.
@@ -279,12 +279,11 @@ impl KrylovSystem {
                 self.loads[6 * k + 3 * c..6 * k + 3 * c + 3].copy_from_slice(&value.to_array());
             }
         }
-        if self.hydrodynamics == Hydrodynamics::RpyWall {
-            for (k, r) in position.iter().enumerate() {
-                let own = mobility::pair(*r, *r, Some(self.height));
-                self.zeta_t[k] = Vec3::new(1.0 / own.tt[0][0], 1.0 / own.tt[1][1], 1.0 / own.tt[2][2]);
-                self.zeta_r[k] = Vec3::new(1.0 / own.rr[0][0], 1.0 / own.rr[1][1], 1.0 / own.rr[2][2]);
-            }
+        for k in 0..self.n {
+            // Above the wall the beads' own mobilities the product's components already hold.
+            let Some((tt, rr)) = self.components.own_diagonals(k) else { break };
+            self.zeta_t[k] = Vec3::new(1.0 / tt[0], 1.0 / tt[1], 1.0 / tt[2]);
+            self.zeta_r[k] = Vec3::new(1.0 / rr[0], 1.0 / rr[1], 1.0 / rr[2]);
         }
     }
 
