@@ -51,6 +51,17 @@ impl Pair {
     pub fn transposed(&self) -> Pair {
         Pair { tt: transpose(&self.tt), tr: transpose(&self.rt), rt: transpose(&self.tr), rr: transpose(&self.rr) }
     }
+
+    /// Every block times `damping`, the product of two [`raised`] beads' factors (as it is
+    /// without a bead through the wall's plane, where it is 1).
+    pub(crate) fn damped(mut self, damping: f64) -> Pair {
+        if damping < 1.0 {
+            for block in [&mut self.tt, &mut self.tr, &mut self.rt, &mut self.rr] {
+                block.iter_mut().flatten().for_each(|x| *x *= damping);
+            }
+        }
+        self
+    }
 }
 
 fn transpose(m: &Block) -> Block {
@@ -245,12 +256,7 @@ pub(crate) fn pair_raised(ri: Vec3, rj: Vec3, height: f64, damping: f64) -> Pair
     // Reciprocity: the velocity of i per torque on j is the spin of j per force on i, transposed.
     add_scaled(&mut m.tr, &transpose(&from_wall_frame(&blake_rt(wj, wi))), tr_unit);
     add_scaled(&mut m.rr, &from_wall_frame(&blake_rr(wi, wj)), rr_unit);
-    if damping < 1.0 {
-        for block in [&mut m.tt, &mut m.tr, &mut m.rt, &mut m.rr] {
-            block.iter_mut().flatten().for_each(|x| *x *= damping);
-        }
-    }
-    m
+    m.damped(damping)
 }
 
 /// The grand mobility of beads at `position` into `m` (6N×6N, column-major; bead k's velocity and

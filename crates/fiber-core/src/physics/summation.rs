@@ -199,9 +199,8 @@ impl Components {
     /// the wall's plane: the same numbers); None without a wall.
     pub fn own_diagonals(&self, j: usize) -> Option<([f64; 3], [f64; 3])> {
         let wall = self.wall.as_ref()?;
-        let (own, damping) = (&wall.own[j], wall.damping[j] * wall.damping[j]);
-        let damped = |x: f64| if damping < 1.0 { x * damping } else { x };
-        Some((std::array::from_fn(|c| damped(own.tt[c][c])), std::array::from_fn(|c| damped(own.rr[c][c]))))
+        let own = wall.own[j].damped(wall.damping[j] * wall.damping[j]);
+        Some((std::array::from_fn(|c| own.tt[c][c]), std::array::from_fn(|c| own.rr[c][c])))
     }
 
     /// Take the beads' positions, and the wall at y = −height/2 if `wall` = Some(height).

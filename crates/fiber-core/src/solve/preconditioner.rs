@@ -164,11 +164,12 @@ fn spare_threads() -> Par {
 impl Reference {
     pub(super) fn new(hinges: usize) -> Self {
         let scratch = cholesky_in_place_scratch::<f32>(hinges, spare_threads(), Default::default()).or(StackReq::EMPTY);
+        let blocks = column_blocks(hinges);
         Reference {
             inverse: vec![0.0; hinges * hinges],
             l_inverse: vec![0.0; hinges * hinges],
-            blocks: column_blocks(hinges),
-            parts: vec![0.0; (column_blocks(hinges).len() - 1) * hinges],
+            parts: vec![0.0; (blocks.len() - 1) * hinges],
+            blocks,
             z: vec![0.0; hinges],
             velocity: Vec::new(),
             scratch: MemBuffer::new(scratch),
@@ -350,9 +351,8 @@ mod tests {
     }
 
     /// The solve is G⁻¹ z: against G's own Cholesky solve in double precision (of G as formed, in
-    /// single precision), to single
-    /// precision's error times G's condition (measured 2·10⁻⁷ to 6·10⁻⁶; without the corners
-    /// of the four columns' blocks 0.2), in one block of G⁻¹'s columns and in four (270 and
+    /// single precision), to single precision's error times G's condition (measured 2·10⁻⁷ to
+    /// 6·10⁻⁶; without the corners of the four columns' blocks 0.2), in one block of G⁻¹'s columns and in four (270 and
     /// 297 unknowns, neither a multiple of the four columns taken at a time); and the same bits on
     /// a pool of one thread and of two.
     #[test]

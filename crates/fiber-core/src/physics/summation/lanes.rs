@@ -160,12 +160,25 @@ impl Sums {
         let unscale = *unscale;
         let first = |(block, (rows, parts)): (usize, (&mut [Real], &mut [Real]))| tiles(pairs, [&*position, &*low], load, block, rows, parts);
         if parallel {
-            // Side I has the tiles from I on: taken 0, B − 1, 1, B − 2, … (B sides), so that the
-            // pool's halves of them have equal work.
+            // Side I of B has the tiles from I on: a task takes I with B − 1 − I, B + 1 tiles each
+            // (an odd B's middle side is a task of its own), so that the pool's shares are equal.
             use rayon::prelude::*;
-            let mut sides: Vec<_> = rows.chunks_mut(SIDE).zip(parts.chunks_mut(blocks * SIDE)).enumerate().collect();
-            sides.sort_by_key(|(side, _)| if 2 * side < blocks { 2 * side } else { 2 * (blocks - 1 - side) + 1 });
-            sides.into_par_iter().for_each(first);
+            let (half, middle) = (blocks / 2, blocks % 2);
+            let (front_rows, back_rows) = rows.split_at_mut(half * SIDE);
+            let (front_parts, back_parts) = parts.split_at_mut(half * blocks * SIDE);
+            let ((middle_rows, back_rows), (middle_parts, back_parts)) =
+                (back_rows.split_at_mut(middle * SIDE), back_parts.split_at_mut(middle * blocks * SIDE));
+            let front = front_rows.par_chunks_mut(SIDE).zip(front_parts.par_chunks_mut(blocks * SIDE));
+            let back = back_rows.par_chunks_mut(SIDE).zip(back_parts.par_chunks_mut(blocks * SIDE)).rev();
+            rayon::join(
+                || {
+                    front.zip(back).enumerate().for_each(|(side, (front, back))| {
+                        first((side, front));
+                        first((blocks - 1 - side, back));
+                    })
+                },
+                || middle_rows.chunks_mut(SIDE).zip(middle_parts.chunks_mut(blocks * SIDE)).for_each(|side| first((half, side))),
+            );
         } else {
             rows.chunks_mut(SIDE).zip(parts.chunks_mut(blocks * SIDE)).enumerate().for_each(first);
         }
