@@ -176,6 +176,23 @@ fn krylov_follows_the_dense_orbit_with_bdf() {
     eprintln!("dense {:?}\nkrylov {:?}", dense.stats, krylov.stats);
 }
 
+/// The two ways converge to the same orbit: bdf asked for tol 10⁻¹¹ (N = 60, one rotation), the
+/// crossings within 10⁻⁸ relative and λxz within 10⁻⁶°, the measure (measured 6·10⁻¹⁰ and
+/// 3·10⁻¹²°; at the default tol 10⁻⁸ the steps' own error, 3·10⁻⁷ for the dense way, is above it).
+#[test]
+fn krylov_meets_the_dense_orbit_where_the_integrator_is_asked_to() {
+    let spec = |solver| RunSpec { tol: Some(1e-11), ..run_of(60, 100.0, Hydrodynamics::Rpy, solver, Integrator::Auto, None, 1.0) };
+    let (dense, krylov) =
+        (simulate(&spec(Solver::Lu).validate().unwrap(), Recording::default()), simulate(&spec(Solver::Krylov).validate().unwrap(), Recording::default()));
+    assert_eq!((dense.stop, krylov.stop), (Stop::Rotations, Stop::Rotations));
+    assert_eq!(dense.crossings.len(), krylov.crossings.len());
+    assert!(dense.crossings.len() > 2, "a rotation's crossings");
+    for (d, k) in dense.crossings.iter().zip(&krylov.crossings).skip(1) {
+        assert!((k.t / d.t - 1.0).abs() < 1e-8, "crossing at {} against {}", k.t, d.t);
+        assert!((k.lambda_xz - d.lambda_xz).abs() < 1e-6, "λxz {} against {}", k.lambda_xz, d.lambda_xz);
+    }
+}
+
 /// A stiff fiber (N = 40 at the chain's μ̄ = 1500, below krylov::DENSE_NEWTON_MU_BAR) takes the
 /// interacting chain's Newton matrix, so bdf steps as on the dense way: about its steps (the
 /// free-draining chain's matrix took 3.3× them, 4 356 against 1 316 with 570 rejected), and its

@@ -61,7 +61,8 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 /// The solves' tolerance for a run of local error tolerance `tol` (none: fixed steps): a tenth
 /// of it, so that its error stays the integrator's. Measured (N = 60, bdf, tol 10⁻⁸): at tol itself
 /// the Newton iterations see the solves' error and the steps grow 4 % more numerous; at a tenth the
-/// crossings are as near the tol-10⁻¹⁰ reference as the dense solver's (docs/hydrodynamics.md).
+/// crossings are within the decade of the dense solver's distance from converged ones (N = 60 and
+/// 120: 1.7× and 3× it), and a hundredth brings them no nearer (docs/hydrodynamics.md).
 pub fn tolerance_for(tol: Option<f64>) -> f64 {
     tol.map_or(DEFAULT_TOLERANCE, |tol| 0.1 * tol)
 }

@@ -269,11 +269,14 @@ impl Reference {
         } else {
             self.parts.chunks_mut(hinges).enumerate().for_each(part);
         }
-        // The blocks' parts summed in their order, each from its first column's row on.
-        for (row, z) in z.iter_mut().enumerate() {
-            let parts = self.parts.chunks(hinges).zip(&blocks[..blocks.len() - 1]).filter(|(_, first)| **first <= row);
-            *z = f64::from(parts.fold(0.0f32, |sum, (part, _)| sum + part[row]));
+        // The blocks' parts summed in their order, each from its first column's row on (into the
+        // single-precision copy of z, read by the products and free now).
+        let sum = &mut self.z;
+        sum.fill(0.0);
+        for (part, &first) in self.parts.chunks(hinges).zip(&blocks[..blocks.len() - 1]) {
+            sum[first..].iter_mut().zip(&part[first..]).for_each(|(sum, part)| *sum += part);
         }
+        z.iter_mut().zip(sum.iter()).for_each(|(z, sum)| *z = f64::from(*sum));
     }
 
     /// Count a solve of `iterations` for `n` beads, and mark the factor stale when refactoring is
