@@ -171,6 +171,18 @@ impl Real for f32 {
     }
 }
 
+/// `work((i, chunk))` for each chunk of `size` numbers of `slice` (the last may be shorter), on the
+/// spare threads of the rayon pool it runs in if `on_the_pool`, else in order on this one. Each
+/// chunk is one task's, so its numbers do not depend on the thread.
+pub(crate) fn each_chunk<T: Send>(on_the_pool: bool, slice: &mut [T], size: usize, work: impl Fn((usize, &mut [T])) + Sync + Send) {
+    if on_the_pool {
+        use rayon::prelude::*;
+        slice.par_chunks_mut(size).enumerate().for_each(work);
+    } else {
+        slice.chunks_mut(size).enumerate().for_each(work);
+    }
+}
+
 /// `fn NAME(ARGS) => BODY`: NAME runs the `#[inline(always)]` BODY compiled for AVX-512, for AVX2
 /// with FMA or for neither, whichever the processor has (chosen at run time). The lanes' loops are
 /// written for a fixed width, so the numbers are the same on each. Each variant is a function of its own with the

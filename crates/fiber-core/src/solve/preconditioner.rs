@@ -27,8 +27,7 @@
 //! N = 120, one rotation, 1.2× faster on one thread (docs/hydrodynamics.md).
 
 use super::mobility::hinge_mismatches;
-use crate::math::on_the_processor_s_vectors;
-use crate::math::Vec3;
+use crate::math::{each_chunk, on_the_processor_s_vectors, Vec3};
 use crate::params::Hydrodynamics;
 use crate::physics::summation::{self, Components, Precision};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
@@ -216,12 +215,7 @@ impl Reference {
             hinge_mismatches(levers, velocity, k, mismatches);
             out[3 * k..].iter_mut().zip(&mismatches[3 * k..]).for_each(|(out, g)| *out = *g as f32);
         };
-        if spare_threads() == Par::Seq {
-            self.inverse.chunks_mut(hinges).enumerate().for_each(column);
-        } else {
-            use rayon::prelude::*;
-            self.inverse.par_chunks_mut(hinges).enumerate().for_each(column);
-        }
+        each_chunk(spare_threads() != Par::Seq, &mut self.inverse, hinges, column);
     }
 
     /// The formed G factored and inverted in place (faer's, on the spare threads of the pool: the
@@ -263,12 +257,7 @@ impl Reference {
         self.z.iter_mut().zip(z.iter()).for_each(|(s, z)| *s = *z as f32);
         let (inverse, x, blocks) = (&self.inverse, &self.z[..], &self.blocks);
         let part = |(b, y): (usize, &mut [f32])| block_product(inverse, x, (blocks[b], blocks[b + 1]), y);
-        if blocks.len() > 2 && spare_threads() != Par::Seq {
-            use rayon::prelude::*;
-            self.parts.par_chunks_mut(hinges).enumerate().for_each(part);
-        } else {
-            self.parts.chunks_mut(hinges).enumerate().for_each(part);
-        }
+        each_chunk(blocks.len() > 2 && spare_threads() != Par::Seq, &mut self.parts, hinges, part);
         // The blocks' parts summed in their order, each from its first column's row on (into the
         // single-precision copy of z, read by the products and free now).
         let sum = &mut self.z;

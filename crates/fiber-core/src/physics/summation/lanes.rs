@@ -10,7 +10,7 @@
 //! in an order fixed by the beads alone: the same numbers on any thread count.
 
 use super::{Real, LANES, LOW_PARTS};
-use crate::math::on_the_processor_s_vectors;
+use crate::math::{each_chunk, on_the_processor_s_vectors};
 use crate::physics::mobility::{rpy_coefficients, rpy_far};
 
 /// Below this many beads the product stays on the calling thread: it is a few µs. Above it the
@@ -183,13 +183,7 @@ impl Sums {
             rows.chunks_mut(SIDE).zip(parts.chunks_mut(blocks * SIDE)).enumerate().for_each(first);
         }
         let (rows, parts) = (&*rows, &*parts);
-        let second = |(block, out): (usize, &mut [f64])| gather(rows, parts, unscale, blocks, block, out, finish);
-        if parallel {
-            use rayon::prelude::*;
-            out[..6 * n].par_chunks_mut(SIDE).enumerate().for_each(second);
-        } else {
-            out[..6 * n].chunks_mut(SIDE).enumerate().for_each(second);
-        }
+        each_chunk(parallel, &mut out[..6 * n], SIDE, |(block, out)| gather(rows, parts, unscale, blocks, block, out, finish));
     }
 }
 
